@@ -1,0 +1,332 @@
+//! Parameters of a TankSlosh simulation, their units, defaults and allowed ranges.
+//!
+//! Every field documents its unit and default. [`SimulationConfig::validate`] checks every
+//! range and returns a [`ParameterError`] that names the parameter (with the FMI variable name,
+//! e.g. `fill.height`) and the allowed range, so that the FMI layer can log it unchanged.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Largest element count per direction (`mesh.nx`, `mesh.ny`, `mesh.nz`): beyond it the dense
+/// and banded solvers and the explicit step make a run impractically slow on one core.
+pub const MAX_ELEMENTS_PER_DIRECTION: usize = 32;
+/// Largest total element count nx·ny·nz.
+pub const MAX_ELEMENTS_TOTAL: usize = 4096;
+
+/// Tank geometry in its own frame: origin at the tank centre on its axis, x along the axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TankParameters {
+    /// Radius R of the cylinder [m] (`tank.radius`, default 1.4, the paper's 2.8 m diameter).
+    pub radius: f64,
+    /// Length L of the cylindrical part [m] (`tank.length`, default 12, the paper's).
+    pub cylinder_length: f64,
+    /// Semi-axis a of the semi-ellipsoidal heads along the tank axis [m] (`tank.headDepth`);
+    /// 0 = flat ends. Default 0: the paper gives no head shape, and the reference values of the
+    /// longitudinal sloshing frequency and sloshing mass (method.md §6) are for flat ends.
+    pub head_depth: f64,
+}
+
+/// Properties of the liquid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LiquidParameters {
+    /// Density ρ [kg/m³] (`liquid.density`, default 1000).
+    pub density: f64,
+    /// Dynamic (shear) viscosity μ [Pa·s] (`liquid.viscosity`, default 9.3e-4, the paper's).
+    pub viscosity: f64,
+    /// Penalty bulk modulus k of the position-level incompressibility energy ½k(J−1)² per unit
+    /// reference volume [Pa] (`liquid.bulkModulus`, default 1e6, the paper's k_IC).
+    pub bulk_modulus: f64,
+    /// Penalty bulk viscosity c of the velocity-level energy ½cJ̇² per unit reference volume
+    /// [Pa·s] (`liquid.bulkViscosity`, default 1e4, the paper's c_TD).
+    pub bulk_viscosity: f64,
+}
+
+/// Liquid–wall contact law (paper eq. 19), per unit reference area of the liquid's boundary:
+/// each sample point i carries the tributary area A_i and the pressure
+/// p = K δ^{3/2} (1 + χ δ̇) + C δ̇|δ̇|, so that the paper's point stiffness is K·A_i.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactParameters {
+    /// K [Pa/m^1.5] (`contact.stiffness`, default 1e8: about 2.7 mm penetration under the
+    /// 13.7 kPa hydrostatic pressure at the bottom of a half-full 2.8 m tank).
+    pub stiffness: f64,
+    /// C of the paper's damping term C δ̇|δ̇| [Pa·s²/m²] (`contact.damping`, default 0).
+    pub damping: f64,
+    /// χ of the Hunt–Crossley damping term K δ^{3/2} χ δ̇ [s/m] (`contact.huntCrossley`).
+    pub hunt_crossley: f64,
+    /// Coulomb friction coefficient μ_f [1] (`contact.friction`, default 0: liquid–wall
+    /// friction has no physical basis).
+    pub friction: f64,
+    /// Slip speed below which Coulomb friction is regularized linearly [m/s].
+    pub friction_slip_speed: f64,
+    /// Contact sample points per element edge on each boundary face (n×n points per face).
+    pub points_per_edge: usize,
+}
+
+/// Where the incompressibility penalty (J − 1) is evaluated (method.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum VolumetricRule {
+    /// At every point of the element quadrature: U = ½k∫(J−1)² dV0.
+    Full,
+    /// At the 2×2×2 Gauss points only (reduced integration of the penalty).
+    Reduced,
+    /// Once per element with the mean dilatation J̄ = V/V0: U = ½kV0(J̄−1)².
+    MeanDilatation,
+}
+
+impl VolumetricRule {
+    /// The integer code of the FMI parameter `solver.volumetricRule`.
+    pub fn code(self) -> i32 {
+        match self {
+            VolumetricRule::Full => 1,
+            VolumetricRule::Reduced => 2,
+            VolumetricRule::MeanDilatation => 3,
+        }
+    }
+    /// Inverse of [`VolumetricRule::code`].
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            1 => Some(VolumetricRule::Full),
+            2 => Some(VolumetricRule::Reduced),
+            3 => Some(VolumetricRule::MeanDilatation),
+            _ => None,
+        }
+    }
+}
+
+/// Time integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum IntegratorKind {
+    /// Central difference (velocity Verlet) with the automatic stable step.
+    Explicit,
+    /// Generalized-α with Newton, the analytic tangent and Jacobian reuse.
+    Implicit,
+}
+
+impl IntegratorKind {
+    /// The integer code of the FMI parameter `solver.method` (1 explicit, 2 implicit).
+    pub fn code(self) -> i32 {
+        match self {
+            IntegratorKind::Explicit => 1,
+            IntegratorKind::Implicit => 2,
+        }
+    }
+    /// Inverse of [`IntegratorKind::code`].
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            1 => Some(IntegratorKind::Explicit),
+            2 => Some(IntegratorKind::Implicit),
+            _ => None,
+        }
+    }
+}
+
+/// Mesh of the liquid: elements along the tank axis, across, and vertically.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MeshParameters {
+    /// Elements along the tank (`mesh.nx`).
+    pub nx: usize,
+    /// Elements across (`mesh.ny`).
+    pub ny: usize,
+    /// Elements vertically (`mesh.nz`).
+    pub nz: usize,
+}
+
+/// Solver settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolverParameters {
+    /// Integrator (`solver.method`).
+    pub method: IntegratorKind,
+    /// Largest internal step [s] (`solver.maxStep`); the explicit integrator also respects its
+    /// stable step.
+    pub max_step: f64,
+    /// Gauss points per direction of the element quadrature, 2…4 (`solver.quadrature`).
+    pub quadrature: usize,
+    /// Where (J − 1) is evaluated (`solver.volumetricRule`).
+    pub volumetric_rule: VolumetricRule,
+    /// Spectral radius at infinite frequency of the generalized-α integrator, 0…1.
+    pub rho_infinity: f64,
+    /// Relative tolerance of the Newton iterations (implicit integrator and static solve).
+    pub newton_tolerance: f64,
+    /// Safety factor applied to the estimated explicit stability limit, (0, 1].
+    pub explicit_safety: f64,
+}
+
+/// Everything that defines a simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimulationConfig {
+    pub tank: TankParameters,
+    /// Fill height h of the liquid at rest, measured from the bottom of the tank [m]
+    /// (`fill.height`, default 1.4 = half full), 0 < h < 2R.
+    pub fill_height: f64,
+    pub liquid: LiquidParameters,
+    pub contact: ContactParameters,
+    pub mesh: MeshParameters,
+    pub solver: SolverParameters,
+    /// Magnitude of gravity [m/s²] (`gravity`, default 9.81), acting along −z of the world.
+    pub gravity: f64,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        SimulationConfig {
+            tank: TankParameters { radius: 1.4, cylinder_length: 12.0, head_depth: 0.0 },
+            fill_height: 1.4,
+            liquid: LiquidParameters {
+                density: 1000.0,
+                viscosity: 9.3e-4,
+                bulk_modulus: 1.0e6,
+                bulk_viscosity: 1.0e4,
+            },
+            contact: ContactParameters {
+                stiffness: 1.0e8,
+                damping: 0.0,
+                hunt_crossley: 0.0,
+                friction: 0.0,
+                friction_slip_speed: 1.0e-3,
+                points_per_edge: 3,
+            },
+            mesh: MeshParameters { nx: 2, ny: 2, nz: 2 },
+            solver: SolverParameters {
+                method: IntegratorKind::Explicit,
+                max_step: 0.01,
+                quadrature: 3,
+                volumetric_rule: VolumetricRule::Full,
+                rho_infinity: 0.8,
+                newton_tolerance: 1.0e-8,
+                explicit_safety: 0.8,
+            },
+            gravity: 9.81,
+        }
+    }
+}
+
+/// An invalid parameter: its name (the FMI variable name), its value and the allowed range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterError {
+    /// FMI variable name, e.g. `fill.height`.
+    pub name: &'static str,
+    /// The rejected value.
+    pub value: f64,
+    /// The allowed range in words, e.g. `0 < fill.height < 2.8 (= 2 tank.radius) [m]`.
+    pub allowed: String,
+}
+
+impl fmt::Display for ParameterError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {} is not allowed: {}", self.name, self.value, self.allowed)
+    }
+}
+
+impl std::error::Error for ParameterError {}
+
+fn check(name: &'static str, value: f64, ok: bool, allowed: impl Into<String>) -> Result<(), ParameterError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ParameterError { name, value, allowed: allowed.into() })
+    }
+}
+
+fn check_count(name: &'static str, value: usize) -> Result<(), ParameterError> {
+    check(
+        name,
+        value as f64,
+        (1..=MAX_ELEMENTS_PER_DIRECTION).contains(&value),
+        format!("an integer 1 ≤ {name} ≤ {MAX_ELEMENTS_PER_DIRECTION}"),
+    )
+}
+
+impl SimulationConfig {
+    /// Checks every parameter against its allowed range; the first violation is returned.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        let r = self.tank.radius;
+        check("tank.radius", r, r > 0.0, "tank.radius > 0 [m]")?;
+        let l = self.tank.cylinder_length;
+        check("tank.length", l, l >= 0.0, "tank.length ≥ 0 [m]")?;
+        let a = self.tank.head_depth;
+        check("tank.headDepth", a, a >= 0.0, "tank.headDepth ≥ 0 [m] (0 = flat ends)")?;
+        check(
+            "tank.length",
+            l,
+            l > 0.0 || a > 0.0,
+            "tank.length > 0 when tank.headDepth = 0 (the tank needs a volume) [m]",
+        )?;
+        let h = self.fill_height;
+        check(
+            "fill.height",
+            h,
+            h > 0.0 && h < 2.0 * r,
+            format!("0 < fill.height < {} (= 2 tank.radius) [m]", 2.0 * r),
+        )?;
+        let q = &self.liquid;
+        check("liquid.density", q.density, q.density > 0.0, "liquid.density > 0 [kg/m3]")?;
+        check("liquid.viscosity", q.viscosity, q.viscosity >= 0.0, "liquid.viscosity ≥ 0 [Pa.s]")?;
+        check("liquid.bulkModulus", q.bulk_modulus, q.bulk_modulus > 0.0, "liquid.bulkModulus > 0 [Pa]")?;
+        check(
+            "liquid.bulkViscosity",
+            q.bulk_viscosity,
+            q.bulk_viscosity >= 0.0,
+            "liquid.bulkViscosity ≥ 0 [Pa.s]",
+        )?;
+        let c = &self.contact;
+        check("contact.stiffness", c.stiffness, c.stiffness > 0.0, "contact.stiffness > 0 [Pa/m1.5]")?;
+        check("contact.damping", c.damping, c.damping >= 0.0, "contact.damping ≥ 0 [Pa.s2/m2]")?;
+        check(
+            "contact.huntCrossley",
+            c.hunt_crossley,
+            c.hunt_crossley >= 0.0,
+            "contact.huntCrossley ≥ 0 [s/m]",
+        )?;
+        check("contact.friction", c.friction, c.friction >= 0.0, "contact.friction ≥ 0 [1]")?;
+        check(
+            "contact.frictionSlipSpeed",
+            c.friction_slip_speed,
+            c.friction_slip_speed > 0.0,
+            "contact.frictionSlipSpeed > 0 [m/s]",
+        )?;
+        check(
+            "contact.pointsPerEdge",
+            c.points_per_edge as f64,
+            (1..=8).contains(&c.points_per_edge),
+            "an integer 1 ≤ contact.pointsPerEdge ≤ 8",
+        )?;
+        check_count("mesh.nx", self.mesh.nx)?;
+        check_count("mesh.ny", self.mesh.ny)?;
+        check_count("mesh.nz", self.mesh.nz)?;
+        let total = self.mesh.nx * self.mesh.ny * self.mesh.nz;
+        check(
+            "mesh.nx",
+            self.mesh.nx as f64,
+            total <= MAX_ELEMENTS_TOTAL,
+            format!("mesh.nx · mesh.ny · mesh.nz ≤ {MAX_ELEMENTS_TOTAL} (is {total})"),
+        )?;
+        let s = &self.solver;
+        check("solver.maxStep", s.max_step, s.max_step > 0.0 && s.max_step <= 1.0, "0 < solver.maxStep ≤ 1 [s]")?;
+        check(
+            "solver.quadrature",
+            s.quadrature as f64,
+            (2..=4).contains(&s.quadrature),
+            "an integer 2 ≤ solver.quadrature ≤ 4 (Gauss points per direction)",
+        )?;
+        check(
+            "solver.rhoInfinity",
+            s.rho_infinity,
+            (0.0..=1.0).contains(&s.rho_infinity),
+            "0 ≤ solver.rhoInfinity ≤ 1",
+        )?;
+        check(
+            "solver.newtonTolerance",
+            s.newton_tolerance,
+            s.newton_tolerance > 0.0 && s.newton_tolerance < 1.0,
+            "0 < solver.newtonTolerance < 1",
+        )?;
+        check(
+            "solver.explicitSafety",
+            s.explicit_safety,
+            s.explicit_safety > 0.0 && s.explicit_safety <= 1.0,
+            "0 < solver.explicitSafety ≤ 1",
+        )?;
+        check("gravity", self.gravity, self.gravity >= 0.0, "gravity ≥ 0 [m/s2]")?;
+        Ok(())
+    }
+}

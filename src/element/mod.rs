@@ -1,0 +1,1 @@
+//! element (in progress)

@@ -1,0 +1,1 @@
+//! Assembled model (in progress)

@@ -1,0 +1,2 @@
+//! tank (in progress)
+pub mod motion;
