@@ -1,0 +1,199 @@
+//! Exact-algebra checks of the brick: fast kernel against the reference kernel, forces
+//! against finite differences of their energies, tangents against finite differences of the
+//! forces, rigid motions free of force.
+
+use super::brick::{straight_box, BrickElement};
+use super::fluid::{internal_forces, internal_tangent, FluidMaterial};
+use super::reference::{bulk_dissipation, flatten, penalty_energy, reference_forces, viscous_dissipation};
+use super::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS};
+use crate::config::VolumetricRule;
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+/// Deterministic pseudo-random numbers in [−1, 1].
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+    fn matrix(&mut self, scale: f64) -> ElementCoordinates {
+        ElementCoordinates::from_fn(|_, _| scale * self.next())
+    }
+}
+
+const SIZE: [f64; 3] = [1.2, 0.8, 0.6];
+
+/// A curved reference element: a box with perturbed nodes and gradients.
+fn curved_element(quadrature: usize) -> (BrickElement, ElementCoordinates) {
+    let mut rng = Lcg(7);
+    let e0 = straight_box(SIZE) + rng.matrix(0.04);
+    (BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], SIZE, &e0, quadrature, true).expect("valid element"), e0)
+}
+
+fn material(rule: VolumetricRule, mu: f64, k: f64, c: f64) -> FluidMaterial {
+    FluidMaterial { viscosity: mu, bulk_modulus: k, bulk_viscosity: c, rule, include_viscous: mu > 0.0 }
+}
+
+const RULES: [VolumetricRule; 3] = [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation];
+
+fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
+    let den: f64 = a.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
+    num / den
+}
+
+#[test]
+fn rigid_translation_and_rotation_give_no_force() {
+    let (el, e0) = curved_element(3);
+    let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7) * Rotation3::from_axis_angle(&Vector3::x_axis(), -0.4);
+    let omega = Vector3::new(0.3, -1.1, 0.5);
+    let shift = Vector3::new(3.0, -2.0, 1.0);
+    let mut e = ElementCoordinates::zeros();
+    let mut edot = ElementCoordinates::zeros();
+    for a in 0..32 {
+        let v: Vector3<f64> = e0.column(a).into_owned();
+        let rv = rot * v;
+        let is_position = a % 4 == 0;
+        e.set_column(a, &(rv + if is_position { shift } else { Vector3::zeros() }));
+        // velocity field ṙ = V + ω × (r − R): positions get V + ω×(Rv), gradients ω×(R g)
+        edot.set_column(a, &(omega.cross(&rv) + if is_position { Vector3::new(1.0, 2.0, 3.0) } else { Vector3::zeros() }));
+    }
+    for rule in RULES {
+        let mat = material(rule, 0.5, 1e6, 1e4);
+        let f = internal_forces(&el, &mat, &e, &edot);
+        assert!(f.force.norm() < 1e-8, "{rule:?}: |Q| = {}", f.force.norm());
+    }
+}
+
+#[test]
+fn fast_kernel_matches_reference_kernel() {
+    for n in 2..=4 {
+        let (el, e0) = curved_element(n);
+        let mut rng = Lcg(11);
+        let e = e0 + rng.matrix(0.05);
+        let edot = rng.matrix(0.3);
+        for rule in RULES {
+            let mat = material(rule, 2.0e3, 1e6, 1e4);
+            let fast = internal_forces(&el, &mat, &e, &edot);
+            let slow = reference_forces(&el, &mat, &e, &edot);
+            let d = rel_diff(flatten(&fast.force).as_slice(), slow.as_slice());
+            assert!(d < 1e-12, "n {n} {rule:?}: relative difference {d}");
+            assert!((fast.energy - penalty_energy(&el, &mat, &e)).abs() <= 1e-12 * fast.energy.abs().max(1.0));
+        }
+    }
+}
+
+/// Central differences of a scalar function of the 96 coordinates.
+fn gradient_fd(f: impl Fn(&ElementCoordinates) -> f64, x: &ElementCoordinates, h: f64) -> Vec<f64> {
+    (0..ELEMENT_DOFS)
+        .map(|i| {
+            let mut p = *x;
+            let mut m = *x;
+            p[i] += h;
+            m[i] -= h;
+            (f(&p) - f(&m)) / (2.0 * h)
+        })
+        .collect()
+}
+
+#[test]
+fn penalty_force_is_gradient_of_its_energy() {
+    let (el, e0) = curved_element(3);
+    let mut rng = Lcg(5);
+    let e = e0 + rng.matrix(0.05);
+    let zero = ElementCoordinates::zeros();
+    for rule in RULES {
+        let mat = material(rule, 0.0, 1e6, 0.0);
+        let q = internal_forces(&el, &mat, &e, &zero).force;
+        let fd = gradient_fd(|x| penalty_energy(&el, &mat, x), &e, 1e-6);
+        let d = rel_diff(q.as_slice(), &fd);
+        assert!(d < 1e-6, "{rule:?}: {d}");
+    }
+}
+
+#[test]
+fn damping_forces_are_gradients_of_their_dissipation_functions() {
+    let (el, e0) = curved_element(3);
+    let mut rng = Lcg(9);
+    let e = e0 + rng.matrix(0.05);
+    let edot = rng.matrix(0.2);
+    for rule in RULES {
+        // bulk viscosity alone; the configuration must be undeformed in volume for the k term
+        // to vanish, so compare c-forces as differences with and without c.
+        let with_c = material(rule, 0.0, 1e6, 1e4);
+        let without_c = material(rule, 0.0, 1e6, 0.0);
+        let q = internal_forces(&el, &with_c, &e, &edot).force - internal_forces(&el, &without_c, &e, &edot).force;
+        let fd = gradient_fd(|v| bulk_dissipation(&el, &with_c, &e, v), &edot, 1e-6);
+        let d = rel_diff(q.as_slice(), &fd);
+        assert!(d < 1e-6, "{rule:?} bulk viscosity: {d}");
+    }
+    let visc = material(VolumetricRule::Full, 3.0, 1e6, 0.0);
+    let no_visc = material(VolumetricRule::Full, 0.0, 1e6, 0.0);
+    let q = internal_forces(&el, &visc, &e, &edot).force - internal_forces(&el, &no_visc, &e, &edot).force;
+    let fd = gradient_fd(|v| viscous_dissipation(&el, &visc, &e, v), &edot, 1e-6);
+    let d = rel_diff(q.as_slice(), &fd);
+    assert!(d < 1e-6, "viscous: {d}");
+}
+
+fn matrix_fd(f: impl Fn(&ElementCoordinates) -> ElementCoordinates, x: &ElementCoordinates, h: f64) -> ElementMatrix {
+    let mut m = ElementMatrix::zeros();
+    for j in 0..ELEMENT_DOFS {
+        let mut p = *x;
+        let mut q = *x;
+        p[j] += h;
+        q[j] -= h;
+        let col = (f(&p) - f(&q)) / (2.0 * h);
+        for i in 0..ELEMENT_DOFS {
+            m[(i, j)] = col[i];
+        }
+    }
+    m
+}
+
+#[test]
+fn tangents_match_finite_differences_of_the_force() {
+    let (el, e0) = curved_element(3);
+    let mut rng = Lcg(21);
+    let e = e0 + rng.matrix(0.05);
+    let edot = rng.matrix(0.3);
+    for rule in RULES {
+        for mu in [0.0, 50.0] {
+            let mat = material(rule, mu, 1e6, 1e4);
+            let mut k = ElementMatrix::zeros();
+            let mut c = ElementMatrix::zeros();
+            internal_tangent(&el, &mat, &e, &edot, &mut k, &mut c);
+            let k_fd = matrix_fd(|x| internal_forces(&el, &mat, x, &edot).force, &e, 1e-6);
+            let c_fd = matrix_fd(|v| internal_forces(&el, &mat, &e, v).force, &edot, 1e-4);
+            let dk = (k - k_fd).norm() / k_fd.norm();
+            let dc = (c - c_fd).norm() / c_fd.norm();
+            assert!(dk < 1e-6, "{rule:?} mu {mu}: stiffness {dk}");
+            assert!(dc < 1e-6, "{rule:?} mu {mu}: damping {dc}");
+        }
+    }
+}
+
+/// The hydrostatic prestress state: J = 1 − ρg(H − Z)/k is reproduced exactly by a field
+/// z = Z − ρg(HZ − Z²/2)/k, quadratic in Z (method.md §3).
+#[test]
+fn hydrostatic_compression_is_representable() {
+    let size = [1.0, 1.0, 1.0];
+    let el = BrickElement::new([0; 8], size, &straight_box(size), 4, false).unwrap();
+    let beta = 0.01; // ρg/k
+    let height = 1.0;
+    let mut e = straight_box(size);
+    for (k, corner) in super::NODE_CORNERS.iter().enumerate() {
+        let z = corner[2] as f64;
+        e[(2, 4 * k)] = z - beta * (height * z - 0.5 * z * z);
+        e[(2, 4 * k + 3)] = 1.0 - beta * (height - z);
+    }
+    let zero = ElementCoordinates::zeros();
+    for p in &el.points {
+        let f: Matrix3<f64> = e * p.gradient;
+        let _ = (f, &zero);
+    }
+    let mat = material(VolumetricRule::Full, 0.0, 1.0, 0.0);
+    let forces = internal_forces(&el, &mat, &e, &zero);
+    // volume = ∫(1 − β(H − Z)) = 1 − β/2
+    assert!((forces.volume - (1.0 - 0.5 * beta)).abs() < 1e-14);
+    assert!((forces.min_jacobian - (1.0 - beta * (1.0 - 0.0694318442029737))).abs() < 1e-9);
+}
