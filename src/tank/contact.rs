@@ -1,0 +1,221 @@
+//! Penalty contact between a liquid sample point and the moving tank wall (paper eq. 19–25).
+//!
+//! The point r_p (world) is taken to the tank frame (eq. 21, with eq. 20 corrected to a
+//! position): u = Aᵀ(r_p − R), u̇ = Aᵀ(ṙ_p − Ṙ) + Ȧᵀ(r_p − R). For each penetrated wall
+//! (depth δ, outward normal ν, see [`super::TankShape`]) the point carries the normal force
+//! (paper eq. 19, per unit area, times the point's tributary area A):
+//!
+//! ```text
+//! φ = A [K δ^{3/2} (1 + χ δ̇) + C δ̇|δ̇|],  φ ≥ 0 (no adhesion),  δ̇ = ν·u̇
+//! f = −φ ν − μ_f φ v_t / √(|v_t|² + v_s²),  v_t = u̇ − (ν·u̇) ν   (on the liquid, tank frame)
+//! ```
+//!
+//! K δ^{3/2} derives from the energy A K δ^{5/2}/(5/2); C δ̇|δ̇| is the paper's damping and
+//! Hunt–Crossley's χ K δ^{3/2} δ̇ is the option that damps chatter (method.md §4). Friction is
+//! Coulomb's, regularized below the slip speed v_s; μ_f = 0 by default.
+//! The force on the tank is −A f at the wall point r_p − δ ν (eq. 24–25).
+//!
+//! Tangent (tank frame), with H = ∇²δ = ∂ν/∂u and ∂δ̇/∂u = H u̇:
+//! ∂f_n/∂u = −φ_δ ν νᵀ − φ_δ̇ ν (H u̇)ᵀ − φ H,  ∂f_n/∂u̇ = −φ_δ̇ ν νᵀ, and the friction
+//! terms by the chain rule through φ, ν and v_t. In the world: ∂f_w/∂r = A(∂f/∂u Aᵀ +
+//! ∂f/∂u̇ Ȧᵀ), ∂f_w/∂ṙ = A ∂f/∂u̇ Aᵀ.
+
+use super::motion::TankKinematics;
+use super::{Penetration, TankShape};
+use nalgebra::{Matrix3, Vector3};
+
+/// The contact law's coefficients (per unit area; see `config::ContactParameters`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// K [Pa/m^1.5].
+    pub stiffness: f64,
+    /// C [Pa·s²/m²].
+    pub damping: f64,
+    /// χ [s/m].
+    pub hunt_crossley: f64,
+    /// μ_f [1].
+    pub friction: f64,
+    /// v_s [m/s].
+    pub slip_speed: f64,
+}
+
+/// The contact of one sample point with one wall.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointContact {
+    /// Force on the liquid at the point, world frame [N].
+    pub force: Vector3<f64>,
+    /// Where the equal and opposite force acts on the tank (the wall point), world [m].
+    pub wall_point: Vector3<f64>,
+    /// Penetration δ [m].
+    pub depth: f64,
+    /// Contact energy A K δ^{5/2}/(5/2) [J].
+    pub energy: f64,
+    /// ∂force/∂r_p (world).
+    pub stiffness: Matrix3<f64>,
+    /// ∂force/∂ṙ_p (world).
+    pub damping: Matrix3<f64>,
+}
+
+impl ContactLaw {
+    /// Normal pressure φ/A and its partial derivatives by δ and δ̇ (before the clamp).
+    fn normal_pressure(&self, depth: f64, rate: f64) -> (f64, f64, f64) {
+        let d15 = depth * depth.sqrt();
+        let elastic = self.stiffness * d15;
+        let p = elastic * (1.0 + self.hunt_crossley * rate) + self.damping * rate * rate.abs();
+        let p_depth = 1.5 * self.stiffness * depth.sqrt() * (1.0 + self.hunt_crossley * rate);
+        let p_rate = elastic * self.hunt_crossley + 2.0 * self.damping * rate.abs();
+        (p, p_depth, p_rate)
+    }
+
+    /// Contacts of a sample point of tributary area `area` at r (velocity ṙ) with the tank
+    /// walls; the tangents are computed when `with_tangent`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn point_contacts(
+        &self,
+        shape: &TankShape,
+        tank: &TankKinematics,
+        area: f64,
+        r: &Vector3<f64>,
+        rdot: &Vector3<f64>,
+        with_tangent: bool,
+        walls: &mut Vec<Penetration>,
+        out: &mut Vec<PointContact>,
+    ) {
+        out.clear();
+        let at = tank.rotation.transpose();
+        let rel = r - tank.position;
+        let u = at * rel;
+        shape.penetrations(&u, walls);
+        if walls.is_empty() {
+            return;
+        }
+        let adot_t = tank.rotation_rate().transpose();
+        let udot = at * (rdot - tank.velocity) + adot_t * rel;
+        for wall in walls.iter() {
+            let nu = wall.normal;
+            let rate = nu.dot(&udot);
+            let (p, p_d, p_r) = self.normal_pressure(wall.depth, rate);
+            let energy = area * self.stiffness * wall.depth.powf(2.5) / 2.5;
+            let wall_point = tank.position + tank.rotation * (u - wall.depth * nu);
+            if p <= 0.0 {
+                out.push(PointContact {
+                    force: Vector3::zeros(),
+                    wall_point,
+                    depth: wall.depth,
+                    energy,
+                    stiffness: Matrix3::zeros(),
+                    damping: Matrix3::zeros(),
+                });
+                continue;
+            }
+            let phi = area * p;
+            let (phi_d, phi_r) = (area * p_d, area * p_r);
+            let mut f = -phi * nu;
+            let vt = udot - rate * nu;
+            let s = (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt();
+            if self.friction > 0.0 {
+                f -= self.friction * phi * vt / s;
+            }
+            let (mut k_u, mut k_udot) = (Matrix3::zeros(), Matrix3::zeros());
+            if with_tangent {
+                let h = wall.hessian;
+                let drate_du = h * udot; // ∂δ̇/∂u (H symmetric)
+                let dphi_du = phi_d * nu + phi_r * drate_du;
+                let dphi_dudot = phi_r * nu;
+                k_u = -nu * dphi_du.transpose() - phi * h;
+                k_udot = -nu * dphi_dudot.transpose();
+                if self.friction > 0.0 {
+                    let mu = self.friction;
+                    let proj = Matrix3::identity() - nu * nu.transpose();
+                    // ∂v_t/∂u̇ = P; ∂v_t/∂u = −(ν (H u̇)ᵀ + δ̇ H)
+                    let dvt_du = -(nu * drate_du.transpose() + rate * h);
+                    let dir = vt / s;
+                    let ddir_dvt = (Matrix3::identity() - dir * dir.transpose()) / s;
+                    k_u -= mu * (dir * dphi_du.transpose() + phi * ddir_dvt * dvt_du);
+                    k_udot -= mu * (dir * dphi_dudot.transpose() + phi * ddir_dvt * proj);
+                }
+            }
+            let a = tank.rotation;
+            out.push(PointContact {
+                force: a * f,
+                wall_point,
+                depth: wall.depth,
+                energy,
+                stiffness: a * (k_u * at + k_udot * adot_t),
+                damping: a * k_udot * at,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinematics() -> TankKinematics {
+        TankKinematics::from_channels(&[0.3, -0.2, 0.1, 0.05, -0.03, 0.2], &[0.5, 1.0, -0.2, 0.3, 0.1, -0.4])
+    }
+
+    fn total_force(law: &ContactLaw, shape: &TankShape, r: &Vector3<f64>, v: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
+        let (mut walls, mut out) = (Vec::new(), Vec::new());
+        law.point_contacts(shape, &kinematics(), 0.7, r, v, true, &mut walls, &mut out);
+        out.iter().fold((Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros()), |acc, c| {
+            (acc.0 + c.force, acc.1 + c.stiffness, acc.2 + c.damping)
+        })
+    }
+
+    /// The contact tangents agree with central differences of the contact force, for every
+    /// wall and with all damping and friction terms on.
+    #[test]
+    fn contact_tangent_matches_finite_differences() {
+        let law = ContactLaw { stiffness: 1e8, damping: 3e5, hunt_crossley: 0.4, friction: 0.3, slip_speed: 0.05 };
+        let kin = kinematics();
+        for (a, local) in [(0.0, Vector3::new(1.0, 0.9, -1.12)), (0.0, Vector3::new(6.01, 0.2, -0.5)), (0.5, Vector3::new(6.3, 0.7, -1.15))] {
+            let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: a };
+            let r = kin.position + kin.rotation * local;
+            let v = kin.velocity + kin.angular_velocity.cross(&(r - kin.position)) + Vector3::new(0.02, -0.04, 0.03);
+            let (f, k, c) = total_force(&law, &shape, &r, &v);
+            assert!(f.norm() > 0.0);
+            let (h, hv) = (1e-7, 1e-6);
+            for j in 0..3 {
+                let mut rp = r;
+                let mut rm = r;
+                rp[j] += h;
+                rm[j] -= h;
+                let fd = (total_force(&law, &shape, &rp, &v).0 - total_force(&law, &shape, &rm, &v).0) / (2.0 * h);
+                assert!((fd - k.column(j)).norm() < 1e-5 * k.norm(), "a {a}: dF/dr{j} {fd:?} vs {:?}", k.column(j));
+                let mut vp = v;
+                let mut vm = v;
+                vp[j] += hv;
+                vm[j] -= hv;
+                let fd = (total_force(&law, &shape, &r, &vp).0 - total_force(&law, &shape, &r, &vm).0) / (2.0 * hv);
+                assert!((fd - c.column(j)).norm() < 1e-5 * c.norm().max(1.0), "a {a}: dF/dv{j}");
+            }
+        }
+    }
+
+    /// The elastic contact force is minus the gradient of the contact energy.
+    #[test]
+    fn elastic_force_is_gradient_of_contact_energy() {
+        let law = ContactLaw { stiffness: 1e8, damping: 0.0, hunt_crossley: 0.0, friction: 0.0, slip_speed: 1e-3 };
+        let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: 0.5 };
+        let tank = TankKinematics::at_rest(&[0.0, 0.0, 0.0, 0.1, 0.0, 0.0]);
+        let energy = |r: &Vector3<f64>| {
+            let (mut w, mut out) = (Vec::new(), Vec::new());
+            law.point_contacts(&shape, &tank, 0.7, r, &Vector3::zeros(), false, &mut w, &mut out);
+            out.iter().map(|c| c.energy).sum::<f64>()
+        };
+        let r = tank.rotation * Vector3::new(6.2, 0.6, -1.2);
+        let (mut w, mut out) = (Vec::new(), Vec::new());
+        law.point_contacts(&shape, &tank, 0.7, &r, &Vector3::zeros(), false, &mut w, &mut out);
+        let h = 1e-7;
+        for j in 0..3 {
+            let mut p = r;
+            let mut m = r;
+            p[j] += h;
+            m[j] -= h;
+            let fd = -(energy(&p) - energy(&m)) / (2.0 * h);
+            assert!((fd - out[0].force[j]).abs() < 1e-6 * out[0].force.norm());
+        }
+    }
+}
