@@ -39,6 +39,12 @@ pub struct LiquidParameters {
     /// Penalty bulk viscosity c of the velocity-level energy ½cJ̇² per unit reference volume
     /// [Pa·s] (`liquid.bulkViscosity`, default 1e4, the paper's c_TD).
     pub bulk_viscosity: f64,
+    /// Shear stabilization modulus G [Pa] (`liquid.shearStabilization`): a weak deviatoric
+    /// elastic energy G|dev E|² per unit reference volume. A shear-free penalty fluid has
+    /// "vortical" modes of zero stiffness, and the discretization turns some of them slightly
+    /// unstable at the hydrostatic state (an e-folding time of seconds); G holds them. It
+    /// stiffens sloshing by about G/(ρ g h): see docs/accuracy.md for its measured effect.
+    pub shear_stabilization: f64,
 }
 
 /// Liquid–wall contact law (paper eq. 19), per unit reference area of the liquid's boundary:
@@ -176,6 +182,7 @@ impl Default for SimulationConfig {
                 viscosity: 9.3e-4,
                 bulk_modulus: 1.0e6,
                 bulk_viscosity: 1.0e4,
+                shear_stabilization: 10.0,
             },
             contact: ContactParameters {
                 stiffness: 1.0e8,
@@ -183,13 +190,13 @@ impl Default for SimulationConfig {
                 hunt_crossley: 0.0,
                 friction: 0.0,
                 friction_slip_speed: 1.0e-3,
-                points_per_edge: 3,
+                points_per_edge: 5,
             },
             mesh: MeshParameters { nx: 2, ny: 2, nz: 2 },
             solver: SolverParameters {
-                method: IntegratorKind::Explicit,
+                method: IntegratorKind::Implicit,
                 max_step: 0.01,
-                quadrature: 3,
+                quadrature: 4,
                 volumetric_rule: VolumetricRule::Full,
                 rho_infinity: 0.8,
                 newton_tolerance: 1.0e-8,
@@ -262,6 +269,12 @@ impl SimulationConfig {
         check("liquid.density", q.density, q.density > 0.0, "liquid.density > 0 [kg/m3]")?;
         check("liquid.viscosity", q.viscosity, q.viscosity >= 0.0, "liquid.viscosity ≥ 0 [Pa.s]")?;
         check("liquid.bulkModulus", q.bulk_modulus, q.bulk_modulus > 0.0, "liquid.bulkModulus > 0 [Pa]")?;
+        check(
+            "liquid.shearStabilization",
+            q.shear_stabilization,
+            q.shear_stabilization >= 0.0,
+            "liquid.shearStabilization ≥ 0 [Pa]",
+        )?;
         check(
             "liquid.bulkViscosity",
             q.bulk_viscosity,

@@ -1,1 +1,152 @@
-//! Dense and banded linear algebra helpers (in progress)
+//! Linear algebra the solver needs beyond nalgebra: a banded Cholesky factorization of the
+//! symmetric positive definite scalar mass matrix M̄ (factorized once; every step solves
+//! with 3 right-hand sides, one per component, since M = M̄ ⊗ I3).
+//!
+//! The mesh numbers nodes so that M̄ has a bandwidth of about 4 (ny+1)(nz+1) + 4; the band
+//! factorization costs n b² and each solve 4 n b instead of n³/3 and 2n².
+
+use nalgebra::DMatrix;
+
+/// L Lᵀ of a symmetric positive definite band matrix.
+#[derive(Clone, Debug)]
+pub struct SymmetricBandedCholesky {
+    n: usize,
+    bandwidth: usize,
+    /// The matrix's lower band, row-major: a[i (b+1) + (j − i + b)] for i − b ≤ j ≤ i.
+    matrix: Vec<f64>,
+    /// The factor's lower band, same layout.
+    factor: Vec<f64>,
+}
+
+impl SymmetricBandedCholesky {
+    /// Assembles (summing duplicates) from (row, column, value) entries of the full symmetric
+    /// matrix and factorizes; None if not positive definite.
+    pub fn from_entries(n: usize, entries: &[(usize, usize, f64)]) -> Option<Self> {
+        let bandwidth = entries.iter().map(|(i, j, _)| i.abs_diff(*j)).max().unwrap_or(0);
+        let w = bandwidth + 1;
+        let mut matrix = vec![0.0; n * w];
+        for &(i, j, v) in entries {
+            if j <= i {
+                matrix[i * w + (j + bandwidth - i)] += v;
+            }
+        }
+        let mut chol = SymmetricBandedCholesky { n, bandwidth, factor: matrix.clone(), matrix };
+        chol.factorize().then_some(chol)
+    }
+
+    /// Bandwidth b.
+    pub fn bandwidth(&self) -> usize {
+        self.bandwidth
+    }
+
+    #[inline]
+    fn idx(&self, i: usize, j: usize) -> usize {
+        i * (self.bandwidth + 1) + (j + self.bandwidth - i)
+    }
+
+    fn factorize(&mut self) -> bool {
+        let b = self.bandwidth;
+        for i in 0..self.n {
+            let lo = i.saturating_sub(b);
+            for j in lo..=i {
+                let mut sum = self.factor[self.idx(i, j)];
+                let kmin = lo.max(j.saturating_sub(b));
+                for k in kmin..j {
+                    sum -= self.factor[self.idx(i, k)] * self.factor[self.idx(j, k)];
+                }
+                if i == j {
+                    if !(sum > 0.0) {
+                        return false;
+                    }
+                    let id = self.idx(i, i);
+                    self.factor[id] = sum.sqrt();
+                } else {
+                    let id = self.idx(i, j);
+                    self.factor[id] = sum / self.factor[self.idx(j, j)];
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves A X = B in place for an n×k matrix B.
+    pub fn solve_in_place(&self, rhs: &mut DMatrix<f64>) {
+        let b = self.bandwidth;
+        for c in 0..rhs.ncols() {
+            let mut col = rhs.column_mut(c);
+            for i in 0..self.n {
+                let mut s = col[i];
+                for k in i.saturating_sub(b)..i {
+                    s -= self.factor[self.idx(i, k)] * col[k];
+                }
+                col[i] = s / self.factor[self.idx(i, i)];
+            }
+            for i in (0..self.n).rev() {
+                let mut s = col[i];
+                for k in (i + 1)..(i + b + 1).min(self.n) {
+                    s -= self.factor[self.idx(k, i)] * col[k];
+                }
+                col[i] = s / self.factor[self.idx(i, i)];
+            }
+        }
+    }
+
+    /// A X for an n×k matrix X.
+    pub fn multiply(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        let b = self.bandwidth;
+        let mut out = DMatrix::zeros(self.n, x.ncols());
+        for c in 0..x.ncols() {
+            for i in 0..self.n {
+                let mut s = 0.0;
+                for j in i.saturating_sub(b)..=i {
+                    let a = self.matrix[self.idx(i, j)];
+                    s += a * x[(j, c)];
+                    if j != i {
+                        out[(j, c)] += a * x[(i, c)];
+                    }
+                }
+                out[(i, c)] += s;
+            }
+        }
+        out
+    }
+
+    /// The matrix entry (i, j).
+    pub fn entry(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if j <= i { (i, j) } else { (j, i) };
+        if i - j > self.bandwidth { 0.0 } else { self.matrix[self.idx(i, j)] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn banded_cholesky_solves_and_multiplies() {
+        let n = 12;
+        let mut entries = Vec::new();
+        for i in 0..n {
+            entries.push((i, i, 4.0 + i as f64));
+            for d in 1..=3 {
+                if i + d < n {
+                    let v = 0.3 / d as f64;
+                    entries.push((i, i + d, v));
+                    entries.push((i + d, i, v));
+                }
+            }
+        }
+        let chol = SymmetricBandedCholesky::from_entries(n, &entries).unwrap();
+        assert_eq!(chol.bandwidth(), 3);
+        let x = DMatrix::from_fn(n, 3, |i, j| (i as f64 * 0.7 - j as f64).sin());
+        let ax = chol.multiply(&x);
+        let mut dense = DMatrix::zeros(n, n);
+        for &(i, j, v) in &entries {
+            dense[(i, j)] += v;
+        }
+        assert!((&dense * &x - &ax).norm() < 1e-12);
+        let mut y = ax.clone();
+        chol.solve_in_place(&mut y);
+        assert!((y - x).norm() < 1e-12);
+    }
+}

@@ -1,1 +1,381 @@
-//! Assembled model (in progress)
+//! The assembled liquid–tank system: global forces, tangents and measured quantities.
+//!
+//! Coordinates are stored as a 3×n matrix X (n = 4 × nodes scalar DOFs, column 4·node + m),
+//! whose column-major memory is the DOF vector with index 3a + i. The equation of motion is
+//! (paper eq. 18, assembled)
+//!
+//! ```text
+//! M̄ Ẍᵀ = Q(X, Ẋ, t)ᵀ,   Q = Q_gravity + Q_contact − Q_internal,
+//! ```
+//!
+//! with the constant scalar mass matrix M̄ (M = M̄ ⊗ I3, method.md §2), factorized once.
+
+use crate::config::{SimulationConfig, VolumetricRule};
+use crate::element::brick::{mass_integrals, BrickElement};
+use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
+use crate::element::quadrature::gauss_legendre_01;
+use crate::element::shape::shape_values;
+use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
+use crate::linalg::SymmetricBandedCholesky;
+use crate::mesh::{LiquidMesh, Side};
+use crate::tank::contact::{ContactLaw, PointContact};
+use crate::tank::motion::TankKinematics;
+use crate::tank::{Penetration, TankShape};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+
+/// A contact sample point on the liquid's boundary.
+#[derive(Clone, Debug)]
+pub struct ContactSample {
+    pub element: usize,
+    /// Shape-function values at the point.
+    pub shape: [f64; SHAPE_FUNCTIONS],
+    /// Tributary reference area [m²].
+    pub area: f64,
+}
+
+/// Everything one force evaluation yields.
+#[derive(Clone, Debug)]
+pub struct ForceEvaluation {
+    /// Q = Q_gravity + Q_contact − Q_internal (3×n).
+    pub total: DMatrix<f64>,
+    /// Force of the liquid on the tank, world [N].
+    pub force_on_tank: Vector3<f64>,
+    /// Its moment about the tank origin, world [N·m].
+    pub moment_on_tank: Vector3<f64>,
+    /// Penalty energy [J].
+    pub penalty_energy: f64,
+    /// Contact energy [J].
+    pub contact_energy: f64,
+    /// ∫J dV0 [m³].
+    pub volume: f64,
+    /// min J over the quadrature points.
+    pub min_jacobian: f64,
+    /// Largest penetration [m].
+    pub max_penetration: f64,
+}
+
+/// The assembled model.
+pub struct Model {
+    pub mesh: LiquidMesh,
+    pub elements: Vec<BrickElement>,
+    pub material: FluidMaterial,
+    pub samples: Vec<ContactSample>,
+    pub shape: TankShape,
+    pub law: ContactLaw,
+    /// Factorized scalar mass matrix M̄ (n×n).
+    pub mass: SymmetricBandedCholesky,
+    /// m_a = ∫ρ s_a dV0 per scalar DOF (gravity m ⊗ g; centroid Σ m_a X_a / m).
+    pub first_moment: Vec<f64>,
+    /// Liquid mass [kg].
+    pub total_mass: f64,
+    /// Reference volume [m³].
+    pub reference_volume: f64,
+    /// Gravity vector, world [m/s²].
+    pub gravity: Vector3<f64>,
+}
+
+/// Why a model cannot be built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelError(pub String);
+
+impl Model {
+    /// Meshes the liquid and precomputes every constant of the model.
+    pub fn new(config: &SimulationConfig) -> Result<Self, ModelError> {
+        let mesh = LiquidMesh::new(&config.tank, config.fill_height, &config.mesh);
+        let rho = config.liquid.density;
+        let n = 4 * mesh.node_count();
+        let mut elements = Vec::with_capacity(mesh.elements.len());
+        let mut first_moment = vec![0.0; n];
+        let with_reduced = config.solver.volumetric_rule == VolumetricRule::Reduced;
+        let mut mass_entries = Vec::new();
+        for (e, el) in mesh.elements.iter().enumerate() {
+            let reference = mesh.element_reference(e);
+            let brick = BrickElement::new(el.nodes, el.size, &reference, config.solver.quadrature, with_reduced)
+                .map_err(|d| ModelError(format!("element {e} has det J0 = {} at {:?}", d.det_j0, d.natural_coordinates)))?;
+            let (m_el, first) = mass_integrals(&reference, el.size, rho);
+            for a in 0..SHAPE_FUNCTIONS {
+                let ga = global_scalar(&brick, a);
+                first_moment[ga] += first[a];
+                for b in 0..SHAPE_FUNCTIONS {
+                    mass_entries.push((ga, global_scalar(&brick, b), m_el[(a, b)]));
+                }
+            }
+            elements.push(brick);
+        }
+        let mass = SymmetricBandedCholesky::from_entries(n, &mass_entries)
+            .ok_or_else(|| ModelError("the mass matrix is not positive definite".into()))?;
+        let total_mass: f64 = (0..mesh.node_count()).map(|k| first_moment[4 * k]).sum();
+        let reference_volume = total_mass / rho;
+        let samples = contact_samples(&mesh, config.contact.points_per_edge);
+        let material = FluidMaterial {
+            viscosity: config.liquid.viscosity,
+            bulk_modulus: config.liquid.bulk_modulus,
+            bulk_viscosity: config.liquid.bulk_viscosity,
+            rule: config.solver.volumetric_rule,
+            shear_modulus: config.liquid.shear_stabilization,
+            include_viscous: config.liquid.viscosity > 0.0,
+        };
+        Ok(Model {
+            mesh,
+            elements,
+            material,
+            samples,
+            shape: TankShape {
+                radius: config.tank.radius,
+                half_length: 0.5 * config.tank.cylinder_length,
+                head_depth: config.tank.head_depth,
+            },
+            law: ContactLaw {
+                stiffness: config.contact.stiffness,
+                damping: config.contact.damping,
+                hunt_crossley: config.contact.hunt_crossley,
+                friction: config.contact.friction,
+                slip_speed: config.contact.friction_slip_speed,
+            },
+            mass,
+            first_moment,
+            total_mass,
+            reference_volume,
+            gravity: Vector3::new(0.0, 0.0, -config.gravity),
+        })
+    }
+
+    /// Number of scalar DOFs n (4 per node); the state has 3n numbers.
+    pub fn scalar_dofs(&self) -> usize {
+        self.first_moment.len()
+    }
+
+    /// Reference coordinates (tank frame) as a 3×n state.
+    pub fn reference_state(&self) -> DMatrix<f64> {
+        let mut x = DMatrix::zeros(3, self.scalar_dofs());
+        for (k, node) in self.mesh.nodes.iter().enumerate() {
+            for m in 0..4 {
+                set_column3(&mut x, 4 * k + m, &node[m]);
+            }
+        }
+        x
+    }
+
+    /// Gathers the element coordinates ē (3×32) of element e from a global state.
+    pub fn gather(&self, e: usize, x: &DMatrix<f64>) -> ElementCoordinates {
+        let mut out = ElementCoordinates::zeros();
+        for a in 0..SHAPE_FUNCTIONS {
+            out.set_column(a, &column3(x, global_scalar(&self.elements[e], a)));
+        }
+        out
+    }
+
+    /// Liquid centroid Σ m_a X_a / m (world) [m].
+    pub fn centroid(&self, x: &DMatrix<f64>) -> Vector3<f64> {
+        let mut c = Vector3::zeros();
+        for (a, m) in self.first_moment.iter().enumerate() {
+            if *m != 0.0 {
+                c += *m * column3(x, a);
+            }
+        }
+        c / self.total_mass
+    }
+
+    /// Kinetic energy ½ Σ_i v_iᵀ M̄ v_i [J].
+    pub fn kinetic_energy(&self, v: &DMatrix<f64>) -> f64 {
+        let vt = v.transpose();
+        let mv = self.mass.multiply(&vt);
+        0.5 * vt.component_mul(&mv).sum()
+    }
+
+    /// Solves M̄ Aᵀ = Qᵀ: the accelerations of a force (3×n).
+    pub fn accelerations(&self, q: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut rhs = q.transpose();
+        self.mass.solve_in_place(&mut rhs);
+        rhs.transpose()
+    }
+
+    /// Evaluates every force at state (X, Ẋ) with the tank at `tank`.
+    pub fn forces(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> ForceEvaluation {
+        let n = self.scalar_dofs();
+        let mut total = DMatrix::zeros(3, n);
+        for (a, m) in self.first_moment.iter().enumerate() {
+            for i in 0..3 {
+                total[(i, a)] = m * self.gravity[i];
+            }
+        }
+        let mut eval = ForceEvaluation {
+            total,
+            force_on_tank: Vector3::zeros(),
+            moment_on_tank: Vector3::zeros(),
+            penalty_energy: 0.0,
+            contact_energy: 0.0,
+            volume: 0.0,
+            min_jacobian: f64::INFINITY,
+            max_penetration: 0.0,
+        };
+        for (e, brick) in self.elements.iter().enumerate() {
+            let ex = self.gather(e, x);
+            let ev = self.gather(e, v);
+            let f = internal_forces(brick, &self.material, &ex, &ev);
+            eval.penalty_energy += f.energy;
+            eval.volume += f.volume;
+            eval.min_jacobian = eval.min_jacobian.min(f.min_jacobian);
+            for a in 0..SHAPE_FUNCTIONS {
+                let g = global_scalar(brick, a);
+                for i in 0..3 {
+                    eval.total[(i, g)] -= f.force[(i, a)];
+                }
+            }
+        }
+        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
+        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
+        for s in &self.samples {
+            let brick = &self.elements[s.element];
+            let (r, rdot) = self.sample_point(brick, s, x, v);
+            self.law.point_contacts(&self.shape, tank, s.area, &r, &rdot, false, &mut walls, &mut contacts);
+            for c in &contacts {
+                eval.max_penetration = eval.max_penetration.max(c.depth);
+                eval.contact_energy += c.energy;
+                eval.force_on_tank -= c.force;
+                eval.moment_on_tank -= (c.wall_point - tank.position).cross(&c.force);
+                for a in 0..SHAPE_FUNCTIONS {
+                    if s.shape[a] != 0.0 {
+                        let g = global_scalar(brick, a);
+                        for i in 0..3 {
+                            eval.total[(i, g)] += s.shape[a] * c.force[i];
+                        }
+                    }
+                }
+            }
+        }
+        eval
+    }
+
+    fn sample_point(
+        &self,
+        brick: &BrickElement,
+        s: &ContactSample,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let mut r = Vector3::zeros();
+        let mut rdot = Vector3::zeros();
+        for a in 0..SHAPE_FUNCTIONS {
+            let g = global_scalar(brick, a);
+            r += s.shape[a] * column3(x, g);
+            rdot += s.shape[a] * column3(v, g);
+        }
+        (r, rdot)
+    }
+
+    /// The tangent of −Q: stiffness K = −∂Q/∂X and damping C = −∂Q/∂Ẋ, dense 3n×3n in the
+    /// DOF order 3a + i.
+    pub fn tangent(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> (DMatrix<f64>, DMatrix<f64>) {
+        let dofs = 3 * self.scalar_dofs();
+        let mut k_global = DMatrix::zeros(dofs, dofs);
+        let mut c_global = DMatrix::zeros(dofs, dofs);
+        let mut k_el = Box::new(ElementMatrix::zeros());
+        let mut c_el = Box::new(ElementMatrix::zeros());
+        for (e, brick) in self.elements.iter().enumerate() {
+            let ex = self.gather(e, x);
+            let ev = self.gather(e, v);
+            internal_tangent(brick, &self.material, &ex, &ev, &mut k_el, &mut c_el);
+            for a in 0..SHAPE_FUNCTIONS {
+                let ga = global_scalar(brick, a);
+                for b in 0..SHAPE_FUNCTIONS {
+                    let gb = global_scalar(brick, b);
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            k_global[(3 * ga + i, 3 * gb + j)] += k_el[(3 * a + i, 3 * b + j)];
+                            c_global[(3 * ga + i, 3 * gb + j)] += c_el[(3 * a + i, 3 * b + j)];
+                        }
+                    }
+                }
+            }
+        }
+        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
+        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
+        for s in &self.samples {
+            let brick = &self.elements[s.element];
+            let (r, rdot) = self.sample_point(brick, s, x, v);
+            self.law.point_contacts(&self.shape, tank, s.area, &r, &rdot, true, &mut walls, &mut contacts);
+            for c in &contacts {
+                add_point_tangent(&mut k_global, brick, &s.shape, &c.stiffness);
+                add_point_tangent(&mut c_global, brick, &s.shape, &c.damping);
+            }
+        }
+        (k_global, c_global)
+    }
+}
+
+/// Adds −s sᵀ ⊗ T of a point force's derivative T to a tangent of −Q.
+fn add_point_tangent(m: &mut DMatrix<f64>, brick: &BrickElement, shape: &[f64; SHAPE_FUNCTIONS], t: &Matrix3<f64>) {
+    for a in 0..SHAPE_FUNCTIONS {
+        if shape[a] == 0.0 {
+            continue;
+        }
+        let ga = global_scalar(brick, a);
+        for b in 0..SHAPE_FUNCTIONS {
+            if shape[b] == 0.0 {
+                continue;
+            }
+            let gb = global_scalar(brick, b);
+            let w = shape[a] * shape[b];
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[(3 * ga + i, 3 * gb + j)] -= w * t[(i, j)];
+                }
+            }
+        }
+    }
+}
+
+/// Column a of a 3×n state as a vector.
+#[inline]
+pub fn column3(x: &DMatrix<f64>, a: usize) -> Vector3<f64> {
+    Vector3::new(x[(0, a)], x[(1, a)], x[(2, a)])
+}
+
+/// Sets column a of a 3×n state.
+#[inline]
+pub fn set_column3(x: &mut DMatrix<f64>, a: usize, v: &Vector3<f64>) {
+    for i in 0..3 {
+        x[(i, a)] = v[i];
+    }
+}
+
+/// Global scalar DOF of shape function a of an element: 4·node + m.
+#[inline]
+pub fn global_scalar(brick: &BrickElement, a: usize) -> usize {
+    4 * brick.nodes[a / 4] + a % 4
+}
+
+/// n×n Gauss points on every boundary face, with their tributary reference areas.
+fn contact_samples(mesh: &LiquidMesh, per_edge: usize) -> Vec<ContactSample> {
+    let (pts, wts) = gauss_legendre_01(per_edge);
+    let mut samples = Vec::new();
+    for face in mesh.boundary_faces() {
+        let el = &mesh.elements[face.element];
+        let reference = mesh.element_reference(face.element);
+        let (axis, value) = face.side.axis_and_value();
+        let (s_axis, t_axis) = match face.side {
+            Side::UMin | Side::UMax => (1, 2),
+            Side::VMin | Side::VMax => (0, 2),
+            Side::WMin | Side::WMax => (0, 1),
+        };
+        for (ps, ws) in pts.iter().zip(&wts) {
+            for (pt, wt) in pts.iter().zip(&wts) {
+                let mut xi = [0.0; 3];
+                xi[axis] = value;
+                xi[s_axis] = *ps;
+                xi[t_axis] = *pt;
+                // ∂r0/∂ξ_j = size_j ∂r0/∂x_j
+                let mut vals = [0.0; SHAPE_FUNCTIONS];
+                let mut grads = crate::element::shape::ShapeGradients::zeros();
+                crate::element::shape::shape_functions(xi, el.size, &mut vals, &mut grads);
+                let j0 = reference * grads;
+                let ts: Vector3<f64> = j0.column(s_axis) * el.size[s_axis];
+                let tt: Vector3<f64> = j0.column(t_axis) * el.size[t_axis];
+                let area = ts.cross(&tt).norm() * ws * wt;
+                samples.push(ContactSample { element: face.element, shape: shape_values(xi, el.size), area });
+            }
+        }
+    }
+    samples
+}

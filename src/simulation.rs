@@ -1,8 +1,23 @@
 //! The simulation: owns the state of the liquid, advances it to any time, and reports the
-//! outputs. (API skeleton; the implementation follows.)
+//! outputs.
+//!
+//! - `new` validates the configuration, meshes the liquid, finds its hydrostatic equilibrium
+//!   relative to the tank at the initial pose, and starts it moving rigidly with the tank's
+//!   initial velocity (a car running at 30 m/s starts with its liquid at 30 m/s);
+//! - `set_input` records the master's tank input at the current communication point;
+//! - `advance_to(t)` integrates exactly to t along the reconstructed tank path
+//!   ([`crate::tank::motion`]), sub-stepping internally; it is transactional: on failure the
+//!   state of the call's start is kept and an error says why (the NaN guard: non-finite state
+//!   is caught after every internal step);
+//! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
-use crate::config::{ParameterError, SimulationConfig};
-use crate::tank::motion::TankInput;
+use crate::config::{IntegratorKind, ParameterError, SimulationConfig};
+use crate::integrator::implicit::{GeneralizedAlpha, JacobianCache};
+use crate::integrator::statics::hydrostatic_equilibrium;
+use crate::integrator::{explicit, implicit, IntegratorMemory, StepFailure};
+use crate::model::{column3, set_column3, ForceEvaluation, Model};
+use crate::tank::motion::{rotation_from_angles, MotionTracker, TankInput, TankKinematics};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -31,7 +46,7 @@ pub struct Outputs {
     pub volume_error: f64,
     /// Kinetic energy ½ėᵀMė [J].
     pub kinetic_energy: f64,
-    /// Potential energy: gravity (relative to z = 0), penalty and contact energies [J].
+    /// Potential energy: gravity (relative to z = 0 of the world), penalty and contact [J].
     pub potential_energy: f64,
     /// Smallest J over the quadrature points [1].
     pub min_jacobian: f64,
@@ -41,7 +56,7 @@ pub struct Outputs {
     pub max_relative_speed: f64,
     /// Internal steps taken since the start.
     pub steps: u64,
-    /// Newton iterations since the start (implicit integrator).
+    /// Newton iterations since the start (implicit integrator and static solve).
     pub newton_iterations: u64,
     /// The internal step of the last advance [s].
     pub last_step_size: f64,
@@ -52,6 +67,8 @@ pub struct Outputs {
 pub enum SimError {
     /// A parameter outside its allowed range.
     Parameter(ParameterError),
+    /// The model could not be built (a degenerate element).
+    Model(String),
     /// A non-finite input value.
     Input { name: &'static str, value: f64 },
     /// advance_to(t) with t not after the current time.
@@ -71,6 +88,7 @@ impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SimError::Parameter(e) => write!(f, "{e}"),
+            SimError::Model(why) => write!(f, "cannot mesh the liquid: {why}"),
             SimError::Input { name, value } => write!(f, "input {name} = {value} is not finite"),
             SimError::TimeNotAhead { now, requested } => {
                 write!(f, "cannot advance from t = {now} s to t = {requested} s: the target must lie ahead")
@@ -80,7 +98,7 @@ impl fmt::Display for SimError {
             }
             SimError::NewtonFailed { time, iterations, residual } => write!(
                 f,
-                "Newton iteration failed at t = {time} s after {iterations} iterations (residual {residual:e}) at the smallest step"
+                "Newton iteration failed at t = {time} s after {iterations} iterations (residual {residual:e}) at the smallest step; the last good state is kept"
             ),
             SimError::StaticSolveFailed { iterations, residual } => write!(
                 f,
@@ -107,50 +125,362 @@ pub struct SimulationState {
     pub positions: Vec<f64>,
     pub velocities: Vec<f64>,
     pub accelerations: Vec<f64>,
-    pub tracker: crate::tank::motion::MotionTracker,
+    /// Q at the current state (generalized-α needs Qₙ).
+    pub forces: Vec<f64>,
+    pub tracker: MotionTracker,
     pub outputs: Outputs,
-    pub integrator: crate::integrator::IntegratorMemory,
+    pub integrator: IntegratorMemory,
 }
+
+/// Smallest implicit step, as a fraction of `solver.maxStep`, before Newton failure is final.
+const MIN_STEP_FRACTION: f64 = 1.0 / 256.0;
+/// Relative time tolerance: a requested time this close to the current one is "now".
+const TIME_TOLERANCE: f64 = 1e-12;
 
 /// A running simulation of the liquid in one tank.
 pub struct Simulation {
-    _private: (),
+    config: SimulationConfig,
+    model: Model,
+    time: f64,
+    x: DMatrix<f64>,
+    v: DMatrix<f64>,
+    a: DMatrix<f64>,
+    q: DMatrix<f64>,
+    tracker: MotionTracker,
+    memory: IntegratorMemory,
+    outputs: Outputs,
+    cache: JacobianCache,
 }
 
 impl Simulation {
     /// Validates the configuration, meshes the liquid, finds the hydrostatic equilibrium
     /// relative to the tank at its initial pose, and starts the liquid moving rigidly with
     /// the tank's initial velocity, at `start_time`.
-    pub fn new(_config: SimulationConfig, _start_time: f64, _initial: &TankInput) -> Result<Self, SimError> {
-        unimplemented!("solver core in progress")
+    pub fn new(config: SimulationConfig, start_time: f64, initial: &TankInput) -> Result<Self, SimError> {
+        config.validate()?;
+        if let Some((name, value)) = initial.first_non_finite() {
+            return Err(SimError::Input { name, value });
+        }
+        let model = Model::new(&config).map_err(|e| SimError::Model(e.0))?;
+        let tracker = MotionTracker::new(start_time, initial);
+        let moving = tracker.current();
+        let at_rest = TankKinematics { velocity: Vector3::zeros(), angular_velocity: Vector3::zeros(), ..moving.clone() };
+        // The liquid at rest in a rolled tank is the unrolled one turned back about the axis
+        // (the section is circular): world = R + R_z(yaw) R_y(pitch) X_tank.
+        let level = rotation_from_angles(&[0.0, initial.angles[1], initial.angles[2]]);
+        let mut x = place(&model.reference_state(), &level, &at_rest.position);
+        let solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10);
+        if !solve.converged {
+            return Err(SimError::StaticSolveFailed { iterations: solve.iterations, residual: solve.residual });
+        }
+        let v = rigid_velocity(&x, &moving);
+        let eval = model.forces(&x, &v, &moving);
+        let a = model.accelerations(&eval.total);
+        let memory = IntegratorMemory { newton_iterations: solve.iterations as u64, ..Default::default() };
+        let mut sim = Simulation {
+            q: eval.total.clone(),
+            config,
+            model,
+            time: start_time,
+            x,
+            v,
+            a,
+            tracker,
+            memory,
+            outputs: Outputs::default(),
+            cache: JacobianCache::new(),
+        };
+        sim.update_outputs(&eval, &moving, 0.0);
+        Ok(sim)
     }
+
     /// The configuration.
     pub fn config(&self) -> &SimulationConfig {
-        unimplemented!()
+        &self.config
     }
+
+    /// The assembled model (mesh, elements, contact samples).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
     /// Current time [s].
     pub fn time(&self) -> f64 {
-        unimplemented!()
+        self.time
     }
+
+    /// Current coordinates (3×n, see `model`) and velocities.
+    pub fn coordinates(&self) -> (&DMatrix<f64>, &DMatrix<f64>) {
+        (&self.x, &self.v)
+    }
+
+    /// The tank's kinematics at the current time.
+    pub fn tank(&self) -> TankKinematics {
+        self.tracker.current()
+    }
+
     /// Sets the tank input at the current time (a communication point).
-    pub fn set_input(&mut self, _input: &TankInput) -> Result<(), SimError> {
-        unimplemented!()
+    pub fn set_input(&mut self, input: &TankInput) -> Result<(), SimError> {
+        if let Some((name, value)) = input.first_non_finite() {
+            return Err(SimError::Input { name, value });
+        }
+        self.tracker.record(self.time, input);
+        Ok(())
     }
-    /// Advances to exactly t (t > time), sub-stepping internally. Transactional: on error the
-    /// state of the call's start is kept.
-    pub fn advance_to(&mut self, _t: f64) -> Result<(), SimError> {
-        unimplemented!()
-    }
+
     /// The outputs at the current time.
     pub fn outputs(&self) -> &Outputs {
-        unimplemented!()
+        &self.outputs
     }
+
+    /// Advances to exactly t (t > time), sub-stepping internally. Transactional: on error the
+    /// state of the call's start is kept.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
+        let span = t - self.time;
+        if !(span > TIME_TOLERANCE * self.time.abs().max(1.0)) {
+            return Err(SimError::TimeNotAhead { now: self.time, requested: t });
+        }
+        let saved = (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone(), self.memory.clone());
+        let segment = self.tracker.segment_to(t);
+        let result = match self.config.solver.method {
+            IntegratorKind::Explicit => self.advance_explicit(&segment, t),
+            IntegratorKind::Implicit => self.advance_implicit(&segment, t),
+        };
+        match result {
+            Ok((eval, h)) => {
+                self.tracker.finish_segment(&segment);
+                self.time = t;
+                let tank = segment.kinematics_at(t);
+                self.update_outputs(&eval, &tank, h);
+                Ok(())
+            }
+            Err(failure) => {
+                (self.x, self.v, self.a, self.q, self.memory) = saved;
+                self.cache.restore(self.memory.jacobian_anchor.clone());
+                Err(match failure {
+                    StepFailure::NonFinite { time } => SimError::NonFinite { time },
+                    StepFailure::NewtonFailed { time, iterations, residual } => {
+                        SimError::NewtonFailed { time, iterations, residual }
+                    }
+                })
+            }
+        }
+    }
+
+    /// Number of equal sub-steps of at most `h_max` that cover `span`, robust to a span a few
+    /// ulps longer than a multiple of h_max (fmi-notes: never ceil() a 1-ulp-long step).
+    fn substeps(span: f64, h_max: f64) -> usize {
+        ((span / h_max) * (1.0 - 1e-9)).ceil().max(1.0) as usize
+    }
+
+    fn advance_explicit(
+        &mut self,
+        segment: &crate::tank::motion::MotionSegment,
+        t_end: f64,
+    ) -> Result<(ForceEvaluation, f64), StepFailure> {
+        let t0 = self.time;
+        let pen_now = self.outputs.max_penetration;
+        let stale = self.memory.stable_step <= 0.0
+            || pen_now > 1.3 * self.memory.stable_step_penetration
+            || t0 - self.memory.stable_step_time > 1.0;
+        if stale {
+            let tank = segment.kinematics_at(t0);
+            let h = explicit::stable_step(&self.model, &self.x, &self.v, &tank);
+            self.memory.stable_step = h * self.config.solver.explicit_safety;
+            self.memory.stable_step_time = t0;
+            self.memory.stable_step_penetration = pen_now.max(1e-6);
+        }
+        let h_max = self.memory.stable_step.min(self.config.solver.max_step);
+        let n = Self::substeps(t_end - t0, h_max);
+        let h = (t_end - t0) / n as f64;
+        let mut last = None;
+        for i in 1..=n {
+            let ti = if i == n { t_end } else { t0 + h * i as f64 };
+            let tank = segment.kinematics_at(ti);
+            let eval = explicit::step(&self.model, &mut self.x, &mut self.v, &mut self.a, h, &tank, ti)?;
+            self.memory.steps += 1;
+            last = Some(eval);
+        }
+        let eval = last.expect("at least one step");
+        self.q = eval.total.clone();
+        Ok((eval, h))
+    }
+
+    fn advance_implicit(
+        &mut self,
+        segment: &crate::tank::motion::MotionSegment,
+        t_end: f64,
+    ) -> Result<(ForceEvaluation, f64), StepFailure> {
+        let ga = GeneralizedAlpha::new(self.config.solver.rho_infinity);
+        let h_max = self.config.solver.max_step;
+        let t0 = self.time;
+        // the matrix of the saved state (after a restore, the cache holds only its anchor)
+        if self.cache.anchor != self.memory.jacobian_anchor {
+            self.cache.restore(self.memory.jacobian_anchor.clone());
+        }
+        let n = Self::substeps(t_end - t0, h_max);
+        let h = (t_end - t0) / n as f64;
+        let (eval, h) = self.implicit_steps(segment, &ga, t0, t_end, n, h, h_max * MIN_STEP_FRACTION)?;
+        self.memory.jacobian_anchor = self.cache.anchor.clone();
+        Ok((eval, h))
+    }
+
+    /// Integrates from t_start to t_end with n equal steps; a failed step is retried with
+    /// half the step for the rest of the span, down to h_min. Returns the last evaluation and
+    /// the step used at the end.
+    #[allow(clippy::too_many_arguments)]
+    fn implicit_steps(
+        &mut self,
+        segment: &crate::tank::motion::MotionSegment,
+        ga: &GeneralizedAlpha,
+        t_start: f64,
+        t_end: f64,
+        mut n: usize,
+        mut h: f64,
+        h_min: f64,
+    ) -> Result<(ForceEvaluation, f64), StepFailure> {
+        let tol = self.config.solver.newton_tolerance;
+        let mut t = t_start;
+        let mut base = t_start;
+        let mut done = 0;
+        let mut last = None;
+        while done < n {
+            let ti = if done + 1 == n { t_end } else { base + h * (done + 1) as f64 };
+            let tank = segment.kinematics_at(ti);
+            let saved = (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone());
+            match implicit::step(
+                &self.model, ga, &mut self.cache, &mut self.x, &mut self.v, &mut self.a, &mut self.q, ti - t, &tank,
+                ti, tol,
+            ) {
+                Ok((eval, stats)) => {
+                    self.memory.steps += 1;
+                    self.memory.newton_iterations += stats.iterations as u64;
+                    self.memory.factorizations += stats.factorizations as u64;
+                    t = ti;
+                    done += 1;
+                    last = Some(eval);
+                }
+                Err(failure) => {
+                    (self.x, self.v, self.a, self.q) = saved;
+                    if h * 0.5 < h_min {
+                        return Err(failure);
+                    }
+                    h *= 0.5;
+                    n = Self::substeps(t_end - t, h);
+                    h = (t_end - t) / n as f64;
+                    base = t;
+                    done = 0;
+                }
+            }
+        }
+        self.memory.implicit_step = h;
+        Ok((last.expect("at least one step"), h))
+    }
+
+    fn update_outputs(&mut self, eval: &ForceEvaluation, tank: &TankKinematics, h: f64) {
+        let at: Matrix3<f64> = tank.rotation.transpose();
+        let centroid = self.model.centroid(&self.x);
+        let ke = self.model.kinetic_energy(&self.v);
+        let gravity_pe = -self.model.total_mass * self.model.gravity.dot(&centroid);
+        let rigid = rigid_velocity(&self.x, tank);
+        let mut max_rel: f64 = 0.0;
+        for k in 0..self.model.mesh.node_count() {
+            max_rel = max_rel.max((column3(&self.v, 4 * k) - column3(&rigid, 4 * k)).norm());
+        }
+        let arr = |v: Vector3<f64>| [v.x, v.y, v.z];
+        self.outputs = Outputs {
+            time: self.time,
+            force_world: arr(eval.force_on_tank),
+            moment_world: arr(eval.moment_on_tank),
+            centroid_world: arr(centroid),
+            force_tank: arr(at * eval.force_on_tank),
+            moment_tank: arr(at * eval.moment_on_tank),
+            centroid_tank: arr(at * (centroid - tank.position)),
+            mass: self.model.total_mass,
+            volume: eval.volume,
+            volume_error: eval.volume / self.model.reference_volume - 1.0,
+            kinetic_energy: ke,
+            potential_energy: gravity_pe + eval.penalty_energy + eval.contact_energy,
+            min_jacobian: eval.min_jacobian,
+            max_penetration: eval.max_penetration,
+            max_relative_speed: max_rel,
+            steps: self.memory.steps,
+            newton_iterations: self.memory.newton_iterations,
+            last_step_size: h,
+        };
+    }
+
     /// A copy of the dynamic state.
     pub fn state(&self) -> SimulationState {
-        unimplemented!()
+        SimulationState {
+            time: self.time,
+            positions: self.x.as_slice().to_vec(),
+            velocities: self.v.as_slice().to_vec(),
+            accelerations: self.a.as_slice().to_vec(),
+            forces: self.q.as_slice().to_vec(),
+            tracker: self.tracker.clone(),
+            outputs: self.outputs.clone(),
+            integrator: self.memory.clone(),
+        }
     }
+
     /// Restores a state taken from a simulation of the same configuration.
-    pub fn set_state(&mut self, _state: &SimulationState) -> Result<(), SimError> {
-        unimplemented!()
+    pub fn set_state(&mut self, state: &SimulationState) -> Result<(), SimError> {
+        let len = 3 * self.model.scalar_dofs();
+        for (name, v) in [
+            ("positions", &state.positions),
+            ("velocities", &state.velocities),
+            ("accelerations", &state.accelerations),
+            ("forces", &state.forces),
+        ] {
+            if v.len() != len {
+                return Err(SimError::StateMismatch(format!("{name} has {} numbers, the mesh needs {len}", v.len())));
+            }
+            if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+                return Err(SimError::StateMismatch(format!("{name} holds the non-finite value {bad}")));
+            }
+        }
+        if !state.time.is_finite() {
+            return Err(SimError::StateMismatch(format!("time {} is not finite", state.time)));
+        }
+        let n = self.model.scalar_dofs();
+        self.time = state.time;
+        self.x = DMatrix::from_column_slice(3, n, &state.positions);
+        self.v = DMatrix::from_column_slice(3, n, &state.velocities);
+        self.a = DMatrix::from_column_slice(3, n, &state.accelerations);
+        self.q = DMatrix::from_column_slice(3, n, &state.forces);
+        self.tracker = state.tracker.clone();
+        self.outputs = state.outputs.clone();
+        self.memory = state.integrator.clone();
+        self.cache.restore(self.memory.jacobian_anchor.clone());
+        Ok(())
     }
+}
+
+/// X_world = R + A X for positions, A X for gradients.
+fn place(reference: &DMatrix<f64>, rotation: &Matrix3<f64>, origin: &Vector3<f64>) -> DMatrix<f64> {
+    let mut x = reference.clone();
+    for a in 0..x.ncols() {
+        let mut p = rotation * column3(reference, a);
+        if a % 4 == 0 {
+            p += origin;
+        }
+        set_column3(&mut x, a, &p);
+    }
+    x
+}
+
+/// Velocities of the rigid motion of the tank: ṙ = V + ω × (r − R), ṙ_X = ω × r_X.
+fn rigid_velocity(x: &DMatrix<f64>, tank: &TankKinematics) -> DMatrix<f64> {
+    let mut v = DMatrix::zeros(3, x.ncols());
+    for a in 0..x.ncols() {
+        let col = column3(x, a);
+        let w = if a % 4 == 0 {
+            tank.velocity + tank.angular_velocity.cross(&(col - tank.position))
+        } else {
+            tank.angular_velocity.cross(&col)
+        };
+        set_column3(&mut v, a, &w);
+    }
+    v
 }

@@ -20,7 +20,9 @@
 //!   Ḡ_a = Σ w G_a;
 //! - viscous: directional derivatives of P_v = 2μ J d F⁻ᵀ:
 //!   δP = 2μ[δJ d F⁻ᵀ + J sym(−L H F⁻¹) F⁻ᵀ − J d F⁻ᵀ Hᵀ F⁻ᵀ], L = Ḟ F⁻¹, δJ = J tr(F⁻¹H);
-//!   ∂P/∂Ḟ[H] = 2μ J sym(H F⁻¹) F⁻ᵀ.
+//!   ∂P/∂Ḟ[H] = 2μ J sym(H F⁻¹) F⁻ᵀ;
+//! - shear stabilization (optional, see `config`): W = G|dev E|², S = 2G dev E, P = F S,
+//!   δP = H S + F 2G dev(sym(FᵀH)).
 
 use super::brick::{BrickElement, QuadraturePoint};
 use super::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
@@ -38,6 +40,9 @@ pub struct FluidMaterial {
     pub bulk_viscosity: f64,
     /// Where (J − 1) is evaluated.
     pub rule: VolumetricRule,
+    /// Shear stabilization modulus G [Pa] of the deviatoric energy G|dev E|² (0 = none;
+    /// see `config::LiquidParameters::shear_stabilization`).
+    pub shear_modulus: f64,
     /// Whether the viscous stress is computed at all (see `Model`: it is skipped when
     /// negligible against the penalty terms).
     pub include_viscous: bool,
@@ -48,7 +53,7 @@ pub struct FluidMaterial {
 pub struct ElementForces {
     /// Internal generalized force Q (3×32).
     pub force: ElementCoordinates,
-    /// Penalty energy ½k∫(J−1)² (per the rule) [J].
+    /// Stored energy: penalty ½k∫(J−1)² (per the rule) plus the shear stabilization [J].
     pub energy: f64,
     /// Current volume ∫J dV0 [m³].
     pub volume: f64,
@@ -106,6 +111,40 @@ fn viscous_piola(mu: f64, k: &PointKinematics) -> Matrix3<f64> {
     2.0 * mu * d * k.cof
 }
 
+/// Deviatoric stabilization W = G|dev E|², S = 2G dev E, P = F S; returns (P, W).
+#[inline]
+fn shear_piola(g: f64, f: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
+    let e = 0.5 * (f.transpose() * f - Matrix3::identity());
+    let dev = e - Matrix3::identity() * (e.trace() / 3.0);
+    (2.0 * g * f * dev, g * dev.component_mul(&dev).sum())
+}
+
+/// Adds the stiffness of the shear stabilization of one point: δP = H S + F 2G dev(sym(FᵀH)).
+fn add_shear_tangent(stiffness: &mut ElementMatrix, p: &QuadraturePoint, f: &Matrix3<f64>, g: f64) {
+    let e = 0.5 * (f.transpose() * f - Matrix3::identity());
+    let s = 2.0 * g * (e - Matrix3::identity() * (e.trace() / 3.0));
+    let grad = &p.gradient;
+    let gt = grad.transpose();
+    for b in 0..SHAPE_FUNCTIONS {
+        let gb = Vector3::new(grad[(b, 0)], grad[(b, 1)], grad[(b, 2)]);
+        for jc in 0..3 {
+            let mut h = Matrix3::zeros();
+            h.set_row(jc, &gb.transpose());
+            let fth = f.transpose() * h;
+            let de = 0.5 * (fth + fth.transpose());
+            let ds = 2.0 * g * (de - Matrix3::identity() * (de.trace() / 3.0));
+            let dp = h * s + f * ds;
+            let q = p.weight * dp * gt;
+            let col = 3 * b + jc;
+            for a in 0..SHAPE_FUNCTIONS {
+                for i in 0..3 {
+                    stiffness[(3 * a + i, col)] += q[(i, a)];
+                }
+            }
+        }
+    }
+}
+
 fn penalty_points<'a>(el: &'a BrickElement, rule: VolumetricRule) -> &'a [QuadraturePoint] {
     match rule {
         VolumetricRule::Reduced => &el.reduced_points,
@@ -140,6 +179,11 @@ pub fn internal_forces(
         }
         if mat.include_viscous {
             piola += viscous_piola(mat.viscosity, &kin);
+        }
+        if mat.shear_modulus > 0.0 {
+            let (p_shear, w) = shear_piola(mat.shear_modulus, &kin.f);
+            piola += p_shear;
+            energy += w * p.weight;
         }
         if mat.rule == VolumetricRule::MeanDilatation {
             vol_rate += p.weight * kin.jdot;
@@ -306,6 +350,12 @@ pub fn internal_tangent(
                 let f = e * p.gradient;
                 add_geometric(stiffness, p, &f, p.weight * pressure);
             }
+        }
+    }
+    if mat.shear_modulus > 0.0 {
+        for p in &el.points {
+            let f = e * p.gradient;
+            add_shear_tangent(stiffness, p, &f, mat.shear_modulus);
         }
     }
     if mat.include_viscous && mat.viscosity > 0.0 {

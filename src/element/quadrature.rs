@@ -4,7 +4,7 @@
 //! function is at most cubic in each coordinate, so the mass integrand s_a s_b of a straight
 //! brick is of degree ≤ 6 per direction (method.md §2 counts 7): 4 points are exact.
 
-/// Points and weights of the n-point rule on [0, 1], n = 1…5.
+/// Points and weights of the n-point rule on [0, 1] (tabulated to 5, computed beyond).
 pub fn gauss_legendre_01(n: usize) -> (Vec<f64>, Vec<f64>) {
     let (x, w): (Vec<f64>, Vec<f64>) = match n {
         1 => (vec![0.0], vec![2.0]),
@@ -33,9 +33,37 @@ pub fn gauss_legendre_01(n: usize) -> (Vec<f64>, Vec<f64>) {
             let wb = (322.0 - 13.0 * 70.0f64.sqrt()) / 900.0;
             (vec![-b, -a, 0.0, a, b], vec![wb, wa, w0, wa, wb])
         }
-        _ => panic!("Gauss rule with {n} points is not tabulated"),
+        _ => legendre_roots(n),
     };
     (x.iter().map(|t| 0.5 * (t + 1.0)).collect(), w.iter().map(|w| 0.5 * w).collect())
+}
+
+/// Points and weights on [−1, 1] of the n-point rule by Newton iteration on P_n (n ≥ 1).
+fn legendre_roots(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n {
+        let mut t = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            // P_n(t) and P_n'(t) by the three-term recurrence
+            let (mut p0, mut p1) = (1.0, t);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * t * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (t * p1 - p0) / (t * t - 1.0);
+            let step = p1 / dp;
+            t -= step;
+            if step.abs() < 1e-16 {
+                break;
+            }
+        }
+        x[n - 1 - i] = t;
+        w[n - 1 - i] = 2.0 / ((1.0 - t * t) * dp * dp);
+    }
+    (x, w)
 }
 
 /// Tensor-product rule n×n×n on [0,1]³: (natural coordinates, weight).
@@ -58,7 +86,7 @@ mod tests {
 
     #[test]
     fn rules_integrate_polynomials_exactly() {
-        for n in 1..=5 {
+        for n in 1..=10 {
             let (x, w) = gauss_legendre_01(n);
             for deg in 0..2 * n {
                 let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(deg as i32)).sum();

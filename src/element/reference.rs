@@ -7,7 +7,8 @@
 //!   Q_IC = k(J−1) ∂J/∂e;
 //! - eq. 15: Q_TD = c J̇ ∂J/∂e with J̇ = (∂J/∂e)·ė;
 //! - eq. 17 (corrected): Q_v = ∫ S_v : ∂E/∂e dV0, S_v = 2μ J C⁻¹ Ė C⁻¹,
-//!   ∂E/∂e_k = sym(Fᵀ ∂F/∂e_k).
+//!   ∂E/∂e_k = sym(Fᵀ ∂F/∂e_k);
+//! - shear stabilization: Q_s = ∫ 2G dev E : ∂E/∂e dV0.
 
 use super::brick::{BrickElement, QuadraturePoint};
 use super::fluid::FluidMaterial;
@@ -53,10 +54,20 @@ fn penalty_points<'a>(el: &'a BrickElement, rule: VolumetricRule) -> &'a [Quadra
     }
 }
 
-/// Penalty energy ½k∫(J−1)² per the rule [J].
+/// Stored energy: penalty ½k∫(J−1)² per the rule, plus the shear stabilization G∫|dev E|² [J].
 pub fn penalty_energy(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates) -> f64 {
     let ev = flatten(e);
-    match mat.rule {
+    let shear: f64 = el
+        .points
+        .iter()
+        .map(|p| {
+            let f: Matrix3<f64> = e * p.gradient;
+            let strain = 0.5 * (f.transpose() * f - Matrix3::identity());
+            let dev = strain - Matrix3::identity() * (strain.trace() / 3.0);
+            mat.shear_modulus * (dev.component_mul(&dev)).sum() * p.weight
+        })
+        .sum();
+    shear + match mat.rule {
         VolumetricRule::MeanDilatation => {
             let v: f64 = el.points.iter().map(|p| p.weight * jacobian_and_derivative(p, &ev).0).sum();
             0.5 * mat.bulk_modulus * el.volume * (v / el.volume - 1.0).powi(2)
@@ -120,6 +131,23 @@ pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoord
                 let (j, dj) = jacobian_and_derivative(p, &ev);
                 let jdot = dj.dot(&vv);
                 q += p.weight * (k * (j - 1.0) + c * jdot) * dj;
+            }
+        }
+    }
+    if mat.shear_modulus > 0.0 {
+        for p in &el.points {
+            let f: Matrix3<f64> = e * p.gradient;
+            let strain = 0.5 * (f.transpose() * f - Matrix3::identity());
+            let s = 2.0 * mat.shear_modulus * (strain - Matrix3::identity() * (strain.trace() / 3.0));
+            for a in 0..SHAPE_FUNCTIONS {
+                for i in 0..3 {
+                    let mut df = Matrix3::zeros();
+                    for jj in 0..3 {
+                        df[(i, jj)] = p.gradient[(a, jj)];
+                    }
+                    let de = 0.5 * (f.transpose() * df + df.transpose() * f);
+                    q[3 * a + i] += p.weight * s.component_mul(&de).sum();
+                }
             }
         }
     }

@@ -31,7 +31,13 @@ fn curved_element(quadrature: usize) -> (BrickElement, ElementCoordinates) {
 }
 
 fn material(rule: VolumetricRule, mu: f64, k: f64, c: f64) -> FluidMaterial {
-    FluidMaterial { viscosity: mu, bulk_modulus: k, bulk_viscosity: c, rule, include_viscous: mu > 0.0 }
+    FluidMaterial { viscosity: mu, bulk_modulus: k, bulk_viscosity: c, rule, shear_modulus: 0.0, include_viscous: mu > 0.0 }
+}
+
+/// The same with the shear stabilization on.
+fn with_shear(mut m: FluidMaterial, g: f64) -> FluidMaterial {
+    m.shear_modulus = g;
+    m
 }
 
 const RULES: [VolumetricRule; 3] = [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation];
@@ -59,7 +65,7 @@ fn rigid_translation_and_rotation_give_no_force() {
         edot.set_column(a, &(omega.cross(&rv) + if is_position { Vector3::new(1.0, 2.0, 3.0) } else { Vector3::zeros() }));
     }
     for rule in RULES {
-        let mat = material(rule, 0.5, 1e6, 1e4);
+        let mat = with_shear(material(rule, 0.5, 1e6, 1e4), 1e3);
         let f = internal_forces(&el, &mat, &e, &edot);
         assert!(f.force.norm() < 1e-8, "{rule:?}: |Q| = {}", f.force.norm());
     }
@@ -73,7 +79,7 @@ fn fast_kernel_matches_reference_kernel() {
         let e = e0 + rng.matrix(0.05);
         let edot = rng.matrix(0.3);
         for rule in RULES {
-            let mat = material(rule, 2.0e3, 1e6, 1e4);
+            let mat = with_shear(material(rule, 2.0e3, 1e6, 1e4), 3.0e4);
             let fast = internal_forces(&el, &mat, &e, &edot);
             let slow = reference_forces(&el, &mat, &e, &edot);
             let d = rel_diff(flatten(&fast.force).as_slice(), slow.as_slice());
@@ -103,7 +109,7 @@ fn penalty_force_is_gradient_of_its_energy() {
     let e = e0 + rng.matrix(0.05);
     let zero = ElementCoordinates::zeros();
     for rule in RULES {
-        let mat = material(rule, 0.0, 1e6, 0.0);
+        let mat = with_shear(material(rule, 0.0, 1e6, 0.0), 2.0e5);
         let q = internal_forces(&el, &mat, &e, &zero).force;
         let fd = gradient_fd(|x| penalty_energy(&el, &mat, x), &e, 1e-6);
         let d = rel_diff(q.as_slice(), &fd);
@@ -158,7 +164,7 @@ fn tangents_match_finite_differences_of_the_force() {
     let edot = rng.matrix(0.3);
     for rule in RULES {
         for mu in [0.0, 50.0] {
-            let mat = material(rule, mu, 1e6, 1e4);
+            let mat = with_shear(material(rule, mu, 1e6, 1e4), 5.0e4);
             let mut k = ElementMatrix::zeros();
             let mut c = ElementMatrix::zeros();
             internal_tangent(&el, &mat, &e, &edot, &mut k, &mut c);

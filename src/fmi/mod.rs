@@ -1,1 +1,38 @@
-//! FMI 2.0 co-simulation API (in progress)
+//! FMI 2.0 co-simulation API (FMI 2.0.4 standard, chapters 2 and 4): the only module with
+//! `unsafe` code.
+//!
+//! The numerical core ([`crate::simulation`]) knows nothing of FMI. This module wraps it:
+//!
+//! - [`variables`]: the one table of FMI variables and their mapping to the core;
+//! - [`description`]: `modelDescription.xml` generated from that table;
+//! - [`documentation`]: the FMU's `documentation/index.html`, generated from the table too;
+//! - [`types`]: the C types of the API;
+//! - [`logger`]: messages to the master's (C-variadic) logger;
+//! - [`state_machine`]: which call is allowed in which state (§4.2.4);
+//! - [`instance`]: the semantics of the calls, as safe Rust on one instance;
+//! - [`snapshot`]: FMU states and their versioned serialized form;
+//! - [`guard`]: null/tag check, state check and `catch_unwind` around every call;
+//! - [`exports`]: the 34 `extern "C"` functions.
+//!
+//! There is no global mutable state: several instances can live in one process and be stepped
+//! from different threads (one thread per instance at a time, as FMI requires).
+
+pub mod description;
+pub mod documentation;
+pub mod exports;
+pub mod guard;
+pub mod instance;
+pub mod logger;
+pub mod snapshot;
+pub mod state_machine;
+pub mod types;
+pub mod variables;
+
+/// `modelIdentifier` of the co-simulation interface: the binary is
+/// `binaries/linux64/TankSlosh.so` and the FMU `TankSlosh.fmu`.
+pub const MODEL_IDENTIFIER: &str = "TankSlosh";
+/// `modelName`.
+pub const MODEL_NAME: &str = "TankSlosh";
+/// The FMU's GUID (`guid` in modelDescription.xml), checked by fmi2Instantiate and stored in
+/// every serialized FMU state. Change it when the variable table changes incompatibly.
+pub const GUID: &str = "{6c1f0b9e-3d2a-4e57-9b8a-5f4d2c7e1a03}";

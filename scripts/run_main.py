@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""The main job: runs the paper's two scenes (scripts/scenes.py) through TankSlosh.fmu with
+``fmpy.simulate_fmu``, prints a summary and writes, for each scene,
+
+    out/<scene>.csv            time and every output of the FMU
+    out/<scene>_centroid.png   liquid centroid shift against time (tank frame)
+    out/<scene>_force.png      force of the liquid on the tank (world frame)
+    out/<scene>_moment.png     its moment about the tank origin (world frame)
+    out/summary.txt            the printed summary
+
+Usage:  .venv/bin/python scripts/run_main.py [--fmu PATH] [--out DIR] [--scene NAME ...]
+                                             [--step S] [--stop-time S] [--param NAME=VALUE ...]
+(`bash scripts/main.sh` sets up the environment, builds the FMU and runs this.)
+"""
+
+import argparse
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+
+import numpy as np  # noqa: E402
+
+import scenes  # noqa: E402
+
+
+def parse_value(text):
+    """NAME=VALUE values: true/false, integers, floats, else the string."""
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    return text
+
+
+def plot(result, sc, columns, labels, ylabel, title, path, relative=False):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = result["time"]
+    fig, axes = plt.subplots(len(columns), 1, sharex=True, figsize=(8, 2.2 * len(columns) + 0.8))
+    for ax, col, label in zip(np.atleast_1d(axes), columns, labels):
+        y = np.asarray(result[col], dtype=float)
+        if relative:
+            y = y - y[0]
+        ax.plot(t, y, lw=1.2)
+        ax.set_ylabel(f"{label}\n{ylabel}")
+        ax.grid(True, alpha=0.3)
+    np.atleast_1d(axes)[-1].set_xlabel("time [s]")
+    fig.suptitle(f"{title}\n{sc.title}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run(fmu, sc, parameters, step, out_dir):
+    t0 = time.perf_counter()
+    result = scenes.run_scene(fmu, sc, parameters=parameters, step=step, progress=True)
+    wall = time.perf_counter() - t0
+    scenes.write_csv(os.path.join(out_dir, f"{sc.name}.csv"), result, fmt="%.10g")
+    names = result.dtype.names
+    if all(c in names for c in scenes.CENTROID_TANK):
+        plot(result, sc, scenes.CENTROID_TANK, ["Δx (along the tank)", "Δy (lateral)", "Δz (vertical)"], "[m]",
+             "Liquid centroid shift from its initial position, tank frame",
+             os.path.join(out_dir, f"{sc.name}_centroid.png"), relative=True)
+    if all(c in names for c in scenes.FORCE):
+        plot(result, sc, scenes.FORCE, ["Fx (track)", "Fy (lateral)", "Fz (up)"], "[N]",
+             "Force of the liquid on the tank, world frame", os.path.join(out_dir, f"{sc.name}_force.png"))
+    if all(c in names for c in scenes.MOMENT):
+        plot(result, sc, scenes.MOMENT, ["Mx (roll)", "My (pitch)", "Mz (yaw)"], "[N·m]",
+             "Moment of the liquid on the tank about the tank origin, world frame",
+             os.path.join(out_dir, f"{sc.name}_moment.png"))
+    return result, wall
+
+
+def format_summary(sc, result, wall):
+    s = scenes.summary(result)
+    lines = [sc.title, f"  source: {sc.source}",
+             f"  wall time {wall:.1f} s for {sc.stop_time:g} s simulated (real-time factor {wall / sc.stop_time:.3g})"]
+    if "liquid.mass" in s:
+        lines.append(f"  liquid mass                       {s['liquid.mass']:12.1f} kg")
+    labels = {"x": "longitudinal", "y": "lateral", "z": "vertical"}
+    for a in scenes.AXES:
+        key = f"max |ΔcentroidTank.{a}|"
+        if key in s:
+            lines.append(f"  peak {labels[a]:>12} centroid shift  {s[key]:12.4f} m   (tank frame, from t = 0)")
+    for a in scenes.AXES:
+        key, dkey = f"max |force.{a}|", f"max |Δforce.{a}|"
+        if key in s:
+            lines.append(f"  peak |force.{a}|                   {s[key]:12.4g} N   (dynamic part {s[dkey]:.4g} N)")
+    for a in scenes.AXES:
+        key, dkey = f"max |moment.{a}|", f"max |Δmoment.{a}|"
+        if key in s:
+            lines.append(f"  peak |moment.{a}|                  {s[key]:12.4g} N.m (dynamic part {s[dkey]:.4g} N.m)")
+    if "max |liquid.volumeError|" in s:
+        lines.append(f"  max |volume error|                {s['max |liquid.volumeError|']:12.3e}")
+    if "min liquid.minJacobian" in s:
+        lines.append(f"  min J                             {s['min liquid.minJacobian']:12.4f}")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description="Runs the paper's scenes through TankSlosh.fmu.")
+    parser.add_argument("--fmu", default=scenes.default_fmu_path(), help="the FMU (default: %(default)s)")
+    parser.add_argument("--out", default=os.path.join(ROOT, "out"), help="output folder (default: %(default)s)")
+    parser.add_argument("--scene", action="append", choices=list(scenes.SCENES),
+                        help="scene to run (repeatable; default: the paper's two)")
+    parser.add_argument("--step", type=float, help="communication step [s] (default: the scene's, 0.01)")
+    parser.add_argument("--stop-time", type=float, help="shorter or longer runs [s] (default: the paper's)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="FMU parameter, e.g. --param mesh.nx=4 --param motion.velocityInputs=true")
+    args = parser.parse_args(argv)
+
+    if not os.path.isfile(args.fmu):
+        sys.exit(f"FMU not found: {args.fmu}: build it with `bash scripts/build_fmu.sh`")
+    parameters = {}
+    for item in args.param:
+        name, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--param {item!r}: expected NAME=VALUE")
+        parameters[name.strip()] = parse_value(value)
+    os.makedirs(args.out, exist_ok=True)
+
+    texts = []
+    for name in args.scene or scenes.PAPER_SCENES:
+        sc = scenes.scene(name)
+        if args.stop_time is not None:
+            sc = sc.with_(stop_time=args.stop_time)
+        print(f"running {sc.title} ...", flush=True)
+        try:
+            result, wall = run(args.fmu, sc, parameters, args.step, args.out)
+        except Exception as e:  # fmpy raises FMICallException; the FMU's message is logged above
+            sys.exit(f"{sc.name}: the run through {args.fmu} failed: {e}")
+        text = format_summary(sc, result, wall)
+        print(text, flush=True)
+        texts.append(text)
+    header = "TankSlosh main job" + (f" (parameters {parameters})" if parameters else "")
+    with open(os.path.join(args.out, "summary.txt"), "w") as f:
+        f.write(header + "\n\n" + "\n\n".join(texts) + "\n")
+    print(f"\nwritten to {os.path.relpath(args.out)}/: " + ", ".join(sorted(os.listdir(args.out))))
+
+
+if __name__ == "__main__":
+    main()

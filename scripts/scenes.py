@@ -1,0 +1,600 @@
+"""The paper's scenes, and how to drive TankSlosh.fmu through them: the ONE definition used by
+the tests, the main job and the benchmarks.
+
+Scenes (Shi, Wang & Wu 2018, "Liquid sloshing simulating in railway tank car based on total
+Lagrangian approach", J. Dynamics and Control, DOI 10.6052/1672-6553-2018-008, §5.1 and §5.2):
+
+- ``lateral``: harmonic lateral displacement of the tank, tank.y = A sin(2π f t),
+  f = 0.5 Hz, A = 0.1 m, 4 s (paper §5.1);
+- ``longitudinal``: harmonic longitudinal displacement, tank.x = A sin(2π f t),
+  f = 0.1 Hz, A = 1 m, 20 s (paper §5.2).
+
+Tank and liquid of both scenes are the FMU's defaults (R = 1.4 m, cylinder length 12 m, half
+full, water): the scenes only prescribe the motion. The displacement starts at zero with the
+velocity 2π f A (0.314 m/s lateral, 0.628 m/s longitudinal): the tank is already moving at
+t = 0. The input tables therefore always carry the velocity columns too: the FMU reads the
+velocity inputs at initialization as the tank's initial velocity and starts the liquid moving
+with it, and with ``motion.velocityInputs = true`` it uses them at every communication point.
+
+World frame: x along the track, y lateral (left), z up. Orientation inputs are intrinsic
+z-y-x Euler angles (yaw, then pitch, then roll); the velocity inputs are world-frame.
+
+Driving the FMU:
+
+- :func:`input_table` builds the structured array that ``fmpy.simulate_fmu(input=...)`` takes;
+- :func:`run_scene` runs a scene with ``fmpy.simulate_fmu``;
+- :class:`Slave` wraps ``fmpy.fmi2.FMU2Slave`` for masters that step the FMU themselves
+  (coupled simulations, robustness tests), and :func:`drive` / :func:`run_scene_slave` step a
+  scene through it.
+
+Every runner returns the same kind of result as fmpy: a structured numpy array with a ``time``
+column and one column per recorded variable.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import sys
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+# --------------------------------------------------------------------------------------------
+# The FMU's interface (names are fixed; see README.md, "Variables")
+# --------------------------------------------------------------------------------------------
+
+#: The pose inputs: position of the tank origin [m] and intrinsic z-y-x angles [rad].
+POSE_INPUTS: List[str] = ["tank.x", "tank.y", "tank.z", "tank.roll", "tank.pitch", "tank.yaw"]
+#: The velocity inputs (used when motion.velocityInputs = true): world frame [m/s], [rad/s].
+VELOCITY_INPUTS: List[str] = ["tank.vx", "tank.vy", "tank.vz", "tank.wx", "tank.wy", "tank.wz"]
+#: All inputs, in this order in every input table.
+INPUTS: List[str] = POSE_INPUTS + VELOCITY_INPUTS
+
+AXES = ("x", "y", "z")
+FORCE: List[str] = [f"force.{a}" for a in AXES]
+MOMENT: List[str] = [f"moment.{a}" for a in AXES]
+CENTROID: List[str] = [f"centroid.{a}" for a in AXES]
+FORCE_TANK: List[str] = [f"forceTank.{a}" for a in AXES]
+MOMENT_TANK: List[str] = [f"momentTank.{a}" for a in AXES]
+CENTROID_TANK: List[str] = [f"centroidTank.{a}" for a in AXES]
+LIQUID: List[str] = [
+    "liquid.mass",
+    "liquid.volumeError",
+    "liquid.kineticEnergy",
+    "liquid.potentialEnergy",
+    "liquid.volume",
+    "liquid.minJacobian",
+    "contact.maxPenetration",
+    "liquid.maxRelativeSpeed",
+]
+#: Every output of the FMU.
+OUTPUTS: List[str] = FORCE + MOMENT + CENTROID + FORCE_TANK + MOMENT_TANK + CENTROID_TANK + LIQUID
+
+#: The FMU's model identifier and where scripts/build_fmu.sh writes it (relative to the
+#: cargo target directory, by default <repo>/target).
+MODEL_IDENTIFIER = "TankSlosh"
+REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def default_fmu_path() -> str:
+    """The FMU built by scripts/build_fmu.sh: $TANKSLOSH_FMU if set, else
+    ${CARGO_TARGET_DIR:-<repo>/target}/fmu/TankSlosh.fmu."""
+    env = os.environ.get("TANKSLOSH_FMU")
+    if env:
+        return os.path.abspath(env)
+    # cargo resolves a relative CARGO_TARGET_DIR against the directory it runs in, which for
+    # scripts/build_fmu.sh is the repository root
+    target = os.path.join(REPO_ROOT, os.environ.get("CARGO_TARGET_DIR") or "target")
+    return os.path.join(target, "fmu", MODEL_IDENTIFIER + ".fmu")
+
+
+# --------------------------------------------------------------------------------------------
+# Scenes
+# --------------------------------------------------------------------------------------------
+
+#: A motion law: time array [s] -> (pose, velocity), each an array of shape (6, len(t)) in the
+#: order of POSE_INPUTS and VELOCITY_INPUTS.
+MotionLaw = Callable[[np.ndarray], "tuple[np.ndarray, np.ndarray]"]
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A prescribed tank motion.
+
+    name:       short name (``lateral``, ``longitudinal``, ...)
+    stop_time:  end of the run [s] (the run starts at 0)
+    step:       communication step the scene is run with by default [s]
+    motion:     the motion law, see :data:`MotionLaw`
+    description: one line for summaries and plot titles (without the duration, see ``title``)
+    source:     where the scene comes from
+    axis, amplitude, frequency: for harmonic scenes, the moving pose channel (``tank.x`` ...),
+                its amplitude [m or rad] and frequency [Hz]; None otherwise
+    """
+
+    name: str
+    stop_time: float
+    step: float
+    motion: MotionLaw = field(repr=False, compare=False)
+    description: str = ""
+    source: str = ""
+    axis: Optional[str] = None
+    amplitude: Optional[float] = None
+    frequency: Optional[float] = None
+
+    def pose(self, t) -> np.ndarray:
+        """Pose channels (tank.x, y, z [m], roll, pitch, yaw [rad]) at time(s) t, shape (6, n)."""
+        return self.motion(np.atleast_1d(np.asarray(t, dtype=float)))[0]
+
+    def velocity(self, t) -> np.ndarray:
+        """Velocity inputs (tank.vx, vy, vz [m/s], wx, wy, wz [rad/s], world) at t, shape (6, n)."""
+        return self.motion(np.atleast_1d(np.asarray(t, dtype=float)))[1]
+
+    def inputs_at(self, t: float) -> Dict[str, float]:
+        """All twelve input values at one time t, by variable name."""
+        pose, vel = self.motion(np.array([float(t)]))
+        values = np.concatenate([pose[:, 0], vel[:, 0]])
+        return {name: float(v) for name, v in zip(INPUTS, values)}
+
+    @property
+    def title(self) -> str:
+        """The description with the run's duration, for summaries and plot titles."""
+        return f"{self.description}, {self.stop_time:g} s"
+
+    def with_(self, **changes) -> "Scene":
+        """A copy with some fields changed, e.g. ``scene('lateral').with_(stop_time=1.0)``."""
+        return replace(self, **changes)
+
+
+def harmonic_motion(channel: str, amplitude: float, frequency: float) -> MotionLaw:
+    """q(t) = amplitude · sin(2π frequency t) on one pose channel, all others at 0.
+
+    For a rotation channel (roll, pitch, yaw) the world angular velocity is the angle rate
+    about the corresponding axis (exact for a single nonzero angle)."""
+    k = POSE_INPUTS.index(channel)
+    omega = 2.0 * math.pi * frequency
+
+    def motion(t: np.ndarray):
+        pose = np.zeros((6, t.size))
+        vel = np.zeros((6, t.size))
+        pose[k] = amplitude * np.sin(omega * t)
+        vel[k] = amplitude * omega * np.cos(omega * t)
+        return pose, vel
+
+    return motion
+
+
+def harmonic_scene(name: str, channel: str, amplitude: float, frequency: float, stop_time: float,
+                   step: float = 0.01, description: str = "", source: str = "") -> Scene:
+    """A scene with a harmonic displacement of one pose channel (see :func:`harmonic_motion`)."""
+    return Scene(
+        name=name,
+        stop_time=stop_time,
+        step=step,
+        motion=harmonic_motion(channel, amplitude, frequency),
+        description=description or f"{channel} = {amplitude:g} · sin(2π · {frequency:g} Hz · t)",
+        source=source,
+        axis=channel,
+        amplitude=amplitude,
+        frequency=frequency,
+    )
+
+
+PAPER = "Shi, Wang & Wu (2018), J. Dynamics and Control, DOI 10.6052/1672-6553-2018-008"
+
+#: The paper's scenes by name. Default communication step 10 ms (the FMU sub-steps internally).
+SCENES: Dict[str, Scene] = {
+    "lateral": harmonic_scene(
+        "lateral", "tank.y", amplitude=0.1, frequency=0.5, stop_time=4.0, step=0.01,
+        description="lateral: tank.y = 0.1 m · sin(2π · 0.5 Hz · t)",
+        source=PAPER + ", §5.1",
+    ),
+    "longitudinal": harmonic_scene(
+        "longitudinal", "tank.x", amplitude=1.0, frequency=0.1, stop_time=20.0, step=0.01,
+        description="longitudinal: tank.x = 1 m · sin(2π · 0.1 Hz · t)",
+        source=PAPER + ", §5.2",
+    ),
+}
+#: The paper's two scenes, in the paper's order.
+PAPER_SCENES = ("lateral", "longitudinal")
+
+
+def scene(name: str, **changes) -> Scene:
+    """The scene called ``name`` (see :data:`SCENES`), optionally with fields changed:
+    ``scene("lateral", stop_time=1.0, step=0.005)``."""
+    try:
+        s = SCENES[name]
+    except KeyError:
+        raise KeyError(f"unknown scene {name!r}; known: {', '.join(SCENES)}") from None
+    return s.with_(**changes) if changes else s
+
+
+# --------------------------------------------------------------------------------------------
+# Input tables for fmpy.simulate_fmu
+# --------------------------------------------------------------------------------------------
+
+def time_grid(stop_time: float, dt: float, start_time: float = 0.0) -> np.ndarray:
+    """start, start + dt, ..., stop: n + 1 points with n = round((stop − start)/dt), each time
+    computed as start + i·dt (not accumulated), the last one exactly ``stop_time``.
+    (fmpy computes its communication points the same way, so with a table step that divides
+    the communication step the FMU sees exact values of the motion law.)"""
+    n = int(round((stop_time - start_time) / dt))
+    if n < 1 or abs(start_time + n * dt - stop_time) > 1e-9 * max(1.0, abs(stop_time)):
+        raise ValueError(f"the span {start_time}..{stop_time} s is not a multiple of dt = {dt} s")
+    t = start_time + dt * np.arange(n + 1)
+    t[-1] = stop_time
+    return t
+
+
+def input_table(sc: Scene, dt: Optional[float] = None) -> np.ndarray:
+    """The scene's inputs as the structured array ``fmpy.simulate_fmu(input=...)`` takes:
+    a ``time`` column and the twelve input columns (poses and velocities, so that runs with
+    ``motion.velocityInputs = true`` work too), sampled every ``dt`` (default: the scene's
+    communication step). fmpy interpolates the table linearly between samples: use a ``dt``
+    that divides the communication step so that the FMU sees exact samples."""
+    dt = sc.step if dt is None else dt
+    t = time_grid(sc.stop_time, dt)
+    pose, vel = sc.motion(t)
+    table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in INPUTS])
+    table["time"] = t
+    for i, name in enumerate(POSE_INPUTS):
+        table[name] = pose[i]
+    for i, name in enumerate(VELOCITY_INPUTS):
+        table[name] = vel[i]
+    return table
+
+
+# --------------------------------------------------------------------------------------------
+# Progress bars
+# --------------------------------------------------------------------------------------------
+
+class Progress:
+    """A tqdm bar over simulated time that appears only when a run takes longer than ``delay``
+    seconds of wall time (and never when ``enabled`` is False)."""
+
+    def __init__(self, total: float, desc: str = "", enabled: bool = True, delay: float = 2.0):
+        self.bar = None
+        self.last = 0.0
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=round(total, 6), desc=desc, unit="s", delay=delay, leave=False,
+                            file=sys.stderr, bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s simulated "
+                                                        "[{elapsed}<{remaining}]")
+
+    def update(self, t: float) -> None:
+        if self.bar is not None and t > self.last:
+            self.bar.update(round(t - self.last, 9))
+            self.last = t
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+# --------------------------------------------------------------------------------------------
+# Runs through fmpy.simulate_fmu
+# --------------------------------------------------------------------------------------------
+
+def run_scene(fmu_path: str, sc: Scene, parameters: Optional[Mapping[str, Any]] = None,
+              step: Optional[float] = None, output: Optional[Sequence[str]] = None,
+              input_dt: Optional[float] = None, progress: bool = False, **simulate_kwargs) -> np.ndarray:
+    """Runs a scene through ``fmpy.simulate_fmu`` with an input table.
+
+    fmu_path:   the .fmu (or an extracted folder)
+    parameters: start values by variable name (e.g. ``{"mesh.nx": 2, "motion.velocityInputs": True}``)
+    step:       communication step = output interval [s] (default: the scene's)
+    output:     variables to record (default: every output)
+    input_dt:   sampling step of the input table (default: the communication step)
+    progress:   show a progress bar when the run takes more than ~2 s
+    simulate_kwargs: passed on to fmpy.simulate_fmu (e.g. ``fmu_state``, ``fmi_call_logger``)
+
+    Returns fmpy's result: a structured array with ``time`` and the recorded variables.
+    """
+    import fmpy
+
+    step = sc.step if step is None else step
+    table = input_table(sc, input_dt if input_dt is not None else step)
+    bar = Progress(sc.stop_time, desc=sc.name, enabled=progress)
+
+    def step_finished(time, recorder):
+        bar.update(time)
+        return True
+
+    try:
+        return fmpy.simulate_fmu(
+            fmu_path,
+            start_time=0.0,
+            stop_time=sc.stop_time,
+            step_size=step,
+            output_interval=step,
+            input=table,
+            start_values=dict(parameters or {}),
+            output=list(output) if output is not None else None,
+            step_finished=step_finished,
+            **simulate_kwargs,
+        )
+    finally:
+        bar.close()
+
+
+# --------------------------------------------------------------------------------------------
+# Stepping the FMU yourself: fmpy.fmi2.FMU2Slave
+# --------------------------------------------------------------------------------------------
+
+class Slave:
+    """One instance of the FMU driven step by step through ``fmpy.fmi2.FMU2Slave``, with
+    variables addressed by name. A context manager; ``close()`` terminates and frees it.
+
+    >>> with Slave(fmu_path, instance_name="car1") as s:
+    ...     s.setup(parameters={"mesh.nx": 2}, inputs={"tank.y": 0.0})
+    ...     s.do_step(0.01)
+    ...     fy = s.get("force.y")
+
+    Several instances may share one extracted folder (``unzipdir``); the FMU's library is then
+    loaded once in the process, which is what two-instance tests need.
+    """
+
+    def __init__(self, fmu_path: str, instance_name: str = MODEL_IDENTIFIER,
+                 unzipdir: Optional[str] = None, debug_logging: bool = False,
+                 fmi_call_logger: Optional[Callable[[str], None]] = None,
+                 logger: Optional[Callable] = None):
+        import fmpy
+        from fmpy.fmi2 import FMU2Slave
+
+        self._tempdir = None
+        if unzipdir is None:
+            unzipdir = self._tempdir = fmpy.extract(fmu_path)
+        self.unzipdir = unzipdir
+        self.model_description = fmpy.read_model_description(unzipdir)
+        self.variables = {v.name: v for v in self.model_description.modelVariables}
+        self.fmu = FMU2Slave(
+            guid=self.model_description.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+            fmiCallLogger=fmi_call_logger,
+        )
+        callbacks = None
+        if logger is not None:
+            from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
+                fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+            from fmpy import calloc, free
+
+            callbacks = fmi2CallbackFunctions()
+            callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+            from ctypes import byref
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(callbacks))  # formats the variadic message, as fmpy does
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=debug_logging)
+        self._instantiated = True
+        self._initialized = False
+        self.start_time = 0.0
+        self.time = 0.0
+        self._n = 0  # communication steps since start (for fixed-step grids)
+
+    # -- values by name ----------------------------------------------------------------------
+
+    def _variable(self, name: str):
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise KeyError(f"the FMU has no variable {name!r}") from None
+
+    def set(self, values: Mapping[str, Any]) -> None:
+        """Sets variables by name (Real, Integer, Boolean or String, from the model description)."""
+        groups: Dict[str, "tuple[list, list]"] = {}
+        for name, value in values.items():
+            v = self._variable(name)
+            vrs, vals = groups.setdefault(v.type, ([], []))
+            vrs.append(v.valueReference)
+            vals.append(value)
+        for typ, (vrs, vals) in groups.items():
+            if typ == "Real":
+                self.fmu.setReal(vrs, [float(x) for x in vals])
+            elif typ in ("Integer", "Enumeration"):
+                self.fmu.setInteger(vrs, [int(x) for x in vals])
+            elif typ == "Boolean":
+                self.fmu.setBoolean(vrs, [bool(x) for x in vals])
+            elif typ == "String":
+                self.fmu.setString(vrs, [str(x) for x in vals])
+            else:
+                raise TypeError(f"cannot set variables of type {typ}")
+
+    def get_many(self, names: Sequence[str]) -> List[Any]:
+        """Values of several variables by name, in the order given."""
+        out: List[Any] = [None] * len(names)
+        groups: Dict[str, "tuple[list, list]"] = {}
+        for i, name in enumerate(names):
+            v = self._variable(name)
+            idx, vrs = groups.setdefault(v.type, ([], []))
+            idx.append(i)
+            vrs.append(v.valueReference)
+        getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                   "Enumeration": self.fmu.getInteger, "Boolean": self.fmu.getBoolean,
+                   "String": self.fmu.getString}
+        for typ, (idx, vrs) in groups.items():
+            for i, value in zip(idx, getters[typ](vrs)):
+                out[i] = value
+        return out
+
+    def get(self, name: str) -> Any:
+        """The value of one variable."""
+        return self.get_many([name])[0]
+
+    # -- the FMI life cycle ------------------------------------------------------------------
+
+    def setup(self, parameters: Optional[Mapping[str, Any]] = None,
+              inputs: Optional[Mapping[str, float]] = None, start_time: float = 0.0,
+              stop_time: Optional[float] = None, tolerance: Optional[float] = None) -> None:
+        """setupExperiment, the parameters, initialization mode with the initial inputs,
+        exitInitializationMode: afterwards the outputs are those of ``start_time``."""
+        self.fmu.setupExperiment(tolerance=tolerance, startTime=start_time, stopTime=stop_time)
+        if parameters:
+            self.set(parameters)
+        self.fmu.enterInitializationMode()
+        if inputs:
+            self.set(inputs)
+        self.fmu.exitInitializationMode()
+        self._initialized = True
+        self.start_time = self.time = float(start_time)
+        self._n = 0
+
+    def do_step(self, h: float) -> None:
+        """One communication step of length h from the current time. Raises
+        fmpy.fmi2.FMICallException (with ``.status``) when the FMU does not return fmi2OK or
+        fmi2Warning."""
+        self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=h)
+        self.time += h
+
+    def step_on_grid(self, step: float) -> float:
+        """One step to the next point of the fixed grid start + n·step (times not accumulated,
+        like fmpy); returns the new time."""
+        t_next = self.start_time + (self._n + 1) * step
+        self.fmu.doStep(currentCommunicationPoint=self.time, communicationStepSize=t_next - self.time)
+        self._n += 1
+        self.time = t_next
+        return t_next
+
+    def close(self) -> None:
+        """Terminates (if initialized), frees the instance and its extracted folder."""
+        if self._instantiated:
+            try:
+                if self._initialized:
+                    self.fmu.terminate()
+            finally:
+                self.fmu.freeInstance()
+                self._instantiated = False
+        if self._tempdir is not None:
+            shutil.rmtree(self._tempdir, ignore_errors=True)
+            self._tempdir = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def result_array(names: Sequence[str], rows: Iterable[Sequence[float]]) -> np.ndarray:
+    """A structured array like fmpy's results: ``time`` then ``names``."""
+    dtype = [("time", np.float64)] + [(n, np.float64) for n in names]
+    return np.array([tuple(r) for r in rows], dtype=dtype)
+
+
+class SceneStepper:
+    """Steps one Slave through a scene, one communication step at a time: at each
+    communication point it sets the scene's inputs (exact values of the motion law), then
+    steps. Use it to interleave several instances (two-instance tests, coupled masters)."""
+
+    def __init__(self, slave: Slave, sc: Scene, step: Optional[float] = None,
+                 parameters: Optional[Mapping[str, Any]] = None,
+                 output: Optional[Sequence[str]] = None, set_stop_time: bool = True):
+        self.slave = slave
+        self.scene = sc
+        self.step = sc.step if step is None else step
+        self.output = list(OUTPUTS if output is None else output)
+        self.n_steps = int(round(sc.stop_time / self.step))
+        if self.n_steps < 1 or abs(self.n_steps * self.step - sc.stop_time) > 1e-9 * max(1.0, sc.stop_time):
+            raise ValueError(f"stop time {sc.stop_time} s is not a multiple of the step {self.step} s")
+        slave.setup(parameters=parameters, inputs=sc.inputs_at(0.0), start_time=0.0,
+                    stop_time=sc.stop_time if set_stop_time else None)
+        self.n = 0
+        self.rows = [[0.0] + [float(x) for x in slave.get_many(self.output)]]
+
+    @property
+    def done(self) -> bool:
+        return self.n >= self.n_steps
+
+    def advance(self) -> float:
+        """Sets the inputs at the current communication point, does one step, records the
+        outputs; returns the new time."""
+        t = self.scene.stop_time if self.n + 1 == self.n_steps else (self.n + 1) * self.step
+        self.slave.set(self.scene.inputs_at(self.slave.time))
+        self.slave.fmu.doStep(currentCommunicationPoint=self.slave.time,
+                              communicationStepSize=t - self.slave.time)
+        self.slave.time = t
+        self.n += 1
+        self.rows.append([t] + [float(x) for x in self.slave.get_many(self.output)])
+        return t
+
+    def result(self) -> np.ndarray:
+        return result_array(self.output, self.rows)
+
+
+def drive(slave: Slave, sc: Scene, step: Optional[float] = None,
+          parameters: Optional[Mapping[str, Any]] = None, output: Optional[Sequence[str]] = None,
+          progress: bool = False) -> np.ndarray:
+    """Runs a whole scene on one Slave (setup included) and returns the recorded outputs."""
+    stepper = SceneStepper(slave, sc, step=step, parameters=parameters, output=output)
+    with Progress(sc.stop_time, desc=sc.name, enabled=progress) as bar:
+        while not stepper.done:
+            bar.update(stepper.advance())
+    return stepper.result()
+
+
+def run_scene_slave(fmu_path: str, sc: Scene, parameters: Optional[Mapping[str, Any]] = None,
+                    step: Optional[float] = None, output: Optional[Sequence[str]] = None,
+                    progress: bool = False, unzipdir: Optional[str] = None,
+                    instance_name: str = MODEL_IDENTIFIER) -> np.ndarray:
+    """Like :func:`run_scene`, but stepping an FMU2Slave directly (inputs set from the motion
+    law at every communication point, no table interpolation)."""
+    with Slave(fmu_path, instance_name=instance_name, unzipdir=unzipdir) as slave:
+        return drive(slave, sc, step=step, parameters=parameters, output=output, progress=progress)
+
+
+# --------------------------------------------------------------------------------------------
+# Results
+# --------------------------------------------------------------------------------------------
+
+def write_csv(path: str, result: np.ndarray, fmt: str = "%.17g") -> None:
+    """Writes a result array as CSV: a header line of column names, then one row per sample
+    (``%.17g`` round-trips every double exactly)."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    names = result.dtype.names
+    data = np.column_stack([result[n].astype(np.float64) for n in names])
+    np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt=fmt)
+
+
+def read_csv(path: str) -> np.ndarray:
+    """Reads a CSV written by :func:`write_csv` into a structured array."""
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    out = np.zeros(data.shape[0], dtype=[(n, np.float64) for n in names])
+    for i, n in enumerate(names):
+        out[n] = data[:, i]
+    return out
+
+
+def summary(result: np.ndarray) -> Dict[str, float]:
+    """Peak values of a scene run: centroid shifts relative to the initial centroid in the tank
+    frame [m], peak |force| and |moment| components (world frame), and their peak dynamic part
+    (relative to t = 0) where recorded."""
+    out: Dict[str, float] = {}
+    names = result.dtype.names
+    for col in CENTROID_TANK:
+        if col in names:
+            out[f"max |Δ{col}|"] = float(np.max(np.abs(result[col] - result[col][0])))
+    for col in FORCE + MOMENT:
+        if col in names:
+            out[f"max |{col}|"] = float(np.max(np.abs(result[col])))
+            out[f"max |Δ{col}|"] = float(np.max(np.abs(result[col] - result[col][0])))
+    if "liquid.volumeError" in names:
+        out["max |liquid.volumeError|"] = float(np.max(np.abs(result["liquid.volumeError"])))
+    if "liquid.minJacobian" in names:
+        out["min liquid.minJacobian"] = float(np.min(result["liquid.minJacobian"]))
+    if "liquid.mass" in names:
+        out["liquid.mass"] = float(result["liquid.mass"][0])
+    return out

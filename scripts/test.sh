@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The whole test suite (README: "Tests"; .ci/run runs exactly this): the Python environment,
+# the release build and the FMU, every Rust test, then the Python (fmpy) tests against the
+# built FMU. Stops at the first failing stage and exits non-zero; pytest collecting no test
+# (exit code 5) counts as a failure.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+START=$SECONDS
+stage() { printf '\n=== %s (%ds elapsed)\n' "$*" "$((SECONDS - START))"; }
+
+stage "Python environment (scripts/setup_env.sh)"
+bash scripts/setup_env.sh
+
+stage "release build and FMU (cargo build --release, scripts/build_fmu.sh)"
+cargo build --release
+bash scripts/build_fmu.sh
+
+stage "Rust tests (cargo test --release)"
+cargo test --release
+
+stage "Python tests (pytest tests/)"
+status=0
+.venv/bin/python -m pytest tests/ -q --durations=10 || status=$?
+if [[ $status -eq 5 ]]; then
+    echo "test.sh: pytest collected no tests: that is a failure" >&2
+    exit 1
+elif [[ $status -ne 0 ]]; then
+    echo "test.sh: pytest failed (exit code $status)" >&2
+    exit "$status"
+fi
+
+stage "all tests passed"

@@ -1,0 +1,207 @@
+//! Generalized-α (Chung & Hulbert 1993) for M Ẍ = Q(X, Ẋ, t), with Newton on Aₙ₊₁:
+//!
+//! ```text
+//! Xₙ₊₁ = Xₙ + h Vₙ + h²[(½ − β) Aₙ + β Aₙ₊₁],   Vₙ₊₁ = Vₙ + h[(1 − γ) Aₙ + γ Aₙ₊₁]
+//! R(Aₙ₊₁) = (1 − α_m) M Aₙ₊₁ + α_m M Aₙ − (1 − α_f) Qₙ₊₁ − α_f Qₙ = 0
+//! ∂R/∂Aₙ₊₁ = (1 − α_m) M + (1 − α_f)(β h² K + γ h C),  K = −∂Q/∂X, C = −∂Q/∂Ẋ
+//! α_m = (2ρ∞ − 1)/(ρ∞ + 1), α_f = ρ∞/(ρ∞ + 1), γ = ½ − α_m + α_f, β = ¼(1 − α_m + α_f)²
+//! ```
+//!
+//! Second-order accurate; ρ∞ < 1 damps the penalty's pressure and contact modes while the
+//! slow sloshing modes (ωh ≪ 1) keep their energy to O((ωh)³).
+//!
+//! Jacobian reuse: the factorized iteration matrix is kept across steps of the same h and
+//! refreshed when Newton contracts slowly. The state it was formed at (its anchor) is part
+//! of the saved state, so a restored simulation rebuilds the very same matrix and continues
+//! bit-identically.
+
+use super::StepFailure;
+use crate::model::{ForceEvaluation, Model};
+use crate::tank::motion::TankKinematics;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3, LU};
+use serde::{Deserialize, Serialize};
+
+/// Coefficients of generalized-α for a spectral radius ρ∞.
+#[derive(Clone, Copy, Debug)]
+pub struct GeneralizedAlpha {
+    pub alpha_m: f64,
+    pub alpha_f: f64,
+    pub beta: f64,
+    pub gamma: f64,
+}
+
+impl GeneralizedAlpha {
+    pub fn new(rho_infinity: f64) -> Self {
+        let alpha_m = (2.0 * rho_infinity - 1.0) / (rho_infinity + 1.0);
+        let alpha_f = rho_infinity / (rho_infinity + 1.0);
+        let gamma = 0.5 - alpha_m + alpha_f;
+        let beta = 0.25 * (1.0 - alpha_m + alpha_f).powi(2);
+        GeneralizedAlpha { alpha_m, alpha_f, beta, gamma }
+    }
+}
+
+/// Where the iteration matrix was formed: enough to rebuild it exactly.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JacobianAnchor {
+    pub h: f64,
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Tank position, velocity, rotation (column-major), angular velocity.
+    pub tank: Vec<f64>,
+}
+
+impl JacobianAnchor {
+    fn new(h: f64, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> Self {
+        let mut t = Vec::with_capacity(18);
+        t.extend_from_slice(tank.position.as_slice());
+        t.extend_from_slice(tank.velocity.as_slice());
+        t.extend_from_slice(tank.rotation.as_slice());
+        t.extend_from_slice(tank.angular_velocity.as_slice());
+        JacobianAnchor { h, x: x.as_slice().to_vec(), v: v.as_slice().to_vec(), tank: t }
+    }
+
+    fn tank(&self) -> TankKinematics {
+        let t = &self.tank;
+        TankKinematics {
+            position: Vector3::new(t[0], t[1], t[2]),
+            velocity: Vector3::new(t[3], t[4], t[5]),
+            rotation: Matrix3::from_column_slice(&t[6..15]),
+            angular_velocity: Vector3::new(t[15], t[16], t[17]),
+        }
+    }
+}
+
+/// The factorized iteration matrix and its anchor.
+#[derive(Default)]
+pub struct JacobianCache {
+    lu: Option<LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+    /// Serializable description of the matrix in `lu` (or of the one to rebuild).
+    pub anchor: Option<JacobianAnchor>,
+}
+
+impl JacobianCache {
+    pub fn new() -> Self {
+        JacobianCache { lu: None, anchor: None }
+    }
+    /// Forgets the matrix and its anchor.
+    pub fn clear(&mut self) {
+        self.lu = None;
+        self.anchor = None;
+    }
+    /// Restores an anchor (after a state restore): the matrix is rebuilt on first use.
+    pub fn restore(&mut self, anchor: Option<JacobianAnchor>) {
+        self.lu = None;
+        self.anchor = anchor;
+    }
+
+    fn form(&mut self, model: &Model, ga: &GeneralizedAlpha, anchor: JacobianAnchor) {
+        let n = model.scalar_dofs();
+        let x = DMatrix::from_column_slice(3, n, &anchor.x);
+        let v = DMatrix::from_column_slice(3, n, &anchor.v);
+        self.lu = Some(iteration_matrix(model, ga, anchor.h, &x, &v, &anchor.tank()));
+        self.anchor = Some(anchor);
+    }
+}
+
+/// Statistics of one step.
+pub struct StepStats {
+    pub iterations: usize,
+    pub factorizations: usize,
+}
+
+fn mass_times(model: &Model, a: &DMatrix<f64>) -> DMatrix<f64> {
+    model.mass.multiply(&a.transpose()).transpose()
+}
+
+fn iteration_matrix(
+    model: &Model,
+    ga: &GeneralizedAlpha,
+    h: f64,
+    x: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    tank: &TankKinematics,
+) -> LU<f64, nalgebra::Dyn, nalgebra::Dyn> {
+    let (k, c) = model.tangent(x, v, tank);
+    let mut jac = (1.0 - ga.alpha_f) * (ga.beta * h * h * k + ga.gamma * h * c);
+    let n = model.scalar_dofs();
+    for a in 0..n {
+        for b in 0..n {
+            let m = model.mass.entry(a, b);
+            if m != 0.0 {
+                for i in 0..3 {
+                    jac[(3 * a + i, 3 * b + i)] += (1.0 - ga.alpha_m) * m;
+                }
+            }
+        }
+    }
+    jac.lu()
+}
+
+/// One generalized-α step from t to t + h. `accel` holds Aₙ on entry and Aₙ₊₁ on exit;
+/// `force_prev` holds Qₙ on entry and Qₙ₊₁ on exit. The state is unchanged on failure.
+#[allow(clippy::too_many_arguments)]
+pub fn step(
+    model: &Model,
+    ga: &GeneralizedAlpha,
+    cache: &mut JacobianCache,
+    x: &mut DMatrix<f64>,
+    v: &mut DMatrix<f64>,
+    accel: &mut DMatrix<f64>,
+    force_prev: &mut DMatrix<f64>,
+    h: f64,
+    tank_end: &TankKinematics,
+    time_end: f64,
+    tolerance: f64,
+) -> Result<(ForceEvaluation, StepStats), StepFailure> {
+    let scale = model.total_mass * model.gravity.norm().max(1.0);
+    let const_part = ga.alpha_m * mass_times(model, accel) - ga.alpha_f * &*force_prev;
+    let x_pred = &*x + h * &*v + h * h * (0.5 - ga.beta) * &*accel;
+    let v_pred = &*v + h * (1.0 - ga.gamma) * &*accel;
+    let mut a_new = accel.clone();
+    let mut stats = StepStats { iterations: 0, factorizations: 0 };
+    match &cache.anchor {
+        Some(a) if a.h != h => cache.clear(),
+        Some(a) if cache.lu.is_none() => {
+            let a = a.clone();
+            cache.form(model, ga, a);
+            stats.factorizations += 1;
+        }
+        _ => {}
+    }
+    let mut refreshed = false;
+    let mut last_norm = f64::INFINITY;
+    for it in 0..25 {
+        let x_new = &x_pred + h * h * ga.beta * &a_new;
+        let v_new = &v_pred + h * ga.gamma * &a_new;
+        let eval = model.forces(&x_new, &v_new, tank_end);
+        let residual = (1.0 - ga.alpha_m) * mass_times(model, &a_new) + &const_part - (1.0 - ga.alpha_f) * &eval.total;
+        let norm = residual.norm();
+        if !norm.is_finite() {
+            return Err(StepFailure::NonFinite { time: time_end });
+        }
+        stats.iterations = it + 1;
+        if norm <= tolerance * scale {
+            *x = x_new;
+            *v = v_new;
+            *accel = a_new;
+            *force_prev = eval.total.clone();
+            return Ok((eval, stats));
+        }
+        // refresh the Jacobian when missing or when the iteration contracts slowly
+        if cache.lu.is_none() || (it > 0 && norm > 0.25 * last_norm && !refreshed) {
+            cache.form(model, ga, JacobianAnchor::new(h, &x_new, &v_new, tank_end));
+            stats.factorizations += 1;
+            refreshed = it > 0;
+        }
+        last_norm = norm;
+        let lu = cache.lu.as_ref().expect("factorized");
+        let rhs = DVector::from_column_slice(residual.as_slice());
+        let Some(delta) = lu.solve(&rhs) else {
+            cache.clear();
+            return Err(StepFailure::NewtonFailed { time: time_end, iterations: it + 1, residual: norm / scale });
+        };
+        a_new -= DMatrix::from_column_slice(3, model.scalar_dofs(), delta.as_slice());
+    }
+    cache.clear();
+    Err(StepFailure::NewtonFailed { time: time_end, iterations: 25, residual: last_norm / scale })
+}

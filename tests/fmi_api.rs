@@ -1,0 +1,847 @@
+//! The FMI 2.0 C API, in process: the exported `fmi2*` functions are called directly through
+//! the rlib, as a master would call them through the shared library.
+//!
+//! Tests marked "(needs the core)" build a real `Simulation`; the others exercise the FMI layer
+//! alone (arguments, state machine, logger, serialization) and never reach the solver.
+
+use proptest::prelude::*;
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+use tankslosh::fmi::exports::*;
+use tankslosh::fmi::guard::with_instance;
+use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
+use tankslosh::fmi::state_machine::FmiFunction;
+use tankslosh::fmi::types::{
+    CallbackFunctions, Component, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION, FMI2_FALSE,
+    FMI2_MODEL_EXCHANGE, FMI2_TRUE,
+};
+use tankslosh::fmi::variables::{by_name, Causality, VariableType, VARIABLES};
+use tankslosh::fmi::GUID;
+
+// ------------------------------------------------------------------------------------------
+// A recording logger
+// ------------------------------------------------------------------------------------------
+
+/// One logger call.
+#[derive(Clone, Debug)]
+struct LogRecord {
+    instance: String,
+    status: c_int,
+    category: String,
+    format: String,
+    message: String,
+}
+
+type LogBook = Mutex<Vec<LogRecord>>;
+
+fn c_text(p: *const c_char) -> String {
+    if p.is_null() {
+        "<NULL>".to_string()
+    } else {
+        // SAFETY: the FMU passes NUL-terminated strings.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// The logger, defined with the one variadic argument the FMU passes (`"%s"`, message).
+/// Defining a C-variadic function needs nightly Rust; on x86-64 System V and AArch64 Linux a
+/// variadic call passes its first arguments in the same registers as a non-variadic call of
+/// the same types, so this definition receives the message correctly. (Test-only.)
+unsafe extern "C" fn record_log(
+    environment: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: the environment is the LogBook of the test's Fmu, alive while its instance is.
+    let book = unsafe { &*(environment as *const LogBook) };
+    let record = LogRecord {
+        instance: c_text(instance),
+        status,
+        category: c_text(category),
+        format: c_text(format),
+        message: c_text(message),
+    };
+    book.lock().unwrap().push(record);
+}
+
+type SixArgumentLogger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+
+fn recording_logger() -> Option<LoggerFunction> {
+    if cfg!(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))) {
+        // SAFETY: see `record_log` (same calling convention for these arguments on this ABI).
+        Some(unsafe { std::mem::transmute::<SixArgumentLogger, LoggerFunction>(record_log) })
+    } else {
+        None
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// A small master
+// ------------------------------------------------------------------------------------------
+
+/// An instance with its log; freed on drop.
+struct Fmu {
+    c: Component,
+    log: Box<LogBook>,
+}
+
+// The component is used by one thread at a time (moved, never shared).
+unsafe impl Send for Fmu {}
+
+fn vr(name: &str) -> u32 {
+    by_name(name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
+}
+
+impl Fmu {
+    fn try_new(name: &str, guid: &str, fmu_type: c_int) -> (Component, Box<LogBook>) {
+        let log: Box<LogBook> = Box::new(Mutex::new(Vec::new()));
+        let callbacks = CallbackFunctions {
+            logger: recording_logger(),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: &*log as *const LogBook as *mut c_void,
+        };
+        let name = CString::new(name).unwrap();
+        let guid = CString::new(guid).unwrap();
+        let c = unsafe { fmi2Instantiate(name.as_ptr(), fmu_type, guid.as_ptr(), null(), &callbacks, FMI2_FALSE, FMI2_FALSE) };
+        (c, log)
+    }
+
+    fn new(name: &str) -> Fmu {
+        let (c, log) = Fmu::try_new(name, GUID, FMI2_CO_SIMULATION);
+        assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.lock().unwrap());
+        Fmu { c, log }
+    }
+
+    fn messages(&self) -> Vec<String> {
+        self.log.lock().unwrap().iter().map(|r| r.message.clone()).collect()
+    }
+
+    fn logged(&self, needle: &str) -> bool {
+        if recording_logger().is_none() {
+            return true; // cannot observe the log on this platform
+        }
+        self.messages().iter().any(|m| m.contains(needle))
+    }
+
+    fn set_real(&self, name: &str, value: f64) -> Status {
+        unsafe { fmi2SetReal(self.c, &vr(name), 1, &value) }
+    }
+    fn set_integer(&self, name: &str, value: i32) -> Status {
+        unsafe { fmi2SetInteger(self.c, &vr(name), 1, &value) }
+    }
+    fn set_boolean(&self, name: &str, value: bool) -> Status {
+        let b = if value { FMI2_TRUE } else { FMI2_FALSE };
+        unsafe { fmi2SetBoolean(self.c, &vr(name), 1, &b) }
+    }
+    fn get_real(&self, name: &str) -> (Status, f64) {
+        let mut x = f64::NAN;
+        let s = unsafe { fmi2GetReal(self.c, &vr(name), 1, &mut x) };
+        (s, x)
+    }
+    fn real(&self, name: &str) -> f64 {
+        let (s, x) = self.get_real(name);
+        assert_eq!(s, Status::Ok, "fmi2GetReal({name}): {:?}", self.messages());
+        x
+    }
+    fn integer(&self, name: &str) -> i32 {
+        let mut i = -1;
+        let s = unsafe { fmi2GetInteger(self.c, &vr(name), 1, &mut i) };
+        assert_eq!(s, Status::Ok, "fmi2GetInteger({name}): {:?}", self.messages());
+        i
+    }
+    fn setup(&self, start: f64, stop: Option<f64>) -> Status {
+        unsafe { fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+    }
+    fn enter(&self) -> Status {
+        unsafe { fmi2EnterInitializationMode(self.c) }
+    }
+    fn exit(&self) -> Status {
+        unsafe { fmi2ExitInitializationMode(self.c) }
+    }
+    fn do_step(&self, t: f64, h: f64) -> Status {
+        unsafe { fmi2DoStep(self.c, t, h, FMI2_TRUE) }
+    }
+
+    /// Instantiate → setup → init → exit, asserting success (needs the core).
+    fn initialized(name: &str, stop: Option<f64>) -> Fmu {
+        let fmu = Fmu::new(name);
+        assert_eq!(fmu.setup(0.0, stop), Status::Ok);
+        assert_eq!(fmu.enter(), Status::Ok);
+        assert_eq!(fmu.exit(), Status::Ok, "{:?}", fmu.messages());
+        fmu
+    }
+
+    /// Every Real and Integer output, as bits (for bit-identity checks).
+    fn output_bits(&self) -> Vec<u64> {
+        VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .map(|v| match v.variable_type {
+                VariableType::Real => self.real(v.name).to_bits(),
+                _ => self.integer(v.name) as u64,
+            })
+            .collect()
+    }
+
+    fn serialize_state(&self) -> Vec<u8> {
+        let mut state: FmuStatePointer = null_mut();
+        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, Status::Ok, "{:?}", self.messages());
+        let mut size = 0usize;
+        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, Status::Ok);
+        let mut bytes = vec![0u8; size];
+        assert_eq!(unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size) }, Status::Ok);
+        assert_eq!(unsafe { fmi2FreeFMUstate(self.c, &mut state) }, Status::Ok);
+        assert!(state.is_null());
+        bytes
+    }
+
+    /// Deserializes and sets a state; returns the statuses of both calls.
+    fn restore_serialized(&self, bytes: &[u8]) -> (Status, Status) {
+        let mut state: FmuStatePointer = null_mut();
+        let s1 = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state) };
+        if s1 != Status::Ok {
+            assert!(state.is_null());
+            return (s1, Status::Error);
+        }
+        let s2 = unsafe { fmi2SetFMUstate(self.c, state) };
+        assert_eq!(unsafe { fmi2FreeFMUstate(self.c, &mut state) }, Status::Ok);
+        (s1, s2)
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+/// The lateral scene's input: tank.y = 0.1 sin(π t).
+fn lateral(t: f64) -> f64 {
+    0.1 * (std::f64::consts::PI * t).sin()
+}
+
+/// Runs `steps` steps of h from t0 with the lateral input; returns the output bits after each.
+fn run_lateral(fmu: &Fmu, t0: f64, h: f64, steps: usize) -> Vec<Vec<u64>> {
+    let mut trace = Vec::with_capacity(steps);
+    for n in 0..steps {
+        let t = t0 + n as f64 * h;
+        assert_eq!(fmu.set_real("tank.y", lateral(t)), Status::Ok);
+        assert_eq!(fmu.do_step(t, h), Status::Ok, "step at t = {t}: {:?}", fmu.messages());
+        trace.push(fmu.output_bits());
+    }
+    trace
+}
+
+// ------------------------------------------------------------------------------------------
+// Without the core: platform, instantiation, NULL handling, logger
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn types_platform_and_version() {
+    let platform = unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) };
+    let version = unsafe { CStr::from_ptr(fmi2GetVersion()) };
+    assert_eq!(platform.to_str().unwrap(), "default");
+    assert_eq!(version.to_str().unwrap(), "2.0");
+}
+
+#[test]
+fn instantiate_refuses_wrong_guid_type_and_name() {
+    let (c, log) = Fmu::try_new("tank", "{00000000-0000-0000-0000-000000000000}", FMI2_CO_SIMULATION);
+    assert!(c.is_null());
+    if recording_logger().is_some() {
+        let records = log.lock().unwrap();
+        assert_eq!(records.len(), 1);
+        let r = &records[0];
+        assert!(r.message.contains("GUID"), "{r:?}");
+        assert_eq!(r.format, "%s", "the logger is always called with the format %s");
+        assert_eq!(r.status, Status::Error.code());
+        assert_eq!(r.instance, "tank");
+        assert_eq!(r.category, "logStatusError");
+    }
+    let (c, log) = Fmu::try_new("tank", GUID, FMI2_MODEL_EXCHANGE);
+    assert!(c.is_null());
+    assert!(recording_logger().is_none() || log.lock().unwrap()[0].message.contains("co-simulation"));
+    let (c, _) = Fmu::try_new("", GUID, FMI2_CO_SIMULATION);
+    assert!(c.is_null(), "empty instance name");
+    // NULL name, NULL GUID, NULL callbacks: NULL, no crash.
+    let guid = CString::new(GUID).unwrap();
+    let c = unsafe { fmi2Instantiate(null(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 0) };
+    assert!(c.is_null());
+    let name = CString::new("x").unwrap();
+    let c = unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, null(), null(), null(), 0, 0) };
+    assert!(c.is_null());
+}
+
+#[test]
+fn instantiate_without_callbacks_works() {
+    let name = CString::new("quiet").unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let c = unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 1) };
+    assert!(!c.is_null());
+    // Errors with no logger are returned silently.
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.1, 0) }, Status::Error);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn null_component_is_refused_by_every_function() {
+    let c: Component = null_mut();
+    let mut real = 0.0;
+    let mut int = 0;
+    let mut string: *const c_char = null();
+    let mut state: FmuStatePointer = null_mut();
+    let mut size = 0usize;
+    let v = 1u32;
+    let e = Status::Error;
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 0, null()), e);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), e);
+        assert_eq!(fmi2EnterInitializationMode(c), e);
+        assert_eq!(fmi2ExitInitializationMode(c), e);
+        assert_eq!(fmi2Terminate(c), e);
+        assert_eq!(fmi2Reset(c), e);
+        assert_eq!(fmi2GetReal(c, &v, 1, &mut real), e);
+        assert_eq!(fmi2GetInteger(c, &v, 1, &mut int), e);
+        assert_eq!(fmi2GetBoolean(c, &v, 1, &mut int), e);
+        assert_eq!(fmi2GetString(c, &v, 1, &mut string), e);
+        assert_eq!(fmi2SetReal(c, &v, 1, &real), e);
+        assert_eq!(fmi2SetInteger(c, &v, 1, &int), e);
+        assert_eq!(fmi2SetBoolean(c, &v, 1, &int), e);
+        assert_eq!(fmi2SetString(c, &v, 1, &string), e);
+        assert_eq!(fmi2GetFMUstate(c, &mut state), e);
+        assert_eq!(fmi2SetFMUstate(c, state), e);
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), e);
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), e);
+        assert_eq!(fmi2SerializeFMUstate(c, state, null_mut(), 0), e);
+        assert_eq!(fmi2DeSerializeFMUstate(c, null(), 0, &mut state), e);
+        assert_eq!(fmi2GetDirectionalDerivative(c, &v, 1, &v, 1, &real, &mut real), e);
+        assert_eq!(fmi2SetRealInputDerivatives(c, &v, 1, &int, &real), e);
+        assert_eq!(fmi2GetRealOutputDerivatives(c, &v, 1, &int, &mut real), e);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.01, 0), e);
+        assert_eq!(fmi2CancelStep(c), e);
+        assert_eq!(fmi2GetStatus(c, 0, &mut int), e);
+        assert_eq!(fmi2GetRealStatus(c, 2, &mut real), e);
+        assert_eq!(fmi2GetIntegerStatus(c, 0, &mut int), e);
+        assert_eq!(fmi2GetBooleanStatus(c, 3, &mut int), e);
+        assert_eq!(fmi2GetStringStatus(c, 1, &mut string), e);
+        fmi2FreeInstance(c); // nothing happens
+    }
+}
+
+#[test]
+fn logger_escapes_hash_and_returns_environment() {
+    let fmu = Fmu::new("hash#name");
+    let category = CString::new("no#such").unwrap();
+    let categories = [category.as_ptr()];
+    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, categories.as_ptr()) }, Status::Error);
+    assert!(fmu.logged("no##such"), "{:?}", fmu.messages());
+    let known = CString::new("logEvents").unwrap();
+    let categories = [known.as_ptr()];
+    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, categories.as_ptr()) }, Status::Ok);
+    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_FALSE, 0, null()) }, Status::Ok);
+    // NULL category array with a nonzero count
+    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 2, null()) }, Status::Error);
+}
+
+// ------------------------------------------------------------------------------------------
+// Without the core: state machine and values
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn do_step_before_initialization_is_an_illegal_call() {
+    let fmu = Fmu::new("early");
+    assert_eq!(fmu.do_step(0.0, 0.01), Status::Error);
+    assert!(fmu.logged("fmi2DoStep: Illegal call sequence in state instantiated"), "{:?}", fmu.messages());
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.do_step(0.0, 0.01), Status::Error);
+    assert!(fmu.logged("fmi2DoStep: Illegal call sequence in state initializationMode"));
+}
+
+#[test]
+fn state_machine_refuses_out_of_order_calls() {
+    let fmu = Fmu::new("order");
+    let mut real = 0.0;
+    let mut int = 0;
+    let mut string: *const c_char = null();
+    unsafe {
+        assert_eq!(fmi2ExitInitializationMode(fmu.c), Status::Error, "exit before enter");
+        assert_eq!(fmi2Terminate(fmu.c), Status::Error, "terminate before init");
+        assert_eq!(fmu.get_real("tank.x").0, Status::Error, "get in the instantiated state");
+        assert_eq!(fmi2GetBooleanStatus(fmu.c, 3, &mut int), Status::Error);
+        assert_eq!(fmi2CancelStep(fmu.c), Status::Error);
+        assert!(fmu.logged("fmi2CancelStep: Illegal call sequence"));
+        assert_eq!(fmu.setup(0.0, Some(4.0)), Status::Ok);
+        assert_eq!(fmu.enter(), Status::Ok);
+        assert_eq!(fmu.enter(), Status::Error, "enter twice");
+        assert!(fmu.logged("fmi2EnterInitializationMode: Illegal call sequence in state initializationMode"));
+        assert_eq!(fmu.setup(0.0, Some(4.0)), Status::Error, "setup in initialization mode");
+        let v = vr("force.x");
+        assert_eq!(fmi2GetDirectionalDerivative(fmu.c, &v, 1, &v, 1, &real, &mut real), Status::Error);
+        assert!(fmu.logged("not supported"));
+        assert_eq!(fmi2GetRealOutputDerivatives(fmu.c, &v, 1, &1, &mut real), Status::Error);
+        assert_eq!(fmi2GetStringStatus(fmu.c, 1, &mut string), Status::Error);
+        // Reset works from initialization mode and returns to instantiated.
+        assert_eq!(fmi2Reset(fmu.c), Status::Ok);
+        assert_eq!(fmu.get_real("tank.x").0, Status::Error, "instantiated again");
+        assert_eq!(fmu.enter(), Status::Ok);
+    }
+}
+
+#[test]
+fn setup_experiment_checks_its_times() {
+    let fmu = Fmu::new("times");
+    assert_eq!(fmu.setup(1.0, Some(0.5)), Status::Error);
+    assert_eq!(fmu.setup(f64::NAN, None), Status::Error);
+    assert_eq!(fmu.setup(0.0, Some(f64::INFINITY)), Status::Error);
+    assert_eq!(fmu.setup(0.5, Some(2.0)), Status::Ok);
+}
+
+#[test]
+fn unknown_value_references_and_wrong_types_are_refused() {
+    let fmu = Fmu::new("refs");
+    let value = 1.0;
+    assert_eq!(unsafe { fmi2SetReal(fmu.c, &9999, 1, &value) }, Status::Error);
+    assert!(fmu.logged("unknown value reference 9999"));
+    assert_eq!(fmu.set_integer("tank.x", 3), Status::Error, "tank.x is a Real");
+    assert!(fmu.logged("tank.x of type Real"));
+    assert_eq!(unsafe { fmi2SetReal(fmu.c, &vr("mesh.nx"), 1, &value) }, Status::Error, "mesh.nx is an Integer");
+    assert_eq!(fmu.set_real("force.x", 1.0), Status::Error, "outputs cannot be set");
+    assert!(fmu.logged("force.x is an output"));
+    let s = CString::new("x").unwrap();
+    assert_eq!(unsafe { fmi2SetString(fmu.c, &1, 1, &s.as_ptr()) }, Status::Error, "no String variables");
+    // zero-length calls with NULL arrays are fine; nonzero counts with NULL arrays are not
+    assert_eq!(unsafe { fmi2SetReal(fmu.c, null(), 0, null()) }, Status::Ok);
+    assert_eq!(unsafe { fmi2SetReal(fmu.c, null(), 2, &value) }, Status::Error);
+    assert!(fmu.logged("vr is NULL"));
+    assert_eq!(unsafe { fmi2SetReal(fmu.c, &1, 1, null()) }, Status::Error);
+    assert_eq!(unsafe { fmi2SetString(fmu.c, null(), 0, null()) }, Status::Ok);
+}
+
+#[test]
+fn inputs_and_parameters_are_stored_before_initialization() {
+    let fmu = Fmu::new("store");
+    // inputs before fmi2SetupExperiment
+    assert_eq!(fmu.set_real("tank.y", 0.25), Status::Ok);
+    assert_eq!(fmu.set_real("fill.height", 1.2), Status::Ok);
+    assert_eq!(fmu.set_integer("mesh.nx", 3), Status::Ok);
+    assert_eq!(fmu.set_boolean("motion.velocityInputs", true), Status::Ok);
+    assert_eq!(fmu.setup(0.0, None), Status::Ok);
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.real("tank.y"), 0.25);
+    assert_eq!(fmu.real("fill.height"), 1.2);
+    assert_eq!(fmu.integer("mesh.nx"), 3);
+    let mut b = 0;
+    assert_eq!(unsafe { fmi2GetBoolean(fmu.c, &vr("motion.velocityInputs"), 1, &mut b) }, Status::Ok);
+    assert_eq!(b, FMI2_TRUE);
+    // start values
+    assert_eq!(fmu.real("tank.radius"), 1.4);
+    assert_eq!(fmu.real("liquid.viscosity"), 9.3e-4);
+    assert_eq!(fmu.integer("solver.method"), tankslosh::SimulationConfig::default().solver.method.code());
+    // fmi2Reset restores start values and zero inputs
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, Status::Ok);
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.real("tank.y"), 0.0);
+    assert_eq!(fmu.real("fill.height"), 1.4);
+    assert_eq!(fmu.integer("mesh.nx"), 2);
+}
+
+#[test]
+fn non_finite_values_are_refused_by_set_real_and_again_at_initialization() {
+    let fmu = Fmu::new("nan");
+    assert_eq!(fmu.set_real("tank.y", 0.5), Status::Ok);
+    assert_eq!(fmu.set_real("tank.y", f64::NAN), Status::Error);
+    assert!(fmu.logged("tank.y = NaN is not finite"), "{:?}", fmu.messages());
+    assert_eq!(fmu.set_real("fill.height", f64::INFINITY), Status::Error);
+    assert!(fmu.logged("fill.height = inf is not finite"));
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.real("tank.y"), 0.5, "the previous value is kept");
+    // a master that ignored the status is refused again
+    assert_eq!(fmu.exit(), Status::Error);
+    assert!(fmu.logged("fmi2ExitInitializationMode: tank.y was set to NaN"), "{:?}", fmu.messages());
+    // an array call sets the finite elements and refuses the others
+    let refs = [vr("tank.x"), vr("tank.z")];
+    let values = [0.1, f64::NEG_INFINITY];
+    assert_eq!(unsafe { fmi2SetReal(fmu.c, refs.as_ptr(), 2, values.as_ptr()) }, Status::Error);
+    assert_eq!(fmu.real("tank.x"), 0.1);
+    assert_eq!(fmu.real("tank.z"), 0.0);
+}
+
+#[test]
+fn invalid_parameters_are_reported_at_exit_initialization_with_their_range() {
+    let fmu = Fmu::new("range");
+    assert_eq!(fmu.set_real("fill.height", 5.0), Status::Ok);
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.exit(), Status::Error);
+    assert!(fmu.logged("fill.height = 5 is not allowed: 0 < fill.height < 2.8"), "{:?}", fmu.messages());
+    // still in initialization mode: the parameter can be corrected
+    assert_eq!(fmu.set_real("fill.height", 1.0), Status::Ok);
+    assert_eq!(fmu.set_integer("solver.method", 7), Status::Ok);
+    assert_eq!(fmu.exit(), Status::Error);
+    assert!(fmu.logged("solver.method = 7 is not allowed"), "{:?}", fmu.messages());
+    assert_eq!(fmu.set_integer("solver.method", 2), Status::Ok);
+    assert_eq!(fmu.set_integer("mesh.ny", -1), Status::Ok);
+    assert_eq!(fmu.exit(), Status::Error);
+    assert!(fmu.logged("mesh.ny = -1 is not allowed"));
+    assert_eq!(fmu.set_integer("mesh.ny", 0), Status::Ok);
+    assert_eq!(fmu.exit(), Status::Error);
+    assert!(fmu.logged("an integer 1 ≤ mesh.ny ≤ 32"));
+}
+
+#[test]
+fn input_derivatives_only_for_pose_inputs() {
+    let fmu = Fmu::new("derivatives");
+    let (y, vx) = (vr("tank.y"), vr("tank.vx"));
+    unsafe {
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &1, &0.3), Status::Ok);
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &2, &-0.1), Status::Ok);
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &3, &0.0), Status::Error, "order 3");
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &vx, 1, &1, &0.0), Status::Error, "velocity input");
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &vr("fill.height"), 1, &1, &0.0), Status::Error);
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &1, &f64::NAN), Status::Error);
+        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, null(), &0.0), Status::Error);
+    }
+}
+
+/// A panic inside a call becomes fmi2Fatal, and the instance then refuses everything but
+/// fmi2FreeInstance; another instance is not affected.
+#[test]
+fn panic_becomes_fatal_and_instance_refuses_further_calls() {
+    let fmu = Fmu::new("doomed");
+    let other = Fmu::new("bystander");
+    let status = unsafe { with_instance(fmu.c, FmiFunction::SetReal, |_| panic!("injected failure")) };
+    assert_eq!(status, Status::Fatal);
+    assert!(fmu.logged("injected failure"), "{:?}", fmu.messages());
+    if recording_logger().is_some() {
+        assert!(fmu.log.lock().unwrap().iter().any(|r| r.status == Status::Fatal.code()));
+    }
+    assert_eq!(fmu.set_real("tank.x", 1.0), Status::Error);
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, Status::Error);
+    assert_eq!(fmu.enter(), Status::Error);
+    assert!(fmu.logged("Illegal call sequence in state fatal"));
+    assert_eq!(other.set_real("tank.x", 1.0), Status::Ok);
+    // drop → fmi2FreeInstance, accepted in the fatal state
+}
+
+// ------------------------------------------------------------------------------------------
+// Without the core: FMU state and serialization
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn uninitialized_state_round_trips_into_a_fresh_instance() {
+    let source = Fmu::new("source");
+    assert_eq!(source.set_real("fill.height", 1.1), Status::Ok);
+    assert_eq!(source.set_real("tank.y", 0.05), Status::Ok);
+    assert_eq!(source.setup(0.5, Some(3.0)), Status::Ok);
+    assert_eq!(source.enter(), Status::Ok);
+    let bytes = source.serialize_state();
+    assert_eq!(&bytes[..8], b"TSLOSHST");
+    let fresh = Fmu::new("fresh");
+    assert_eq!(fresh.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fresh.messages());
+    // restored: initialization mode, values
+    assert_eq!(fresh.real("fill.height"), 1.1);
+    assert_eq!(fresh.real("tank.y"), 0.05);
+    assert_eq!(fresh.enter(), Status::Error, "already in initialization mode");
+    // the serialized form is deterministic
+    assert_eq!(source.serialize_state(), bytes);
+    // the fresh instance kept its own experiment (no stop time): only that differs
+    let again = fresh.serialize_state();
+    assert_ne!(again, bytes);
+    let text = String::from_utf8_lossy(&again[HEADER_LENGTH..]).into_owned();
+    assert!(text.contains("\"stop_time\":null"), "{text}");
+}
+
+#[test]
+fn get_fmu_state_reuses_and_set_fmu_state_restores_in_place() {
+    let fmu = Fmu::new("inplace");
+    let mut state: FmuStatePointer = null_mut();
+    assert_eq!(fmu.set_real("tank.x", 1.0), Status::Ok);
+    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, Status::Ok);
+    let first = state;
+    assert_eq!(fmu.set_real("tank.x", 2.0), Status::Ok);
+    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, Status::Ok);
+    assert_eq!(state, first, "a non-NULL *FMUstate is overwritten, not reallocated");
+    assert_eq!(fmu.set_real("tank.x", 3.0), Status::Ok);
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, state) }, Status::Ok);
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.real("tank.x"), 2.0);
+    assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, Status::Ok);
+    assert!(state.is_null());
+    assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, Status::Ok, "freeing NULL is a no-op");
+    assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, null_mut()) }, Status::Error);
+}
+
+#[test]
+fn serialized_state_header_rejections() {
+    let fmu = Fmu::new("reject");
+    let bytes = fmu.serialize_state();
+    assert!(bytes.len() > HEADER_LENGTH);
+    let garbage: Vec<u8> = (0..200u32).map(|i| (i * 37 % 251) as u8).collect();
+    assert_eq!(fmu.restore_serialized(&garbage).0, Status::Error);
+    assert!(fmu.logged("bad magic"));
+    assert_eq!(fmu.restore_serialized(&bytes[..bytes.len() / 2]).0, Status::Error);
+    assert!(fmu.logged("truncated"));
+    assert_eq!(fmu.restore_serialized(&bytes[..20]).0, Status::Error);
+    assert!(fmu.logged("too few"));
+    let mut flipped = bytes.clone();
+    flipped[HEADER_LENGTH + 5] ^= 0x01;
+    assert_eq!(fmu.restore_serialized(&flipped).0, Status::Error);
+    assert!(fmu.logged("checksum"));
+    let mut foreign = bytes.clone();
+    foreign[13] = b'X';
+    assert_eq!(fmu.restore_serialized(&foreign).0, Status::Error);
+    assert!(fmu.logged("another FMU"));
+    let mut version = bytes.clone();
+    version[8] = 2;
+    assert_eq!(fmu.restore_serialized(&version).0, Status::Error);
+    assert!(fmu.logged("version 2"));
+    assert_eq!(fmu.restore_serialized(&[]).0, Status::Error);
+    // the size argument of fmi2SerializeFMUstate must be exact
+    let mut state: FmuStatePointer = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, Status::Ok);
+    let mut small = vec![0u8; 10];
+    assert_eq!(unsafe { fmi2SerializeFMUstate(fmu.c, state, small.as_mut_ptr().cast(), 10) }, Status::Error);
+    assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, Status::Ok);
+    // a valid state is still accepted after all that
+    assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok));
+}
+
+/// Rewrites the header of a mutated payload so that it passes the length and checksum checks
+/// (to exercise the JSON parser and the snapshot check, not only the checksum).
+fn reseal(bytes: &[u8], payload: &[u8]) -> Vec<u8> {
+    let mut out = bytes[..HEADER_LENGTH].to_vec();
+    out[50..58].copy_from_slice(&(payload.len() as u64).to_le_bytes());
+    out[58..66].copy_from_slice(&fnv1a64(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// The serialized bytes of an instance in initialization mode with a few values set.
+fn sample_serialized_state() -> Vec<u8> {
+    let fmu = Fmu::new("sample");
+    assert_eq!(fmu.set_real("tank.y", 0.05), Status::Ok);
+    assert_eq!(fmu.set_integer("mesh.nz", 3), Status::Ok);
+    assert_eq!(fmu.setup(0.0, Some(4.0)), Status::Ok);
+    assert_eq!(fmu.enter(), Status::Ok);
+    fmu.serialize_state()
+}
+
+/// Checks that deserializing `bytes` never panics (a panic would be fmi2Fatal) and either is
+/// refused or gives a state the instance accepts and can continue from.
+fn check_mutated(bytes: &[u8]) -> Result<(), TestCaseError> {
+    let fmu = Fmu::new("mutated");
+    let (deserialized, set) = fmu.restore_serialized(bytes);
+    prop_assert!(deserialized == Status::Ok || deserialized == Status::Error, "{deserialized:?}");
+    if deserialized == Status::Ok {
+        prop_assert!(set == Status::Ok || set == Status::Error, "{set:?}");
+    }
+    prop_assert_eq!(unsafe { fmi2Reset(fmu.c) }, Status::Ok, "the instance is still usable");
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+    #[test]
+    fn truncated_serialized_state_is_refused(cut in 0usize..2000) {
+        let bytes = sample_serialized_state();
+        let cut = cut % bytes.len();
+        let fmu = Fmu::new("truncated");
+        prop_assert_eq!(fmu.restore_serialized(&bytes[..cut]).0, Status::Error);
+    }
+
+    #[test]
+    fn flipped_bytes_never_crash(flips in prop::collection::vec((any::<usize>(), 1u8..=255), 1..8)) {
+        let mut bytes = sample_serialized_state();
+        for (at, mask) in flips {
+            let n = bytes.len();
+            bytes[at % n] ^= mask;
+        }
+        check_mutated(&bytes)?;
+    }
+
+    #[test]
+    fn random_garbage_never_crashes(garbage in prop::collection::vec(any::<u8>(), 0..600)) {
+        check_mutated(&garbage)?;
+        // garbage behind a valid header, too
+        let bytes = sample_serialized_state();
+        check_mutated(&reseal(&bytes, &garbage))?;
+    }
+
+    #[test]
+    fn resealed_payload_mutations_never_crash(
+        edits in prop::collection::vec((any::<usize>(), any::<u8>()), 1..6),
+        cut in any::<usize>(),
+    ) {
+        let bytes = sample_serialized_state();
+        let mut payload = bytes[HEADER_LENGTH..].to_vec();
+        for (at, value) in edits {
+            let n = payload.len();
+            payload[at % n] = value;
+        }
+        check_mutated(&reseal(&bytes, &payload))?;
+        let keep = cut % (payload.len() + 1);
+        check_mutated(&reseal(&bytes, &payload[..keep]))?;
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// With the core: a running simulation
+// ------------------------------------------------------------------------------------------
+
+/// (needs the core) fmpy reads outputs right after fmi2ExitInitializationMode.
+#[test]
+fn outputs_are_valid_right_after_exit_initialization() {
+    let fmu = Fmu::initialized("outputs", Some(4.0));
+    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.variable_type == VariableType::Real) {
+        let x = fmu.real(v.name);
+        assert!(x.is_finite(), "{} = {x}", v.name);
+    }
+    let mass = fmu.real("liquid.mass");
+    let config = tankslosh::SimulationConfig::default();
+    let full = std::f64::consts::PI * config.tank.radius.powi(2) * config.tank.cylinder_length * config.liquid.density;
+    assert!((mass - 0.5 * full).abs() < 0.02 * full, "half-full tank: mass {mass} vs {}", 0.5 * full);
+    let fz = fmu.real("force.z");
+    assert!((fz + mass * config.gravity).abs() < 0.02 * mass * config.gravity, "at rest the liquid weighs on the tank: {fz}");
+    let mut status = -1;
+    assert_eq!(unsafe { fmi2GetStatus(fmu.c, 0, &mut status) }, Status::Ok);
+    assert_eq!(status, Status::Ok.code());
+}
+
+/// (needs the core) the communication-point checks of fmi2DoStep, and the status functions.
+#[test]
+fn do_step_checks_time_and_reports_status() {
+    let fmu = Fmu::initialized("steps", Some(0.05));
+    assert_eq!(fmu.do_step(0.001, 0.01), Status::Error, "wrong communication point");
+    assert!(fmu.logged("does not match the FMU time"));
+    assert_eq!(fmu.do_step(0.0, 0.0), Status::Error, "h = 0");
+    assert_eq!(fmu.do_step(0.0, -0.01), Status::Error);
+    assert_eq!(fmu.do_step(0.0, 0.06), Status::Error, "past stopTime");
+    assert!(fmu.logged("past stopTime"));
+    // an accumulating master: t += h, a few ulps off the FMU's own time
+    let h = 0.01;
+    let mut t = 0.0;
+    for _ in 0..5 {
+        assert_eq!(fmu.do_step(t, h), Status::Ok, "t = {t}: {:?}", fmu.messages());
+        t += h;
+    }
+    let mut last = f64::NAN;
+    assert_eq!(unsafe { fmi2GetRealStatus(fmu.c, 2, &mut last) }, Status::Ok);
+    assert_eq!(last, 0.05, "the stop time is reached exactly");
+    let mut terminated = FMI2_TRUE;
+    assert_eq!(unsafe { fmi2GetBooleanStatus(fmu.c, 3, &mut terminated) }, Status::Ok);
+    assert_eq!(terminated, FMI2_FALSE);
+    assert!(fmu.integer("solver.steps") > 0);
+    assert_eq!(unsafe { fmi2Terminate(fmu.c) }, Status::Ok);
+    assert_eq!(fmu.do_step(0.05, 0.01), Status::Error, "terminated");
+    assert!(fmu.real("force.z").is_finite(), "outputs readable after termination");
+}
+
+/// (needs the core) fixed parameters cannot change after initialization; inputs can; NaN
+/// inputs are refused by fmi2SetReal and again by fmi2DoStep.
+#[test]
+fn after_initialization_parameters_are_fixed_and_nan_inputs_block_steps() {
+    let fmu = Fmu::initialized("fixed", None);
+    assert_eq!(fmu.set_real("fill.height", 1.0), Status::Error);
+    assert!(fmu.logged("fill.height is a fixed parameter"));
+    assert_eq!(fmu.set_integer("mesh.nx", 3), Status::Error);
+    assert!(fmu.logged("mesh.nx is a fixed parameter"));
+    assert_eq!(fmu.set_real("tank.y", 0.001), Status::Ok);
+    assert_eq!(fmu.set_real("tank.x", f64::NAN), Status::Error);
+    assert_eq!(fmu.do_step(0.0, 0.01), Status::Error);
+    assert!(fmu.logged("fmi2DoStep: tank.x was set to NaN"));
+    assert_eq!(fmu.set_real("tank.x", 0.0), Status::Ok);
+    assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok, "{:?}", fmu.messages());
+    // fmi2Reset after initialization: back to instantiated, start values
+    assert_eq!(unsafe { fmi2Reset(fmu.c) }, Status::Ok);
+    assert_eq!(fmu.do_step(0.01, 0.01), Status::Error);
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.real("tank.y"), 0.0);
+}
+
+/// (needs the core) two instances stepped alternately give the same results as one alone: no
+/// shared state.
+#[test]
+fn two_instances_equal_one_instance() {
+    let alone = Fmu::initialized("alone", None);
+    let reference = run_lateral(&alone, 0.0, 0.01, 20);
+    let a = Fmu::initialized("a", None);
+    let b = Fmu::initialized("b", None);
+    for (n, expected) in reference.iter().enumerate() {
+        let t = n as f64 * 0.01;
+        for fmu in [&a, &b] {
+            assert_eq!(fmu.set_real("tank.y", lateral(t)), Status::Ok);
+            assert_eq!(fmu.do_step(t, 0.01), Status::Ok);
+        }
+        assert_eq!(&a.output_bits(), expected, "instance a at step {n}");
+        assert_eq!(&b.output_bits(), expected, "instance b at step {n}");
+    }
+}
+
+/// (needs the core) a state saved mid-run, serialized and restored — into the same instance
+/// and into a fresh, merely instantiated one (fmpy's `simulate_fmu(fmu_state=...)`) —
+/// continues bit-identically.
+#[test]
+fn state_round_trip_is_bit_identical() {
+    let h = 0.01;
+    let fmu = Fmu::initialized("original", Some(1.0));
+    run_lateral(&fmu, 0.0, h, 10);
+    let bytes = fmu.serialize_state();
+    let continued = run_lateral(&fmu, 10.0 * h, h, 10);
+
+    assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fmu.messages());
+    assert_eq!(run_lateral(&fmu, 10.0 * h, h, 10), continued, "same instance");
+
+    let fresh = Fmu::new("fresh");
+    assert_eq!(fresh.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fresh.messages());
+    assert_eq!(run_lateral(&fresh, 10.0 * h, h, 10), continued, "fresh instance");
+}
+
+/// (needs the core) instances stepped from parallel threads match a sequential run.
+#[test]
+fn instances_on_parallel_threads_match_sequential_runs() {
+    let sequential = run_lateral(&Fmu::initialized("sequential", None), 0.0, 0.01, 10);
+    let handles: Vec<_> = (0..4)
+        .map(|i| {
+            let fmu = Fmu::initialized(&format!("thread{i}"), None);
+            std::thread::spawn(move || run_lateral(&fmu, 0.0, 0.01, 10))
+        })
+        .collect();
+    for handle in handles {
+        assert_eq!(handle.join().unwrap(), sequential);
+    }
+}
+
+/// (needs the core) input derivatives are accepted after initialization and cleared per step.
+#[test]
+fn input_derivatives_drive_a_step() {
+    let fmu = Fmu::initialized("derivatives-run", None);
+    let y = vr("tank.y");
+    assert_eq!(unsafe { fmi2SetRealInputDerivatives(fmu.c, &y, 1, &1, &0.1) }, Status::Ok);
+    assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok, "{:?}", fmu.messages());
+    assert!(fmu.real("force.y").is_finite());
+}
+
+/// (needs the core) a run saved at its stop time continues in a fresh instance (fmpy's
+/// `simulate_fmu(fmu_state=..., start_time=t_saved)` calls no fmi2SetupExperiment): the fresh
+/// instance keeps its own (undefined) stop time; a rewind in the running instance keeps the
+/// experiment's.
+#[test]
+fn state_saved_at_the_stop_time_continues_in_a_fresh_instance() {
+    let h = 0.01;
+    let first = Fmu::initialized("first-leg", Some(0.05));
+    run_lateral(&first, 0.0, h, 5);
+    let bytes = first.serialize_state();
+    assert_eq!(first.do_step(0.05, h), Status::Error, "past the first run's stopTime");
+    let second = Fmu::new("second-leg");
+    assert_eq!(second.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", second.messages());
+    run_lateral(&second, 0.05, h, 5);
+    let mut last = f64::NAN;
+    assert_eq!(unsafe { fmi2GetRealStatus(second.c, 2, &mut last) }, Status::Ok);
+    assert!((last - 0.1).abs() < 1e-12, "continued to {last}");
+}

@@ -1,0 +1,310 @@
+//! `modelDescription/modelDescription.xml` against the Rust variable table
+//! (`tankslosh::fmi::variables`): the file is parsed with quick-xml and every attribute that
+//! importers rely on is compared with the table, so a change to one without the other fails
+//! here. The same checks `fmpy validate` makes (start values, declared units, exact
+//! InitialUnknowns, 1-based indices) are made here, without Python.
+
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::{Reader, XmlVersion};
+use std::collections::{BTreeMap, BTreeSet};
+use tankslosh::fmi::description::{model_description_xml, DEFAULT_EXPERIMENT};
+use tankslosh::fmi::variables::{Causality, Role, Value, VariableType, UNITS, VARIABLES};
+use tankslosh::fmi::{GUID, MODEL_IDENTIFIER, MODEL_NAME};
+use tankslosh::SimulationConfig;
+
+const PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
+
+type Attributes = BTreeMap<String, String>;
+
+/// One `ScalarVariable` as read from the file.
+#[derive(Debug)]
+struct XmlVariable {
+    attributes: Attributes,
+    type_element: String,
+    type_attributes: Attributes,
+}
+
+/// The parts of the file that the checks need.
+#[derive(Debug, Default)]
+struct XmlDescription {
+    root: Attributes,
+    co_simulation: Attributes,
+    default_experiment: Attributes,
+    units: Vec<String>,
+    log_categories: Vec<String>,
+    variables: Vec<XmlVariable>,
+    outputs: Vec<Attributes>,
+    initial_unknowns: Vec<Attributes>,
+    element_counts: BTreeMap<String, usize>,
+}
+
+fn attributes(e: &BytesStart) -> Attributes {
+    e.attributes()
+        .map(|a| {
+            let a = a.expect("well-formed attribute");
+            let key = a.key.as_ref().to_string();
+            let value = a.normalized_value(XmlVersion::Explicit1_0).expect("attribute value").into_owned();
+            (key, value)
+        })
+        .collect()
+}
+
+fn parse(text: &str) -> XmlDescription {
+    let mut reader = Reader::from_str(text);
+    reader.config_mut().trim_text(true);
+    // XML forbids `--` inside comments; quick-xml checks it only when asked (lxml/fmpy always do).
+    reader.config_mut().check_comments = true;
+    let mut d = XmlDescription::default();
+    let mut path: Vec<String> = Vec::new();
+    loop {
+        let event = reader.read_event().expect("well-formed XML");
+        let (e, is_empty) = match &event {
+            Event::Start(e) => (e.clone(), false),
+            Event::Empty(e) => (e.clone(), true),
+            Event::End(_) => {
+                path.pop();
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let name = e.name().as_ref().to_string();
+        *d.element_counts.entry(name.clone()).or_default() += 1;
+        let parent = path.last().map(String::as_str).unwrap_or("");
+        let attrs = attributes(&e);
+        match (parent, name.as_str()) {
+            ("", "fmiModelDescription") => d.root = attrs,
+            ("fmiModelDescription", "CoSimulation") => d.co_simulation = attrs,
+            ("fmiModelDescription", "DefaultExperiment") => d.default_experiment = attrs,
+            ("UnitDefinitions", "Unit") => d.units.push(attrs["name"].clone()),
+            ("LogCategories", "Category") => d.log_categories.push(attrs["name"].clone()),
+            ("ModelVariables", "ScalarVariable") => {
+                d.variables.push(XmlVariable { attributes: attrs, type_element: String::new(), type_attributes: Attributes::new() })
+            }
+            ("ScalarVariable", t) => {
+                let v = d.variables.last_mut().expect("type element inside a ScalarVariable");
+                assert!(v.type_element.is_empty(), "one type element per ScalarVariable");
+                v.type_element = t.to_string();
+                v.type_attributes = attrs;
+            }
+            ("Outputs", "Unknown") => d.outputs.push(attrs),
+            ("InitialUnknowns", "Unknown") => d.initial_unknowns.push(attrs),
+            _ => {}
+        }
+        if !is_empty {
+            path.push(name);
+        }
+    }
+    d
+}
+
+fn committed() -> XmlDescription {
+    let text = std::fs::read_to_string(PATH).expect("modelDescription/modelDescription.xml exists");
+    parse(&text)
+}
+
+#[test]
+fn committed_file_is_up_to_date_with_the_table() {
+    let text = std::fs::read_to_string(PATH).expect("modelDescription/modelDescription.xml exists");
+    assert!(
+        text == model_description_xml(),
+        "modelDescription/modelDescription.xml is stale: run `cargo run --bin package-fmu -- --write-model-description`"
+    );
+}
+
+#[test]
+fn root_and_co_simulation_attributes() {
+    let d = committed();
+    assert_eq!(d.root["fmiVersion"], "2.0");
+    assert_eq!(d.root["modelName"], MODEL_NAME);
+    assert_eq!(d.root["guid"], GUID);
+    assert_eq!(d.root["variableNamingConvention"], "structured");
+    assert!(d.root.contains_key("generationTool"));
+    assert_eq!(d.element_counts.get("ModelExchange"), None, "co-simulation only");
+    let expected = [
+        ("modelIdentifier", MODEL_IDENTIFIER),
+        ("canHandleVariableCommunicationStepSize", "true"),
+        ("canInterpolateInputs", "true"),
+        ("maxOutputDerivativeOrder", "0"),
+        ("canGetAndSetFMUstate", "true"),
+        ("canSerializeFMUstate", "true"),
+        ("canNotUseMemoryManagementFunctions", "true"),
+        ("canBeInstantiatedOnlyOncePerProcess", "false"),
+        ("needsExecutionTool", "false"),
+    ];
+    for (key, value) in expected {
+        assert_eq!(d.co_simulation.get(key).map(String::as_str), Some(value), "CoSimulation {key}");
+    }
+    let (start, stop, step) = DEFAULT_EXPERIMENT;
+    assert_eq!((start, stop, step), (0.0, 4.0, 0.01));
+    assert_eq!(d.default_experiment["startTime"].parse::<f64>().unwrap(), start);
+    assert_eq!(d.default_experiment["stopTime"].parse::<f64>().unwrap(), stop);
+    assert_eq!(d.default_experiment["stepSize"].parse::<f64>().unwrap(), step);
+}
+
+#[test]
+fn variables_match_the_table() {
+    let d = committed();
+    assert_eq!(d.variables.len(), VARIABLES.len(), "number of ScalarVariables");
+    for (xml, v) in d.variables.iter().zip(VARIABLES.iter()) {
+        let a = &xml.attributes;
+        let name = v.name;
+        assert_eq!(a["name"], name);
+        assert_eq!(a["valueReference"].parse::<u32>().unwrap(), v.value_reference, "{name}: valueReference");
+        assert_eq!(a["causality"], v.causality.xml_name(), "{name}: causality");
+        assert_eq!(a["variability"], v.variability.xml_name(), "{name}: variability");
+        assert_eq!(a.get("initial").map(String::as_str), v.initial.map(|i| i.xml_name()), "{name}: initial");
+        assert_eq!(a["description"], v.description, "{name}: description");
+        assert!(!v.description.is_empty(), "{name}: documented");
+        assert_eq!(xml.type_element, v.variable_type.xml_name(), "{name}: type");
+        let t = &xml.type_attributes;
+        assert_eq!(t.get("unit").map(String::as_str), v.unit, "{name}: unit");
+        if v.variable_type == VariableType::Real {
+            assert!(v.unit.is_some(), "{name}: every Real has a unit");
+        }
+        match (v.start(), t.get("start")) {
+            (None, None) => {}
+            (Some(Value::Real(x)), Some(s)) => {
+                assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{name}: start {s} vs {x}")
+            }
+            (Some(Value::Integer(i)), Some(s)) => assert_eq!(s.parse::<i32>().unwrap(), i, "{name}: start"),
+            (Some(Value::Boolean(b)), Some(s)) => assert_eq!(s.parse::<bool>().unwrap(), b, "{name}: start"),
+            (expected, found) => panic!("{name}: start {expected:?} vs {found:?}"),
+        }
+        // FMI 2.0 §2.2.7: inputs and parameters need a start value; calculated outputs have none.
+        match v.causality {
+            Causality::Input | Causality::Parameter => assert!(t.contains_key("start"), "{name}: start"),
+            Causality::Output => {
+                assert_eq!(a.get("initial").map(String::as_str), Some("calculated"), "{name}");
+                assert!(!t.contains_key("start"), "{name}: calculated outputs have no start");
+            }
+            Causality::Local => {}
+        }
+    }
+}
+
+#[test]
+fn names_and_value_references_are_unique_and_structured() {
+    let mut names = BTreeSet::new();
+    let mut references = BTreeSet::new();
+    for v in VARIABLES.iter() {
+        assert!(names.insert(v.name), "duplicate name {}", v.name);
+        assert!(references.insert(v.value_reference), "duplicate value reference {}", v.value_reference);
+        assert!(
+            v.name.split('.').all(|part| !part.is_empty()
+                && part.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+                && part.chars().all(|c| c.is_ascii_alphanumeric())),
+            "{} is not a structured name",
+            v.name
+        );
+    }
+}
+
+#[test]
+fn interface_names_are_the_documented_ones() {
+    let inputs: Vec<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name).collect();
+    assert_eq!(
+        inputs,
+        [
+            "tank.x", "tank.y", "tank.z", "tank.roll", "tank.pitch", "tank.yaw", "tank.vx", "tank.vy", "tank.vz", "tank.wx",
+            "tank.wy", "tank.wz"
+        ]
+    );
+    let outputs: BTreeSet<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name).collect();
+    for name in [
+        "force.x", "force.y", "force.z", "moment.x", "moment.y", "moment.z", "centroid.x", "centroid.y", "centroid.z",
+        "forceTank.x", "forceTank.y", "forceTank.z", "momentTank.x", "momentTank.y", "momentTank.z", "centroidTank.x",
+        "centroidTank.y", "centroidTank.z", "liquid.mass", "liquid.volumeError", "liquid.kineticEnergy",
+        "liquid.potentialEnergy", "liquid.volume", "liquid.minJacobian", "contact.maxPenetration",
+        "liquid.maxRelativeSpeed", "solver.steps", "solver.newtonIterations",
+    ] {
+        assert!(outputs.contains(name), "missing output {name}");
+    }
+    assert_eq!(outputs.len(), 28);
+    let parameters: BTreeSet<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
+    for name in [
+        "tank.radius", "tank.length", "tank.headDepth", "fill.height", "liquid.density", "liquid.viscosity",
+        "liquid.bulkModulus", "liquid.bulkViscosity", "liquid.shearStabilization", "contact.stiffness", "contact.damping", "contact.huntCrossley",
+        "contact.friction", "contact.frictionSlipSpeed", "contact.pointsPerEdge", "mesh.nx", "mesh.ny", "mesh.nz",
+        "solver.method", "solver.maxStep", "solver.quadrature", "solver.volumetricRule", "solver.rhoInfinity",
+        "solver.newtonTolerance", "solver.explicitSafety", "gravity", "motion.velocityInputs",
+    ] {
+        assert!(parameters.contains(name), "missing parameter {name}");
+    }
+    assert_eq!(parameters.len(), 27);
+}
+
+#[test]
+fn every_unit_is_declared_and_every_declared_unit_used() {
+    let d = committed();
+    let declared: BTreeSet<&str> = d.units.iter().map(String::as_str).collect();
+    let table: BTreeSet<&str> = UNITS.iter().map(|u| u.name).collect();
+    assert_eq!(declared, table, "UnitDefinitions vs UNITS");
+    let used: BTreeSet<&str> = VARIABLES.iter().filter_map(|v| v.unit).collect();
+    for unit in &used {
+        assert!(declared.contains(unit), "unit {unit} is used but not declared");
+    }
+    assert_eq!(used, declared, "every declared unit is used");
+}
+
+#[test]
+fn outputs_and_initial_unknowns_are_exactly_the_outputs() {
+    let d = committed();
+    let expected: Vec<usize> = VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    let indices = |list: &[Attributes]| -> Vec<usize> { list.iter().map(|a| a["index"].parse().unwrap()).collect() };
+    assert_eq!(indices(&d.outputs), expected, "ModelStructure/Outputs");
+    assert_eq!(indices(&d.initial_unknowns), expected, "ModelStructure/InitialUnknowns");
+    for index in &expected {
+        assert_eq!(d.variables[index - 1].attributes["causality"], "output", "index {index} is 1-based");
+    }
+    for a in &d.outputs {
+        assert_eq!(a.get("dependencies").map(String::as_str), Some(""), "outputs depend on no input directly");
+    }
+}
+
+#[test]
+fn log_categories_match_the_logger() {
+    let d = committed();
+    let expected: Vec<&str> = tankslosh::fmi::logger::LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+    assert_eq!(d.log_categories, expected);
+}
+
+/// Every parameter maps to its own configuration field: writing a changed value changes the
+/// configuration and reads back; start values are `SimulationConfig::default()`.
+#[test]
+fn parameters_map_to_distinct_config_fields() {
+    let default = SimulationConfig::default();
+    assert_eq!(tankslosh::fmi::variables::by_name("fill.height").unwrap().start(), Some(Value::Real(default.fill_height)));
+    assert_eq!(tankslosh::fmi::variables::by_name("mesh.nx").unwrap().start(), Some(Value::Integer(default.mesh.nx as i32)));
+    let mut changed_configs: Vec<SimulationConfig> = Vec::new();
+    for v in VARIABLES.iter() {
+        let Role::Parameter(field) = v.role else { continue };
+        assert_eq!(field.read(&default), field.start(), "{}", v.name);
+        let new_value = match field.start() {
+            Value::Real(x) => Value::Real(x * 0.5 + 0.125),
+            Value::Integer(i) => Value::Integer(if i == 1 { 2 } else { 1 }),
+            Value::Boolean(_) => continue, // motion.velocityInputs lives in the FMI layer
+        };
+        let mut config = default.clone();
+        field.write(&mut config, v.name, new_value).unwrap();
+        assert_eq!(field.read(&config), new_value, "{} reads back", v.name);
+        assert_ne!(config, default, "{} changes the configuration", v.name);
+        for other in &changed_configs {
+            assert_ne!(&config, other, "{} maps to the same field as another parameter", v.name);
+        }
+        changed_configs.push(config);
+    }
+}
+
+/// The parser is not lenient: a broken file would fail these tests rather than pass them.
+#[test]
+fn parser_sees_a_changed_attribute() {
+    let text = model_description_xml().replacen("valueReference=\"1\"", "valueReference=\"99\"", 1);
+    let d = parse(&text);
+    assert_eq!(d.variables[0].attributes["valueReference"], "99");
+}
