@@ -162,9 +162,9 @@ pub fn step(
     match &cache.anchor {
         Some(a) if a.h != h => cache.clear(),
         Some(a) if cache.lu.is_none() => {
+            // rebuild the matrix of a restored state (not counted: the original run formed it)
             let a = a.clone();
             cache.form(model, ga, a);
-            stats.factorizations += 1;
         }
         _ => {}
     }

@@ -1,0 +1,223 @@
+//! Physics checks of the solver core (issue "Liquid solver core"): the assembled tangent, the
+//! liquid mass, the tank at rest, a steady lateral acceleration, and parameter errors.
+//! Reference values: exact geometry (circular segment × L plus ellipsoidal caps) and the
+//! momentum balance F_tank = m(g − a) of the liquid as a whole.
+
+use nalgebra::DMatrix;
+use tankslosh::config::{MeshParameters, SimulationConfig};
+use tankslosh::mesh::exact_liquid_volume;
+use tankslosh::model::Model;
+use tankslosh::tank::motion::{TankInput, TankKinematics};
+use tankslosh::{SimError, Simulation};
+
+fn gravity_force(sim: &Simulation) -> f64 {
+    sim.outputs().mass * sim.config().gravity
+}
+
+/// The assembled tangent (internal forces and every contact, with the tank moving) agrees
+/// with central differences of the assembled force.
+#[test]
+fn assembled_tangent_matches_finite_differences() {
+    let mut config = SimulationConfig::default();
+    config.mesh = MeshParameters { nx: 1, ny: 1, nz: 1 };
+    config.tank.head_depth = 0.4;
+    config.contact.damping = 2e4;
+    config.contact.hunt_crossley = 0.3;
+    config.contact.friction = 0.2;
+    let model = Model::new(&config).expect("model");
+    let tank = TankKinematics::from_channels(&[0.1, -0.05, 0.02, 0.03, 0.02, -0.04], &[0.2, 0.1, 0.0, 0.05, -0.02, 0.1]);
+    let n = model.scalar_dofs();
+    // the reference mesh placed in the tank and pushed 2 cm down and 1 cm sideways into the wall
+    let mut x = model.reference_state();
+    for a in 0..n {
+        let p = nalgebra::Vector3::new(x[(0, a)], x[(1, a)], x[(2, a)]);
+        let mut w = tank.rotation * p;
+        if a % 4 == 0 {
+            w += tank.position + nalgebra::Vector3::new(0.0, 0.01, -0.02);
+        }
+        for i in 0..3 {
+            x[(i, a)] = w[i] * if a % 4 == 0 { 1.0 } else { 1.003 };
+        }
+    }
+    let v = DMatrix::from_fn(3, n, |i, a| 0.01 * (((3 * a + i) % 7) as f64 - 3.0));
+    let (k, c) = model.tangent(&x, &v, &tank);
+    let h = 1e-7;
+    let mut worst_k: f64 = 0.0;
+    let mut worst_c: f64 = 0.0;
+    for j in (0..3 * n).step_by(5) {
+        let (a, i) = (j / 3, j % 3);
+        let mut xp = x.clone();
+        let mut xm = x.clone();
+        xp[(i, a)] += h;
+        xm[(i, a)] -= h;
+        let col = -(model.forces(&xp, &v, &tank).total - model.forces(&xm, &v, &tank).total) / (2.0 * h);
+        let exact = k.column(j);
+        worst_k = worst_k.max((DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - exact).norm() / k.norm());
+        let mut vp = v.clone();
+        let mut vm = v.clone();
+        vp[(i, a)] += 1e-5;
+        vm[(i, a)] -= 1e-5;
+        let col = -(model.forces(&x, &vp, &tank).total - model.forces(&x, &vm, &tank).total) / 2e-5;
+        worst_c = worst_c.max((DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - c.column(j)).norm() / c.norm());
+    }
+    assert!(worst_k < 1e-6, "stiffness: worst column error {worst_k:e} of |K|");
+    assert!(worst_c < 1e-6, "damping: worst column error {worst_c:e} of |C|");
+}
+
+/// Liquid mass of the default tank within 0.5 % of ρ × the exact volume, flat and
+/// ellipsoidal heads.
+#[test]
+fn liquid_mass_of_the_default_tank_is_exact() {
+    for head in [0.0, 0.5] {
+        let mut config = SimulationConfig::default();
+        config.tank.head_depth = head;
+        let model = Model::new(&config).expect("model");
+        let exact = config.liquid.density * exact_liquid_volume(&config.tank, config.fill_height);
+        let err = (model.total_mass - exact) / exact;
+        eprintln!("head depth {head}: mass {:.2} kg, exact {exact:.2} kg, error {err:+.3e}", model.total_mass);
+        assert!(err.abs() < 5e-3, "head depth {head}: mass error {err:e}");
+    }
+}
+
+/// The default mesh at rest for 10 s: the liquid's weight on the tank, no sideways force, no
+/// moment about the axis (frictionless normals pass through it), no drift, no settling.
+#[test]
+fn tank_at_rest_shows_no_settling_transient() {
+    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default()).expect("simulation");
+    let mg = gravity_force(&sim);
+    let r = sim.config().tank.radius;
+    let c0 = sim.outputs().centroid_world;
+    eprintln!("default mesh volume error at rest: {:+.4e}", sim.outputs().volume_error);
+    let mut worst_speed: f64 = 0.0;
+    for step in 1..=1000 {
+        sim.set_input(&TankInput::default()).unwrap();
+        sim.advance_to(step as f64 * 0.01).expect("advance");
+        let o = sim.outputs();
+        worst_speed = worst_speed.max(o.max_relative_speed);
+        assert!(((-o.force_world[2]) - mg).abs() / mg < 2e-3, "t {}: Fz {}", o.time, o.force_world[2]);
+        assert!(o.force_world[0].abs() < 1e-3 * mg && o.force_world[1].abs() < 1e-3 * mg);
+        assert!(o.moment_tank[0].abs() < 1e-3 * mg * r, "moment about the axis {}", o.moment_tank[0]);
+    }
+    let c = sim.outputs().centroid_world;
+    let drift = ((c[0] - c0[0]).powi(2) + (c[1] - c0[1]).powi(2) + (c[2] - c0[2]).powi(2)).sqrt();
+    eprintln!("at rest 10 s: centroid drift {drift:.3e} m, largest node speed {worst_speed:.3e} m/s");
+    assert!(drift < 1e-3, "centroid drift {drift} m");
+    assert!(worst_speed < 1e-3, "largest relative node speed {worst_speed} m/s");
+}
+
+/// A steady lateral acceleration of 0.1 g, ramped in over 5 s and held: averaged over whole
+/// sloshing periods, the force on the tank is m(g − a) (the liquid pushes back).
+#[test]
+fn steady_lateral_acceleration_gives_the_momentum_balance_force() {
+    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default()).expect("simulation");
+    let m = sim.outputs().mass;
+    let g = sim.config().gravity;
+    let a_max = 0.1 * g;
+    let ramp = 5.0;
+    // a(t) = a_max s(t/T) with s = 3τ² − 2τ³; velocity and position by exact integration
+    let velocity = |t: f64| {
+        let tt = t.min(ramp);
+        let tau = tt / ramp;
+        let v_ramp = a_max * ramp * (tau.powi(3) - 0.5 * tau.powi(4));
+        v_ramp + a_max * (t - tt)
+    };
+    let position = |t: f64| {
+        let tt = t.min(ramp);
+        let tau = tt / ramp;
+        let y_ramp = a_max * ramp * ramp * (0.25 * tau.powi(4) - 0.1 * tau.powi(5));
+        let v_end = a_max * ramp * 0.5;
+        y_ramp + if t > ramp { v_end * (t - ramp) + 0.5 * a_max * (t - ramp).powi(2) } else { 0.0 }
+    };
+    let dt = 0.01;
+    let period = 1.0 / 0.4905; // first transverse mode, half full (method.md §6)
+    let t_avg0 = ramp + 1.0;
+    let t_avg1 = t_avg0 + 2.0 * period;
+    let (mut fy, mut fz, mut count) = (0.0, 0.0, 0);
+    let steps = (t_avg1 / dt).ceil() as usize;
+    for k in 1..=steps {
+        let t0 = (k - 1) as f64 * dt;
+        let input = TankInput {
+            position: [0.0, position(t0), 0.0],
+            velocity: Some([0.0, velocity(t0), 0.0]),
+            angular_velocity: Some([0.0; 3]),
+            ..Default::default()
+        };
+        sim.set_input(&input).unwrap();
+        let t = k as f64 * dt;
+        sim.advance_to(t).expect("advance");
+        if t > t_avg0 && t <= t_avg1 + 1e-9 {
+            let o = sim.outputs();
+            fy += o.force_world[1];
+            fz += o.force_world[2];
+            count += 1;
+        }
+    }
+    let (fy, fz) = (fy / count as f64, fz / count as f64);
+    let (ey, ez) = (-m * a_max, -m * g);
+    let err = ((fy - ey).powi(2) + (fz - ez).powi(2)).sqrt() / (ey * ey + ez * ez).sqrt();
+    eprintln!("mean force over two periods: Fy {fy:.1} N (expected {ey:.1}), Fz {fz:.1} N (expected {ez:.1}), error {err:.3e}");
+    assert!(err < 0.01, "relative error of the mean force {err}");
+}
+
+/// Every invalid parameter gives an error that names it and its allowed range.
+#[test]
+fn invalid_parameters_are_named_with_their_range() {
+    type Edit = fn(&mut SimulationConfig);
+    let cases: [(&str, Edit); 14] = [
+        ("fill.height", |c| c.fill_height = 0.0),
+        ("fill.height", |c| c.fill_height = 2.8),
+        ("tank.radius", |c| c.tank.radius = 0.0),
+        ("tank.length", |c| c.tank.cylinder_length = -1.0),
+        ("tank.headDepth", |c| c.tank.head_depth = -0.1),
+        ("liquid.density", |c| c.liquid.density = 0.0),
+        ("liquid.bulkModulus", |c| c.liquid.bulk_modulus = -1.0),
+        ("liquid.bulkViscosity", |c| c.liquid.bulk_viscosity = f64::NAN),
+        ("contact.stiffness", |c| c.contact.stiffness = 0.0),
+        ("mesh.nx", |c| c.mesh.nx = 0),
+        ("mesh.ny", |c| c.mesh.ny = 33),
+        ("solver.maxStep", |c| c.solver.max_step = f64::INFINITY),
+        ("gravity", |c| c.gravity = f64::NAN),
+        ("liquid.viscosity", |c| c.liquid.viscosity = -1e-3),
+    ];
+    for (name, edit) in cases {
+        let mut config = SimulationConfig::default();
+        edit(&mut config);
+        match Simulation::new(config, 0.0, &TankInput::default()) {
+            Err(SimError::Parameter(e)) => {
+                assert_eq!(e.name, name);
+                let text = e.to_string();
+                assert!(text.contains(name) && text.contains("allowed"), "{text}");
+            }
+            Err(other) => panic!("{name}: wrong error {other}"),
+            Ok(_) => panic!("{name}: accepted"),
+        }
+    }
+    let bad_input = TankInput { position: [f64::NAN, 0.0, 0.0], ..Default::default() };
+    assert!(matches!(
+        Simulation::new(SimulationConfig::default(), 0.0, &bad_input),
+        Err(SimError::Input { name: "tank.x", .. })
+    ));
+}
+
+/// A state restored into a second simulation continues bit-identically.
+#[test]
+fn restored_state_continues_bit_identically() {
+    let mut config = SimulationConfig::default();
+    config.mesh = MeshParameters { nx: 1, ny: 1, nz: 1 };
+    let run = |sim: &mut Simulation, from: usize, to: usize| {
+        for k in from..to {
+            let t0 = k as f64 * 0.01;
+            let y = 0.1 * (std::f64::consts::PI * t0).sin();
+            sim.set_input(&TankInput { position: [0.0, y, 0.0], ..Default::default() }).unwrap();
+            sim.advance_to((k + 1) as f64 * 0.01).unwrap();
+        }
+    };
+    let mut a = Simulation::new(config.clone(), 0.0, &TankInput::default()).unwrap();
+    run(&mut a, 0, 30);
+    let saved = a.state();
+    run(&mut a, 30, 60);
+    let mut b = Simulation::new(config, 0.0, &TankInput::default()).unwrap();
+    b.set_state(&saved).unwrap();
+    run(&mut b, 30, 60);
+    assert!(a.state() == b.state(), "the restored run differs from the original");
+}
