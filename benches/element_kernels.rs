@@ -1,1 +1,74 @@
-fn main() {}
+//! Criterion benches of the element kernels: the fast internal force and tangent against the
+//! plain reference kernel, at each quadrature rule and (J − 1) rule.
+//!
+//! Throughput is reported in floating-point operations ("elements" = flops) from the
+//! operation counts below, so criterion's elem/s reads as flop/s:
+//! - fast force, per quadrature point: F and Ḟ (2 × 3·32·3 multiply–adds), cofactor and J,
+//!   the stress, and P·∇sᵀ (3·3·32 multiply–adds), ≈ 1 900 flops, +200 with shear stabilization;
+//! - tangent, per point: two rank-3 outer products over 32×32 blocks (2 × 2 · 32·32·9) and the
+//!   geometric term over 496 pairs (≈ 50 flops each), ≈ 61 700 flops; the shear-stabilization
+//!   tangent adds 96 directional derivatives of ≈ 700 flops.
+//! Run: `cargo bench --bench element_kernels`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use std::hint::black_box;
+use tankslosh::config::VolumetricRule;
+use tankslosh::element::brick::{straight_box, BrickElement};
+use tankslosh::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
+use tankslosh::element::reference::reference_forces;
+use tankslosh::element::{ElementCoordinates, ElementMatrix};
+
+fn element(quadrature: usize) -> (BrickElement, ElementCoordinates, ElementCoordinates) {
+    let size = [1.2, 0.8, 0.6];
+    let e0 = straight_box(size);
+    let el = BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], size, &e0, quadrature, true).expect("element");
+    let e = e0 + ElementCoordinates::from_fn(|i, a| 0.01 * ((i * 7 + a * 3) % 5) as f64);
+    let edot = ElementCoordinates::from_fn(|i, a| 0.1 * ((i + a) % 3) as f64);
+    (el, e, edot)
+}
+
+fn material(rule: VolumetricRule) -> FluidMaterial {
+    FluidMaterial {
+        viscosity: 9.3e-4,
+        bulk_modulus: 1e6,
+        bulk_viscosity: 1e4,
+        rule,
+        shear_modulus: 10.0,
+        include_viscous: false,
+    }
+}
+
+fn kernels(c: &mut Criterion) {
+    for quadrature in [2usize, 3, 4] {
+        let (el, e, edot) = element(quadrature);
+        let points = (quadrature * quadrature * quadrature) as u64;
+        for rule in [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation] {
+            let mat = material(rule);
+            let label = format!("q{quadrature}-{rule:?}");
+            let mut group = c.benchmark_group("internal_force");
+            group.throughput(Throughput::Elements(points * 2100));
+            group.bench_function(BenchmarkId::new("fast", &label), |b| {
+                b.iter(|| black_box(internal_forces(&el, &mat, black_box(&e), black_box(&edot))))
+            });
+            group.bench_function(BenchmarkId::new("reference", &label), |b| {
+                b.iter(|| black_box(reference_forces(&el, &mat, black_box(&e), black_box(&edot))))
+            });
+            group.finish();
+            let mut group = c.benchmark_group("tangent");
+            group.throughput(Throughput::Elements(points * (61_700 + 96 * 700)));
+            let mut k = Box::new(ElementMatrix::zeros());
+            let mut d = Box::new(ElementMatrix::zeros());
+            group.bench_function(BenchmarkId::new("fast", &label), |b| {
+                b.iter(|| internal_tangent(&el, &mat, black_box(&e), black_box(&edot), &mut k, &mut d))
+            });
+            group.finish();
+        }
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(2));
+    targets = kernels
+}
+criterion_main!(benches);

@@ -28,6 +28,7 @@ pub mod integrator;
 pub mod linalg;
 pub mod mesh;
 pub mod model;
+pub mod output;
 pub mod simulation;
 pub mod tank;
 

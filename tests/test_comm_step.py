@@ -7,17 +7,13 @@ Measure: both runs are compared on the common 10 ms grid,
 Both runs use the same input table, sampled every 1 ms (a divisor of both steps), so the FMU
 sees exact samples of the sine at every communication point.
 
-Two ways a master gives the motion (both tested):
-- velocityInputs = True: poses and world velocities at every communication point; the liquid
-  starts moving with the tank's initial velocity (2π f A = 0.314 m/s at t = 0), so the whole
-  run is compared.
+Two ways a master gives the motion (both tested, both compared over the whole run):
+- velocityInputs = True: poses and world velocities at every communication point;
 - velocityInputs = False (poses only, the default): the FMU reconstructs the path from the
-  pose samples. In the first communication steps it has too few samples to extrapolate from
-  (one sample: it holds the pose), so the path there departs from the sine, by an amount that
-  depends on h by construction, and the liquid gets a start-up pressure transient that decays
-  with the bulk-viscosity time c/k = 0.01 s. The comparison therefore starts at SKIP_POSE_ONLY
-  (50 such times later): a spike at communication points would recur at every step and still
-  show.
+  pose samples (quartic extrapolation, see src/tank/motion.rs); the velocity columns of the
+  table still give the initial velocity at initialization (2π f A = 0.314 m/s at t = 0).
+Measured on 2026-12-14: 0.05 % (poses only). Before the fix of the lost initial velocity
+(regression test in src/tank/motion.rs) this was 34 %.
 """
 
 import numpy as np
@@ -26,11 +22,16 @@ import pytest
 import scenes
 
 # --- Run settings (coarsen or shorten here if the runs are too slow for CI) --------------------
-PARAMETERS = {"mesh.nx": 2, "mesh.ny": 2, "mesh.nz": 2}
+# The internal step is pinned to the fine communication step in BOTH runs (solver.maxStep), so
+# that the two runs integrate on the same internal time grid and differ only in how the FMU
+# reconstructs the tank's motion between communication points: that is what this test is
+# about. (The integrator's own step-size error is a separate matter, measured by
+# scripts/benchmark.py.) The coarsest mesh keeps the 2 × 4000 internal steps quick.
+PARAMETERS = {"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1, "solver.maxStep": 0.001}
 STOP_TIME = 4.0  # [s]; the paper's 4 s
 COARSE, FINE = 0.01, 0.001  # communication steps [s]
 TOLERANCE = 0.01  # RMS of the difference / RMS of the force
-SKIP_POSE_ONLY = 0.5  # [s] of start-up not compared with poses-only inputs (see the docstring)
+SKIP_POSE_ONLY = 0.0  # [s] of start-up not compared with poses-only inputs (none needed)
 # -----------------------------------------------------------------------------------------------
 
 

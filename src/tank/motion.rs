@@ -15,13 +15,14 @@
 //!      evaluated beyond t_n; with only one sample, q_n + q̇_n h;
 //!      a second derivative (order 2) adds the Taylor term ½q̈_n h² and a finite-difference
 //!      jerk;
-//!    - with poses only: the polynomial through the last four samples (cubic; fewer at the
-//!      start), value and slope at t_{n+1}.
+//!    - with poses only: the polynomial through the last five samples (quartic; fewer at the
+//!      start), value and slope at t_{n+1}; with a single sample, the path's own rate.
 //!
-//! Error of this reconstruction for a smooth input q(t): the target position is off by
-//! O(h⁴q⁗), its slope by O(h³q⁗), so the path's acceleration is off by O(h²q⁗): for the
-//! paper's 0.5 Hz, 0.1 m lateral scene at h = 10 ms that is about 1 % of the acceleration
-//! amplitude, at h = 1 ms 0.01 %. A path assembled from inputs that jump (a step in pose) is
+//! Error of this reconstruction for a smooth input q(t) from poses only: the target position
+//! is off by O(h⁵q⁽⁵⁾), its slope by O(h⁴q⁽⁵⁾), so the path's acceleration is off by
+//! O(h³q⁽⁵⁾): for the paper's 0.5 Hz, 0.1 m lateral scene at h = 10 ms that is 4·10⁻⁵ of the
+//! acceleration amplitude (measured by the test below; a cubic through four samples gave
+//! about 1 %, which showed in the force). A path assembled from inputs that jump (a step in pose) is
 //! extrapolated too and overshoots: give such masters velocity inputs, or smooth poses.
 //!
 //! Orientation: intrinsic z-y-x Euler angles, A = R_z(yaw) R_y(pitch) R_x(roll) maps tank-frame
@@ -33,8 +34,8 @@ use serde::{Deserialize, Serialize};
 
 /// Number of pose channels: x, y, z [m], roll, pitch, yaw [rad].
 pub const POSE_CHANNELS: usize = 6;
-/// Samples kept for extrapolation (cubic through four points).
-const HISTORY: usize = 4;
+/// Samples kept for extrapolation (quartic through five points).
+const HISTORY: usize = 5;
 
 /// What the master gives at a communication point.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -274,9 +275,16 @@ impl MotionTracker {
             rate: input.pose_rates(),
             accel: input.pose_derivatives[1],
         };
+        let mut sample = sample;
         let tol = 1e-9 * t.abs().max(1.0);
         if let Some(last) = self.history.last_mut() {
             if (last.t - t).abs() <= tol {
+                // the latest word on this instant, keeping rates only the earlier one gave
+                // (the initial velocity given at initialization survives a pose-only DoStep)
+                for c in 0..POSE_CHANNELS {
+                    sample.rate[c] = sample.rate[c].or(last.rate[c]);
+                    sample.accel[c] = sample.accel[c].or(last.accel[c]);
+                }
                 *last = sample;
                 return;
             }
@@ -341,8 +349,8 @@ impl MotionTracker {
         let ts: Vec<f64> = hist.iter().map(|s| s.t).collect();
         let qs: Vec<f64> = hist.iter().map(|s| s.q[c]).collect();
         if ts.len() == 1 {
-            // a single sample: hold it, keeping the path's own rate decaying through the segment
-            return (qs[0], 0.0);
+            // a single sample and no rate: continue at the path's own rate
+            return (qs[0] + self.qdot[c] * (t - ts[0]), self.qdot[c]);
         }
         lagrange_value_and_slope(&ts, &qs, t)
     }
@@ -394,6 +402,21 @@ mod tests {
 
     fn sine_input(t: f64) -> TankInput {
         TankInput { position: [0.0, 0.1 * (std::f64::consts::PI * t).sin(), 0.0], ..Default::default() }
+    }
+
+    /// Regression: the initial velocity given at initialization was lost when the first
+    /// DoStep recorded a pose-only sample at the same instant (the sample replaced the first
+    /// one and the path braked to a halt within the step: a force spike of several times the
+    /// liquid's weight at t = 0 in the paper's lateral scene).
+    #[test]
+    fn initial_velocity_survives_a_pose_only_sample_at_the_same_time() {
+        let v0 = 0.1 * std::f64::consts::PI;
+        let init = TankInput { velocity: Some([0.0, v0, 0.0]), angular_velocity: Some([0.0; 3]), ..Default::default() };
+        let mut tracker = MotionTracker::new(0.0, &init);
+        tracker.record(0.0, &sine_input(0.0));
+        let seg = tracker.segment_to(0.01);
+        let (q, qd) = seg.channels_at(0.01);
+        assert!((qd[1] - v0).abs() < 1e-12 && (q[1] - 0.01 * v0).abs() < 1e-12, "{q:?} {qd:?}");
     }
 
     #[test]
@@ -465,6 +488,7 @@ mod tests {
             tracker.finish_segment(&seg);
         }
         let amplitude = 0.1 * std::f64::consts::PI.powi(2);
-        assert!(worst_acc < 0.02 * amplitude, "acceleration error {worst_acc} vs amplitude {amplitude}");
+        eprintln!("worst acceleration error {:.3e} of the amplitude", worst_acc / amplitude);
+        assert!(worst_acc < 2e-4 * amplitude, "acceleration error {worst_acc} vs amplitude {amplitude}");
     }
 }
