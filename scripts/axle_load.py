@@ -78,6 +78,10 @@ Assumptions (say so when you quote the numbers):
 Ratios printed (static = t = 0, where every scene starts from rest relative to the tank):
 
     bogie-load transfer      ΔP/P_static = max_t max_i |P_i(t) − P_i(0)| / P_i(0)
+                             (the change of either bogie's load, including the common change
+                             of the vertical force, e.g. the liquid's vertical inertia in the
+                             lateral scene), and the front–rear part alone,
+                             max_t |Δ(P1 − P2)/2| / P_static
     wheel-unloading ratio    ΔQ/Q        = max_t max_wheels (Q(0) − Q(t)) / Q(0)
 
 Defaults: typical values for a 4-axle bogie tank wagon for the paper's tank (2.8 m diameter,
@@ -106,11 +110,10 @@ Usage:
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass
 from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
@@ -227,7 +230,9 @@ def rigid_liquid(mass: float, centroid_tank, acceleration, gravity=(0.0, 0.0, -G
 
 
 def transfer_ratios(loads: Mapping[str, np.ndarray], i0: int = 0) -> Dict[str, float]:
-    """Peak bogie-load transfer ΔP/P_static and wheel-unloading ΔQ/Q (static: sample i0)."""
+    """Peak bogie-load change ΔP/P_static (either bogie, against its own static load), the
+    front–rear transfer alone |Δ(P1 − P2)/2| / P_static (P_static the mean static bogie load),
+    and the wheel-unloading ratio ΔQ/Q (static: sample i0)."""
     out: Dict[str, float] = {}
     best, where = 0.0, (None, 0)
     for name in ("P1", "P2"):
@@ -239,6 +244,12 @@ def transfer_ratios(loads: Mapping[str, np.ndarray], i0: int = 0) -> Dict[str, f
     out["dP/P"] = best
     out["dP/P.bogie"] = where[0]
     out["dP/P.index"] = where[1]
+    # front–rear transfer alone (the antisymmetric part, without the common vertical change)
+    half = 0.5 * (loads["P1"] - loads["P2"])
+    p_static = 0.5 * (loads["P1"][i0] + loads["P2"][i0])
+    r = np.abs(half - half[i0]) / p_static
+    out["transfer"] = float(np.max(r))
+    out["transfer.index"] = int(np.argmax(r))
     best, where = -np.inf, (None, 0)
     for name in WHEELS:
         Q = loads[name]
@@ -274,15 +285,9 @@ def smoothstep_profile(amplitude: float, ramp: float):
     return f
 
 
-def braking_scene(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, stop_time: float = 15.0,
-                  step: float = 0.01) -> scenes.Scene:
-    """The car runs at ``speed`` [m/s] along +x and brakes: deceleration ramped smoothly to
-    ``decel`` [m/s²] over ``ramp`` [s], then held (the car must not reach standstill)."""
-    prof = smoothstep_profile(-decel, ramp)
-    _, v_end, _ = prof(np.array([stop_time]))
-    if speed + v_end[0] <= 0.0:
-        t_stop = ramp / 2 + speed / decel if speed > decel * ramp / 2 else ramp
-        raise ValueError(f"the car stops at t ≈ {t_stop:.1f} s: shorten the run or raise the speed")
+def longitudinal_acc_motion(acc: float, speed: float, ramp: float):
+    """tank.x(t) = speed·t + ∫∫a, a ramped smoothly (smoothstep) from 0 to ``acc`` over ``ramp``."""
+    prof = smoothstep_profile(acc, ramp)
 
     def motion(t):
         pose, vel = np.zeros((6, t.size)), np.zeros((6, t.size))
@@ -291,9 +296,28 @@ def braking_scene(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, st
         vel[0] = speed + v
         return pose, vel
 
-    return scenes.Scene(name="braking", stop_time=stop_time, step=step, motion=motion,
-                        description=f"braking: {speed:g} m/s, deceleration ramped to {decel:g} m/s² in {ramp:g} s",
+    return motion
+
+
+def longitudinal_acc_scene(acc: float, speed: float = 0.0, ramp: float = 3.0, stop_time: float = 15.0,
+                           step: float = 0.01, name: str = "acceleration") -> scenes.Scene:
+    """The car runs at ``speed`` [m/s] along +x and accelerates (acc > 0) or brakes (acc < 0):
+    acceleration ramped smoothly to ``acc`` [m/s²] over ``ramp`` [s], then held."""
+    return scenes.Scene(name=name, stop_time=stop_time, step=step,
+                        motion=longitudinal_acc_motion(acc, speed, ramp),
+                        description=f"{name}: {speed:g} m/s, acceleration ramped to {acc:g} m/s² in {ramp:g} s",
                         source="scripts/axle_load.py")
+
+
+def braking_scene(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, stop_time: float = 15.0,
+                  step: float = 0.01) -> scenes.Scene:
+    """The car runs at ``speed`` [m/s] along +x and brakes: deceleration ramped smoothly to
+    ``decel`` [m/s²] over ``ramp`` [s], then held (the car must not reach standstill)."""
+    if decel > 0 and speed - decel * (max(stop_time - ramp, 0.0) + 0.5 * min(ramp, stop_time)) <= 0.0:
+        t_stop = ramp / 2 + speed / decel
+        raise ValueError(f"the car stops at t ≈ {t_stop:.1f} s: shorten the run or raise the speed")
+    sc = longitudinal_acc_scene(-decel, speed, ramp, stop_time, step, name="braking")
+    return sc.with_(description=f"braking: {speed:g} m/s, deceleration ramped to {decel:g} m/s² in {ramp:g} s")
 
 
 def curve_scene(lateral_acc: float = 0.65, ramp: float = 3.0, stop_time: float = 10.0,
@@ -436,6 +460,15 @@ def plot(path: str, loads: Mapping[str, np.ndarray], title: str) -> None:
     plt.close(fig)
 
 
+def moving_average(y: np.ndarray, n: int) -> np.ndarray:
+    """Centred moving average over n samples (the ends padded with the end values)."""
+    y = np.asarray(y, dtype=float)
+    if n <= 1:
+        return y.copy()
+    pad = np.concatenate([np.full(n // 2, y[0]), y, np.full(n - 1 - n // 2, y[-1])])
+    return np.convolve(pad, np.ones(n) / n, mode="valid")
+
+
 def parse_value(text: str):
     """'true'/'false' -> bool, integers -> int, else float (FMU parameter values)."""
     low = text.strip().lower()
@@ -493,9 +526,10 @@ def main(argv=None) -> int:
         description="Bogie, axle and wheel loads of a 4-axle tank car with TankSlosh.fmu's liquid force "
                     "and moment (equations: the module docstring). Prints the peak bogie-load transfer "
                     "ΔP/P and wheel-unloading ratio ΔQ/Q; writes CSV and PNG.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        epilog="Car defaults: typical values for a 4-axle tank wagon, sources in the module docstring.")
     p.add_argument("--scene", choices=SCENE_NAMES, default="longitudinal",
-                   help="lateral/longitudinal: the paper's (scripts/scenes.py); braking; curve")
+                   help="lateral/longitudinal: the paper's (scripts/scenes.py); braking; curve "
+                        "(default %(default)s)")
     p.add_argument("--stop-time", type=float, default=None,
                    help="run length [s] (default: the scene's; braking 15, curve 10)")
     p.add_argument("--decel", type=float, default=None, help="braking deceleration [m/s²] (default 1.5)")
@@ -511,7 +545,10 @@ def main(argv=None) -> int:
                    help="FMU parameter (repeatable), e.g. --param mesh.nx=4 (motion.velocityInputs=true is "
                         "set by default)")
     p.add_argument("--fmu", default=None, help="the FMU (default: $TANKSLOSH_FMU or target/fmu/TankSlosh.fmu)")
-    p.add_argument("--out", default=os.path.join(scenes.REPO_ROOT, "out"), help="output folder")
+    p.add_argument("--out", default=os.path.join(scenes.REPO_ROOT, "out"), help="output folder (default %(default)s)")
+    p.add_argument("--smooth", type=float, default=0.5,
+                   help="also print the peaks of the loads smoothed by a centred moving average of this "
+                        "length [s] (0: off); the FMU's force carries some 5–20 Hz content; default %(default)g)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
 
@@ -537,8 +574,17 @@ def main(argv=None) -> int:
         f"P2 {loads['P2'][0] / 1e3:.1f} kN; static wheel load {loads['axle1.L'][0] / 1e3:.2f} kN",
         f"peak bogie-load transfer ΔP/P_static = {100 * r['dP/P']:.2f} % ({r['dP/P.bogie']} at t = "
         f"{t[r['dP/P.index']]:.2f} s); liquid alone (no tare inertia): {100 * rl['dP/P']:.2f} %",
+        f"  front–rear part |Δ(P1 − P2)/2|/P_static = {100 * r['transfer']:.2f} % (t = {t[r['transfer.index']]:.2f} s); "
+        f"liquid alone: {100 * rl['transfer']:.2f} %",
         f"peak wheel unloading ΔQ/Q = {100 * r['dQ/Q']:.2f} % ({r['dQ/Q.wheel']} at t = {t[r['dQ/Q.index']]:.2f} s); "
         f"liquid alone: {100 * rl['dQ/Q']:.2f} %",
+    ]
+    if args.smooth > 0:
+        n = max(1, int(round(args.smooth / sc.step)))
+        rs = transfer_ratios({k: (moving_average(v, n) if k != "time" else v) for k, v in loads.items()})
+        lines.append(f"smoothed over {args.smooth:g} s: ΔP/P_static = {100 * rs['dP/P']:.2f} %, front–rear part "
+                     f"{100 * rs['transfer']:.2f} %, ΔQ/Q = {100 * rs['dQ/Q']:.2f} %")
+    lines += [
         f"max |liquid.volumeError| {np.max(np.abs(result['liquid.volumeError'])):.2e}; "
         f"run {wall:.1f} s wall for {sc.stop_time:g} s simulated",
     ]

@@ -199,7 +199,7 @@ impl Default for SimulationConfig {
                 quadrature: 4,
                 volumetric_rule: VolumetricRule::Full,
                 rho_infinity: 0.8,
-                newton_tolerance: 1.0e-8,
+                newton_tolerance: 1.0e-6,
                 explicit_safety: 0.8,
             },
             gravity: 9.81,

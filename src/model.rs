@@ -267,6 +267,25 @@ impl Model {
     /// The tangent of −Q: stiffness K = −∂Q/∂X and damping C = −∂Q/∂Ẋ, dense 3n×3n in the
     /// DOF order 3a + i.
     pub fn tangent(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> (DMatrix<f64>, DMatrix<f64>) {
+        self.tangent_with(&self.material, x, v, tank)
+    }
+
+    /// The tangent the Newton iterations use: the exact one without the two terms that are
+    /// negligible against the penalty (the shear stabilization G ≈ 10⁻⁵ k and the water
+    /// viscosity μ ≈ 10⁻⁷ c) but cost most of its assembly (96 directional derivatives per
+    /// point each). Newton then converges as fast to the same solution (the residual is exact).
+    pub fn iteration_tangent(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> (DMatrix<f64>, DMatrix<f64>) {
+        let lean = FluidMaterial { shear_modulus: 0.0, include_viscous: false, ..self.material };
+        self.tangent_with(&lean, x, v, tank)
+    }
+
+    fn tangent_with(
+        &self,
+        material: &FluidMaterial,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
         let dofs = 3 * self.scalar_dofs();
         let mut k_global = DMatrix::zeros(dofs, dofs);
         let mut c_global = DMatrix::zeros(dofs, dofs);
@@ -275,7 +294,7 @@ impl Model {
         for (e, brick) in self.elements.iter().enumerate() {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
-            internal_tangent(brick, &self.material, &ex, &ev, &mut k_el, &mut c_el);
+            internal_tangent(brick, material, &ex, &ev, &mut k_el, &mut c_el);
             for a in 0..SHAPE_FUNCTIONS {
                 let ga = global_scalar(brick, a);
                 for b in 0..SHAPE_FUNCTIONS {

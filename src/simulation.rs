@@ -347,10 +347,12 @@ impl Simulation {
         while done < n {
             let ti = if done + 1 == n { t_end } else { base + h * (done + 1) as f64 };
             let tank = segment.kinematics_at(ti);
+            let (a0, a1) = (segment.channel_accelerations_at(t), segment.channel_accelerations_at(ti));
+            let accel_change = Vector3::new(a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]);
             let saved = (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone());
             match implicit::step(
                 &self.model, ga, &mut self.cache, &mut self.x, &mut self.v, &mut self.a, &mut self.q, ti - t, &tank,
-                ti, tol,
+                ti, tol, &accel_change,
             ) {
                 Ok((eval, stats)) => {
                     self.memory.steps += 1;

@@ -121,7 +121,7 @@ fn iteration_matrix(
     v: &DMatrix<f64>,
     tank: &TankKinematics,
 ) -> LU<f64, nalgebra::Dyn, nalgebra::Dyn> {
-    let (k, c) = model.tangent(x, v, tank);
+    let (k, c) = model.iteration_tangent(x, v, tank);
     let mut jac = (1.0 - ga.alpha_f) * (ga.beta * h * h * k + ga.gamma * h * c);
     let n = model.scalar_dofs();
     for a in 0..n {
@@ -138,7 +138,9 @@ fn iteration_matrix(
 }
 
 /// One generalized-α step from t to t + h. `accel` holds Aₙ on entry and Aₙ₊₁ on exit;
-/// `force_prev` holds Qₙ on entry and Qₙ₊₁ on exit. The state is unchanged on failure.
+/// `force_prev` holds Qₙ on entry and Qₙ₊₁ on exit; `tank_accel_change` is the change of the
+/// tank's translational acceleration over the step (the predictor). The state is unchanged on
+/// failure.
 #[allow(clippy::too_many_arguments)]
 pub fn step(
     model: &Model,
@@ -152,15 +154,24 @@ pub fn step(
     tank_end: &TankKinematics,
     time_end: f64,
     tolerance: f64,
+    tank_accel_change: &Vector3<f64>,
 ) -> Result<(ForceEvaluation, StepStats), StepFailure> {
     let scale = model.total_mass * model.gravity.norm().max(1.0);
     let const_part = ga.alpha_m * mass_times(model, accel) - ga.alpha_f * &*force_prev;
     let x_pred = &*x + h * &*v + h * h * (0.5 - ga.beta) * &*accel;
     let v_pred = &*v + h * (1.0 - ga.gamma) * &*accel;
+    // predictor: the liquid keeps its acceleration relative to the tank, so the position DOFs
+    // take the change of the tank's translational acceleration over the step
     let mut a_new = accel.clone();
+    for k in (0..a_new.ncols()).step_by(4) {
+        for i in 0..3 {
+            a_new[(i, k)] += tank_accel_change[i];
+        }
+    }
     let mut stats = StepStats { iterations: 0, factorizations: 0 };
     match &cache.anchor {
-        Some(a) if a.h != h => cache.clear(),
+        // a matrix of another step size is stale (steps a few ulps apart share it)
+        Some(a) if (a.h - h).abs() > 1e-9 * h => cache.clear(),
         Some(a) if cache.lu.is_none() => {
             // rebuild the matrix of a restored state (not counted: the original run formed it)
             let a = a.clone();
@@ -187,8 +198,9 @@ pub fn step(
             *force_prev = eval.total.clone();
             return Ok((eval, stats));
         }
-        // refresh the Jacobian when missing or when the iteration contracts slowly
-        if cache.lu.is_none() || (it > 0 && norm > 0.25 * last_norm && !refreshed) {
+        // refresh the Jacobian when missing, or (once per step) when the iteration contracts
+        // slowly (by less than half) or takes long
+        if cache.lu.is_none() || (it > 0 && (norm > 0.5 * last_norm || it >= 6) && !refreshed) {
             cache.form(model, ga, JacobianAnchor::new(h, &x_new, &v_new, tank_end));
             stats.factorizations += 1;
             refreshed = it > 0;

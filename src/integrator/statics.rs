@@ -41,7 +41,7 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
             return StaticSolve { iterations, residual, converged: true };
         }
         iterations += 1;
-        let (mut k, _) = model.tangent(x, &zero, tank);
+        let (mut k, _) = model.iteration_tangent(x, &zero, tank);
         let inv_tau2 = 1.0 / (tau * tau);
         for a in 0..n {
             for b in 0..n {

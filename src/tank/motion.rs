@@ -223,6 +223,21 @@ impl MotionSegment {
         (q, qd)
     }
 
+    /// Second derivatives of the channels at time t (linear in t on a cubic segment).
+    pub fn channel_accelerations_at(&self, t: f64) -> [f64; POSE_CHANNELS] {
+        let h = self.t1 - self.t0;
+        let mut acc = [0.0; POSE_CHANNELS];
+        if h <= 0.0 {
+            return acc;
+        }
+        let s = ((t - self.t0) / h).clamp(0.0, 1.0);
+        let (e00, e10, e01, e11) = (12.0 * s - 6.0, 6.0 * s - 4.0, -12.0 * s + 6.0, 6.0 * s - 2.0);
+        for c in 0..POSE_CHANNELS {
+            acc[c] = (e00 * self.q0[c] + e01 * self.q1[c]) / (h * h) + (e10 * self.qdot0[c] + e11 * self.qdot1[c]) / h;
+        }
+        acc
+    }
+
     /// Tank kinematics at time t.
     pub fn kinematics_at(&self, t: f64) -> TankKinematics {
         let (q, qd) = self.channels_at(t);
@@ -445,6 +460,16 @@ mod tests {
         assert!((adot - k.rotation_rate()).norm() < 1e-8);
         let back = euler_rates_from_angular_velocity(&[q[3], q[4], q[5]], &k.angular_velocity);
         assert!((back - Vector3::new(0.4, 0.5, -0.6)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn segment_accelerations_are_second_derivatives() {
+        let seg = MotionSegment { t0: 1.0, t1: 1.5, q0: [0.1; 6], qdot0: [0.3; 6], q1: [-0.2; 6], qdot1: [0.7; 6] };
+        let (t, e) = (1.2, 1e-5);
+        let (_, a) = seg.channels_at(t + e);
+        let (_, b) = seg.channels_at(t - e);
+        let acc = seg.channel_accelerations_at(t);
+        assert!(((a[2] - b[2]) / (2.0 * e) - acc[2]).abs() < 1e-6);
     }
 
     #[test]

@@ -1,0 +1,38 @@
+use std::time::Instant;
+use tankslosh::config::*;
+use tankslosh::model::Model;
+use tankslosh::tank::motion::TankKinematics;
+use tankslosh::*;
+fn arg<T: std::str::FromStr>(i: usize, d: T) -> T { std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d) }
+fn main() {
+    let mut c = SimulationConfig::default();
+    c.mesh = MeshParameters { nx: arg(1, 1), ny: arg(2, 2), nz: arg(3, 2) };
+    let sim = Simulation::new(c.clone(), 0.0, &TankInput::default()).unwrap();
+    let model = Model::new(&c).unwrap();
+    let (x, v) = sim.coordinates();
+    let tank = TankKinematics::at_rest(&[0.0; 6]);
+    let t = Instant::now();
+    let n = 200;
+    for _ in 0..n { std::hint::black_box(model.forces(x, v, &tank)); }
+    let tf = t.elapsed().as_secs_f64() / n as f64;
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(model.tangent(x, v, &tank)); }
+    let tt = t.elapsed().as_secs_f64() / 10.0;
+    let (k, _) = model.tangent(x, v, &tank);
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(k.clone().lu()); }
+    let tl = t.elapsed().as_secs_f64() / 10.0;
+    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3);
+    // a 4 s lateral run
+    let mut sim = sim;
+    let t = Instant::now();
+    for i in 1..=400 {
+        let time = i as f64 * 0.01;
+        let y = 0.1 * (std::f64::consts::PI * (time - 0.01)).sin();
+        sim.set_input(&TankInput { position: [0.0, y, 0.0], ..Default::default() }).unwrap();
+        sim.advance_to(time).unwrap();
+    }
+    let o = sim.outputs();
+    let st = sim.state();
+    println!("4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}", t.elapsed().as_secs_f64(), o.steps, o.newton_iterations, st.integrator.factorizations);
+}
