@@ -197,7 +197,7 @@
     </ScalarVariable>
     <!-- 29 -->
     <ScalarVariable name="solver.newtonTolerance" valueReference="116" description="Relative tolerance of the Newton iterations (0 &lt; tol &lt; 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1e-8"/>
+      <Real unit="1" start="1e-6"/>
     </ScalarVariable>
     <!-- 30 -->
     <ScalarVariable name="solver.explicitSafety" valueReference="117" description="Safety factor on the estimated explicit stability limit (0 &lt; s &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
@@ -208,155 +208,164 @@
       <Real unit="m/s2" start="9.81"/>
     </ScalarVariable>
     <!-- 32 -->
+    <ScalarVariable name="output.interval" valueReference="120" description="Time between VTK snapshots when output.directory is set: written at the start time and at the first communication point at or after each further multiple (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.1"/>
+    </ScalarVariable>
+    <!-- 33 -->
     <ScalarVariable name="contact.pointsPerEdge" valueReference="201" description="Contact sample points per element edge on boundary faces (1..8; n x n per face)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="5"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="2"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="mesh.ny" valueReference="203" description="Liquid elements across the tank (1..32)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="2"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="mesh.nz" valueReference="204" description="Liquid elements vertically (1..32; nx ny nz &lt;= 4096)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="2"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="solver.method" valueReference="205" description="Time integrator: 1 explicit central difference, 2 implicit generalized-alpha" causality="parameter" variability="fixed" initial="exact">
       <Integer start="2"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="solver.quadrature" valueReference="206" description="Gauss points per direction of the element quadrature (2..4)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="4"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 39 -->
     <ScalarVariable name="solver.volumetricRule" valueReference="207" description="Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 40 -->
+    <ScalarVariable name="output.pointsPerEdge" valueReference="208" description="VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="6"/>
+    </ScalarVariable>
+    <!-- 41 -->
     <ScalarVariable name="motion.velocityInputs" valueReference="301" description="true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 42 -->
+    <ScalarVariable name="output.directory" valueReference="401" description="VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- 43 -->
     <ScalarVariable name="force.x" valueReference="1001" description="Force of the liquid on the tank, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 44 -->
     <ScalarVariable name="force.y" valueReference="1002" description="Force of the liquid on the tank, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 45 -->
     <ScalarVariable name="force.z" valueReference="1003" description="Force of the liquid on the tank, world z (about -weight at rest)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 46 -->
     <ScalarVariable name="moment.x" valueReference="1004" description="Moment of the liquid force about the tank origin, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 47 -->
     <ScalarVariable name="moment.y" valueReference="1005" description="Moment of the liquid force about the tank origin, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 48 -->
     <ScalarVariable name="moment.z" valueReference="1006" description="Moment of the liquid force about the tank origin, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 49 -->
     <ScalarVariable name="centroid.x" valueReference="1007" description="Liquid centroid, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 50 -->
     <ScalarVariable name="centroid.y" valueReference="1008" description="Liquid centroid, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 51 -->
     <ScalarVariable name="centroid.z" valueReference="1009" description="Liquid centroid, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 52 -->
     <ScalarVariable name="forceTank.x" valueReference="1010" description="Force of the liquid on the tank, tank x (along the axis)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 53 -->
     <ScalarVariable name="forceTank.y" valueReference="1011" description="Force of the liquid on the tank, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 54 -->
     <ScalarVariable name="forceTank.z" valueReference="1012" description="Force of the liquid on the tank, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 52 -->
+    <!-- 55 -->
     <ScalarVariable name="momentTank.x" valueReference="1013" description="Moment of the liquid force about the tank origin, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 53 -->
+    <!-- 56 -->
     <ScalarVariable name="momentTank.y" valueReference="1014" description="Moment of the liquid force about the tank origin, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 54 -->
+    <!-- 57 -->
     <ScalarVariable name="momentTank.z" valueReference="1015" description="Moment of the liquid force about the tank origin, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 58 -->
     <ScalarVariable name="centroidTank.x" valueReference="1016" description="Liquid centroid, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 59 -->
     <ScalarVariable name="centroidTank.y" valueReference="1017" description="Liquid centroid, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 60 -->
     <ScalarVariable name="centroidTank.z" valueReference="1018" description="Liquid centroid, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 61 -->
     <ScalarVariable name="liquid.mass" valueReference="1019" description="Liquid mass (integral of density over the reference volume; constant)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 62 -->
     <ScalarVariable name="liquid.volume" valueReference="1020" description="Current liquid volume (integral of J over the reference volume)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m3"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 63 -->
     <ScalarVariable name="liquid.volumeError" valueReference="1021" description="Relative volume error V/V0 - 1 (incompressibility penalty quality)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 64 -->
     <ScalarVariable name="liquid.kineticEnergy" valueReference="1022" description="Kinetic energy of the liquid, world frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 65 -->
     <ScalarVariable name="liquid.potentialEnergy" valueReference="1023" description="Gravity (relative to z = 0), penalty and contact energies" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 66 -->
     <ScalarVariable name="liquid.minJacobian" valueReference="1024" description="Smallest J = det F over the quadrature points (mesh quality; must stay &gt; 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 67 -->
     <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 68 -->
     <ScalarVariable name="liquid.maxRelativeSpeed" valueReference="1026" description="Largest node speed relative to the tank&apos;s rigid motion" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 69 -->
     <ScalarVariable name="solver.steps" valueReference="2001" description="Internal integration steps since the start (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 70 -->
     <ScalarVariable name="solver.newtonIterations" valueReference="2002" description="Newton iterations since the start, implicit integrator (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="40" dependencies=""/>
-      <Unknown index="41" dependencies=""/>
-      <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
       <Unknown index="45" dependencies=""/>
@@ -382,11 +391,11 @@
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
       <Unknown index="43"/>
       <Unknown index="44"/>
       <Unknown index="45"/>
@@ -412,6 +421,9 @@
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

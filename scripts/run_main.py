@@ -6,15 +6,23 @@
     out/<scene>_centroid.png   liquid centroid shift against time (tank frame)
     out/<scene>_force.png      force of the liquid on the tank (world frame)
     out/<scene>_moment.png     its moment about the tank origin (world frame)
+    out/<scene>_t<T>s.png      the liquid in the tank at T = 1/4, 1/2, 3/4 and all of the run:
+                               axial, side and top view (scripts/render_frames.py)
+    out/<scene>.gif            the same views animated over the run
+    out/vtk/<scene>/           the FMU's VTK snapshots (ParaView: liquid.pvd and tank.vtu)
     out/summary.txt            the printed summary
+
+and, when scripts/axle_load.py exists, runs it with --out out (its failure fails the job).
 
 Usage:  .venv/bin/python scripts/run_main.py [--fmu PATH] [--out DIR] [--scene NAME ...]
                                              [--step S] [--stop-time S] [--param NAME=VALUE ...]
+                                             [--no-frames] [--no-gif]
 (`bash scripts/main.sh` sets up the environment, builds the FMU and runs this.)
 """
 
 import argparse
 import os
+import subprocess
 import sys
 import time
 
@@ -62,7 +70,12 @@ def plot(result, sc, columns, labels, ylabel, title, path, relative=False):
     plt.close(fig)
 
 
-def run(fmu, sc, parameters, step, out_dir):
+def run(fmu, sc, parameters, step, out_dir, vtk_dir=None):
+    import render_frames
+
+    if vtk_dir is not None:  # the FMU writes its VTK snapshots during the same run
+        parameters = {**parameters, **render_frames.vtk_parameters(vtk_dir, render_frames.default_interval(sc))}
+        render_frames.clear_series(vtk_dir)
     t0 = time.perf_counter()
     result = scenes.run_scene(fmu, sc, parameters=parameters, step=step, progress=True)
     wall = time.perf_counter() - t0
@@ -118,6 +131,9 @@ def main(argv=None):
     parser.add_argument("--stop-time", type=float, help="shorter or longer runs [s] (default: the paper's)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                         help="FMU parameter, e.g. --param mesh.nx=4 --param motion.velocityInputs=true")
+    parser.add_argument("--no-frames", action="store_true",
+                        help="no VTK snapshots and no pictures of the liquid")
+    parser.add_argument("--no-gif", action="store_true", help="pictures, but no animated GIF")
     args = parser.parse_args(argv)
 
     if not os.path.isfile(args.fmu):
@@ -136,17 +152,52 @@ def main(argv=None):
         if args.stop_time is not None:
             sc = sc.with_(stop_time=args.stop_time)
         print(f"running {sc.title} ...", flush=True)
+        vtk_dir = None if args.no_frames else os.path.join(args.out, "vtk", sc.name)
         try:
-            result, wall = run(args.fmu, sc, parameters, args.step, args.out)
+            result, wall = run(args.fmu, sc, parameters, args.step, args.out, vtk_dir)
         except Exception as e:  # fmpy raises FMICallException; the FMU's message is logged above
             sys.exit(f"{sc.name}: the run through {args.fmu} failed: {e}")
+        if vtk_dir is not None:
+            import render_frames
+
+            frames = render_frames.render_series(vtk_dir, None, args.out, sc.name, title=sc.title,
+                                                 gif=not args.no_gif)
+            print("  pictures: " + ", ".join(os.path.basename(f) for f in frames), flush=True)
         text = format_summary(sc, result, wall)
         print(text, flush=True)
         texts.append(text)
     header = "TankSlosh main job" + (f" (parameters {parameters})" if parameters else "")
     with open(os.path.join(args.out, "summary.txt"), "w") as f:
         f.write(header + "\n\n" + "\n\n".join(texts) + "\n")
+    run_axle_load(args)
     print(f"\nwritten to {os.path.relpath(args.out)}/: " + ", ".join(sorted(os.listdir(args.out))))
+
+
+def run_axle_load(args):
+    """Runs scripts/axle_load.py (issue 6) when it exists, with the --fmu, --out, --stop-time and
+    --param options of this job that it advertises in its --help; a failure of it fails the
+    main job."""
+    script = os.path.join(HERE, "axle_load.py")
+    if not os.path.isfile(script):
+        return
+    usage = subprocess.run([sys.executable, script, "--help"], capture_output=True, text=True)
+    if usage.returncode != 0:
+        sys.exit(f"scripts/axle_load.py --help failed (exit code {usage.returncode}):\n{usage.stderr}")
+    command = [sys.executable, script]
+    if "--fmu" in usage.stdout:
+        command += ["--fmu", args.fmu]
+    if "--out" in usage.stdout:
+        command += ["--out", args.out]
+    if "--stop-time" in usage.stdout and args.stop_time is not None:
+        command += ["--stop-time", str(args.stop_time)]
+    if "--param" in usage.stdout:
+        for item in args.param:
+            command += ["--param", item]
+    print("\nrunning " + " ".join(os.path.relpath(c) if os.path.isabs(c) else c for c in command[1:]) + " ...",
+          flush=True)
+    status = subprocess.run(command).returncode
+    if status != 0:
+        sys.exit(f"scripts/axle_load.py failed (exit code {status}): the main job fails with it")
 
 
 if __name__ == "__main__":

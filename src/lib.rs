@@ -17,6 +17,7 @@
 //! - [`model`]: the assembled liquid–tank system (global forces, tangents, outputs);
 //! - [`integrator`]: explicit and implicit steppers, the static solve;
 //! - [`simulation`]: owns the state, `advance_to(t)`, outputs, the NaN guard;
+//! - [`output`]: VTK snapshots of the liquid and the tank for ParaView;
 //! - [`fmi`]: the FMI 2.0 C API (the only `unsafe` module).
 
 #![deny(unsafe_op_in_unsafe_fn)]

@@ -169,6 +169,7 @@ fn variables_match_the_table() {
             }
             (Some(Value::Integer(i)), Some(s)) => assert_eq!(s.parse::<i32>().unwrap(), i, "{name}: start"),
             (Some(Value::Boolean(b)), Some(s)) => assert_eq!(s.parse::<bool>().unwrap(), b, "{name}: start"),
+            (Some(Value::String(text)), Some(s)) => assert_eq!(s, &text, "{name}: start"),
             (expected, found) => panic!("{name}: start {expected:?} vs {found:?}"),
         }
         // FMI 2.0 §2.2.7: inputs and parameters need a start value; calculated outputs have none.
@@ -227,11 +228,16 @@ fn interface_names_are_the_documented_ones() {
         "liquid.bulkModulus", "liquid.bulkViscosity", "liquid.shearStabilization", "contact.stiffness", "contact.damping", "contact.huntCrossley",
         "contact.friction", "contact.frictionSlipSpeed", "contact.pointsPerEdge", "mesh.nx", "mesh.ny", "mesh.nz",
         "solver.method", "solver.maxStep", "solver.quadrature", "solver.volumetricRule", "solver.rhoInfinity",
-        "solver.newtonTolerance", "solver.explicitSafety", "gravity", "motion.velocityInputs",
+        "solver.newtonTolerance", "solver.explicitSafety", "gravity", "motion.velocityInputs", "output.directory",
+        "output.interval", "output.pointsPerEdge",
     ] {
         assert!(parameters.contains(name), "missing parameter {name}");
     }
-    assert_eq!(parameters.len(), 27);
+    assert_eq!(parameters.len(), 30);
+    // the one String variable: the VTK output directory, empty (off) by default
+    let strings: Vec<&str> = VARIABLES.iter().filter(|v| v.variable_type == VariableType::String).map(|v| v.name).collect();
+    assert_eq!(strings, ["output.directory"]);
+    assert_eq!(tankslosh::fmi::variables::by_name("output.directory").unwrap().start(), Some(Value::String(String::new())));
 }
 
 #[test]
@@ -285,13 +291,16 @@ fn parameters_map_to_distinct_config_fields() {
     for v in VARIABLES.iter() {
         let Role::Parameter(field) = v.role else { continue };
         assert_eq!(field.read(&default), field.start(), "{}", v.name);
+        if !field.is_config_field() {
+            continue; // motion.velocityInputs and output.* live in the FMI layer
+        }
         let new_value = match field.start() {
             Value::Real(x) => Value::Real(x * 0.5 + 0.125),
             Value::Integer(i) => Value::Integer(if i == 1 { 2 } else { 1 }),
-            Value::Boolean(_) => continue, // motion.velocityInputs lives in the FMI layer
+            Value::Boolean(_) | Value::String(_) => unreachable!("{}: no Boolean or String config fields", v.name),
         };
         let mut config = default.clone();
-        field.write(&mut config, v.name, new_value).unwrap();
+        field.write(&mut config, v.name, new_value.clone()).unwrap();
         assert_eq!(field.read(&config), new_value, "{} reads back", v.name);
         assert_ne!(config, default, "{} changes the configuration", v.name);
         for other in &changed_configs {

@@ -56,6 +56,9 @@ PARAMETERS = {
     "solver.volumetricRule": ("Integer", ANY, None),
     "gravity": ("Real", M_S2, 9.81),
     "motion.velocityInputs": ("Boolean", ANY, False),
+    "output.directory": ("String", ANY, ""),
+    "output.interval": ("Real", S, 0.1),
+    "output.pointsPerEdge": ("Integer", ANY, None),
 }
 
 OUTPUT_UNITS = {
@@ -164,7 +167,9 @@ def test_parameters(model_description, variables, name):
     assert v.variability in ("fixed", "tunable"), f"{name}: variability {v.variability}"
     assert v.type == typ, f"{name}: type {v.type}, expected {typ}"
     assert v.start is not None, f"{name}: a parameter needs a start value"
-    if default is not None:
+    if isinstance(default, str):
+        assert parse_start(v) == default, f"{name}: default {v.start!r}"
+    elif default is not None:
         assert parse_start(v) == pytest.approx(default, rel=1e-12), f"{name}: default {v.start}"
     check_unit(model_description, v, unit)
 

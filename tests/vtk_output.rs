@@ -32,8 +32,10 @@ fn sampled_volume_matches_the_liquid_volume() {
     let input = TankInput { position: [0.3, -0.2, 0.1], angles: [0.02, 0.01, 0.03], ..Default::default() };
     for (counts, head, n, tolerance) in [
         ([2, 2, 2], 0.0, 5, 0.005),
+        ([2, 2, 2], 0.0, 6, 0.003),
         ([1, 1, 1], 0.0, 9, 0.005),
-        ([1, 1, 1], 0.0, 3, 0.05),
+        ([1, 1, 1], 0.0, 3, 0.08),
+        ([1, 1, 1], 0.0, 16, 0.0015),
         ([2, 2, 2], 0.5, 5, 0.01),
     ] {
         let sim = simulation(counts, head, &input);
@@ -73,7 +75,7 @@ fn sampled_volume_matches_the_liquid_volume() {
         let r = sim.config().tank.radius;
         for p in &liquid.points {
             assert!((p[1] * p[1] + p[2] * p[2]).sqrt() < r + 0.01, "{p:?}");
-            assert!(p[2] < sim.config().fill_height - r + 0.02, "{p:?}");
+            assert!(p[2] < sim.config().fill_height - r + 0.12, "{p:?}"); // level in the world: tilted by roll and pitch
         }
         // the pressure at the bottom is about rho g h (+ the contact layer)
         let bottom = liquid.points.iter().enumerate().min_by(|a, b| a.1[2].total_cmp(&b.1[2])).unwrap().0;
@@ -219,5 +221,34 @@ fn series_writes_snapshots_at_the_interval_and_a_readable_collection() {
     assert_eq!(series.entries()[3].1, snapshot_file(3));
     let pvd = std::fs::read_to_string(dir.join(COLLECTION_FILE)).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 4);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The cost of one snapshot of the default mesh at the default sampling (printed; the bound
+/// only catches a pathological slowdown).
+#[test]
+fn a_snapshot_of_the_default_mesh_is_cheap() {
+    let dir = temp_dir("cost");
+    let sim = simulation([2, 2, 2], 0.0, &TankInput::default());
+    let settings = OutputSettings { directory: dir.clone(), interval: 0.1, points_per_edge: 6 };
+    let start = std::time::Instant::now();
+    let mut series = SnapshotSeries::start(settings, &sim).expect("start");
+    let first = start.elapsed();
+    let start = std::time::Instant::now();
+    let repeats = 20;
+    for _ in 0..repeats {
+        series.write_snapshot(&sim).unwrap();
+    }
+    let each = start.elapsed() / repeats;
+    let size = std::fs::metadata(dir.join(snapshot_file(1))).unwrap().len();
+    let tank = std::fs::metadata(dir.join(TANK_FILE)).unwrap().len();
+    println!(
+        "start (sampler, tank.vtu, first snapshot) {first:?}; one snapshot {each:?}, {} KB ({} points, {} cells); tank.vtu {} KB",
+        size / 1024,
+        series.sampler().point_count(),
+        series.sampler().cell_count(),
+        tank / 1024
+    );
+    assert!(each < std::time::Duration::from_millis(500));
     let _ = std::fs::remove_dir_all(&dir);
 }

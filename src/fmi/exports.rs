@@ -398,11 +398,48 @@ getter!(
     fmi2GetBoolean, Boolean, FmiFunction::GetBoolean, VariableType::Boolean,
     |v| match v { Value::Boolean(b) => Some(if b { FMI2_TRUE } else { FMI2_FALSE }), _ => None }
 );
-getter!(
-    /// `fmi2GetString`: this FMU has no String variables; any value reference is refused.
-    fmi2GetString, FmiString, FmiFunction::GetString, VariableType::String,
-    |_| None
-);
+/// `fmi2GetString`: the String parameters (`output.directory`). The returned pointers stay
+/// valid until the next fmi2GetString call on the instance (FMI 2.0 §2.1.7 requires them
+/// until the next call of any function).
+///
+/// # Safety
+/// FMI 2.0 calling contract (`vr` and `value` hold `nvr` elements).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(c: Component, vr: *const ValueReference, nvr: usize, value: *mut FmiString) -> Status {
+    let f = FmiFunction::GetString;
+    // SAFETY: FMI contract; raw pointers become slices here only.
+    unsafe {
+        with_instance(c, f, |instance| {
+            let Some(vrs) = slice_arg(vr, nvr) else { return instance.null_argument(f, "vr") };
+            let Some(out) = slice_arg_mut(value, nvr) else { return instance.null_argument(f, "value") };
+            let mut status = Status::Ok;
+            let mut texts = Vec::with_capacity(vrs.len());
+            for &r in vrs {
+                match instance.get_value(f, VariableType::String, r) {
+                    Ok(Value::String(text)) => texts.push(Some(text)),
+                    Ok(_) => {
+                        status = status.max(Status::Error);
+                        texts.push(None);
+                    }
+                    Err(s) => {
+                        status = status.max(s);
+                        texts.push(None);
+                    }
+                }
+            }
+            let found: Vec<String> = texts.iter().flatten().cloned().collect();
+            let mut pointers = instance.hold_strings(found).into_iter();
+            for (slot, text) in out.iter_mut().zip(&texts) {
+                if text.is_some() {
+                    if let Some(p) = pointers.next() {
+                        *slot = p;
+                    }
+                }
+            }
+            status
+        })
+    }
+}
 setter!(
     /// `fmi2SetReal`: inputs in every settable state, fixed parameters before
     /// fmi2ExitInitializationMode; non-finite values refused (and remembered).
@@ -418,10 +455,13 @@ setter!(
     |b: Boolean| Value::Boolean(is_true(b))
 );
 
-/// `fmi2SetString`: this FMU has no String variables; any value reference is refused.
+/// `fmi2SetString`: the String parameters (`output.directory`), before
+/// fmi2ExitInitializationMode. Each string is copied; a NULL string is refused (fmi2Error,
+/// the previous value is kept).
 ///
 /// # Safety
-/// FMI 2.0 calling contract (`vr` and `value` hold `nvr` elements).
+/// FMI 2.0 calling contract (`vr` and `value` hold `nvr` elements; each non-NULL string is
+/// NUL-terminated).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const ValueReference, nvr: usize, value: *const FmiString) -> Status {
     let f = FmiFunction::SetString;
@@ -429,12 +469,14 @@ pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const ValueReference, 
     unsafe {
         with_instance(c, f, |instance| {
             let Some(vrs) = slice_arg(vr, nvr) else { return instance.null_argument(f, "vr") };
-            if slice_arg(value, nvr).is_none() {
-                return instance.null_argument(f, "value");
-            }
+            let Some(values) = slice_arg(value, nvr) else { return instance.null_argument(f, "value") };
             let mut status = Status::Ok;
-            for &r in vrs {
-                if let Err(s) = instance.set_value(f, VariableType::String, r, Value::Boolean(false)) {
+            for (i, (&r, &p)) in vrs.iter().zip(values).enumerate() {
+                let Some(text) = string_arg(p) else {
+                    status = status.max(instance.null_argument(f, &format!("value[{i}] (the string for value reference {r})")));
+                    continue;
+                };
+                if let Err(s) = instance.set_value(f, VariableType::String, r, Value::String(text)) {
                     status = status.max(s);
                 }
             }

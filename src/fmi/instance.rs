@@ -11,6 +11,13 @@
 //!   and remembered: fmi2ExitInitializationMode and fmi2DoStep refuse to run until a finite
 //!   value is set, since some masters ignore the status of fmi2SetReal.
 //!
+//! VTK output (`output.directory` not empty, [`crate::output`]): the series starts at
+//! fmi2ExitInitializationMode (tank surface and the first snapshot), each successful fmi2DoStep
+//! writes a snapshot when due, and fmi2SetFMUstate rewinds it (or starts one in an instance that
+//! had none). An I/O error never fails a call: it is logged once as a warning (even with debug
+//! logging off) and the output is switched off for the rest of the instance's life (until
+//! fmi2Reset). With the directory empty nothing of it runs.
+//!
 //! Time handling in fmi2DoStep: the communication point is compared with the FMU's own time
 //! within [`time_tolerance`], and the target is computed as *FMU time* + h, so a master that
 //! accumulates `t += h` (or passes steps a few ulps off) does not make the FMU drift.
@@ -20,10 +27,12 @@ use super::snapshot::FmuSnapshot;
 use super::state_machine::{FmiFunction, FmiState};
 use super::types::{Status, StatusKind};
 use super::variables::{
-    config_from_values, find, find_any_type, start_values, tank_input, velocity_inputs_enabled, Causality, Role,
-    Value, Variable, VariableType, VARIABLES,
+    config_from_values, find, find_any_type, output_settings, start_values, tank_input, velocity_inputs_enabled,
+    Causality, Role, Value, Variable, VariableType, VARIABLES,
 };
+use crate::output::SnapshotSeries;
 use crate::simulation::{SimError, Simulation};
+use std::ffi::{c_char, CString};
 use crate::tank::motion::POSE_CHANNELS;
 
 /// Tolerance for comparing a communication point `t` with the FMU time, and a step's end
@@ -54,6 +63,12 @@ pub struct Instance {
     /// Whether `simulation` was built from the current values (before initialization is
     /// complete, any set makes it stale).
     simulation_is_current: bool,
+    /// The VTK snapshot series, when `output.directory` is set and writing works.
+    output: Option<SnapshotSeries>,
+    /// The output failed once (logged) and stays off until fmi2Reset.
+    output_failed: bool,
+    /// The strings returned by the last fmi2GetString (valid until the next one).
+    returned_strings: Vec<CString>,
 }
 
 /// Result of a per-element operation: `Err` carries the status already logged.
@@ -74,6 +89,9 @@ impl Instance {
             last_successful_time: 0.0,
             simulation: None,
             simulation_is_current: false,
+            output: None,
+            output_failed: false,
+            returned_strings: Vec::new(),
         }
     }
 
@@ -167,6 +185,7 @@ impl Instance {
         }
         self.check_no_refused_values(function)?;
         let config = config_from_values(&self.values).map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
+        output_settings(&self.values).map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
         let input = tank_input(&self.values, true, self.input_derivatives);
         let simulation = Simulation::new(config, self.time, &input)
             .map_err(|e| self.refuse(function, Status::Error, format!("the simulation could not be initialized: {e}")))?;
@@ -190,7 +209,79 @@ impl Instance {
         self.input_derivatives = [[None; POSE_CHANNELS]; 2];
         self.last_successful_time = self.time;
         self.state = FmiState::StepComplete;
+        self.output = None;
+        self.start_output();
         Status::Ok
+    }
+
+    /// Starts the VTK snapshot series if `output.directory` is set (and the output has not
+    /// failed before): directory, tank surface, the snapshot of the current time.
+    fn start_output(&mut self) {
+        if self.output_failed {
+            return;
+        }
+        let (Ok(Some(settings)), Some(simulation)) = (output_settings(&self.values), self.simulation.as_ref()) else {
+            return;
+        };
+        let directory = settings.directory.display().to_string();
+        match SnapshotSeries::start(settings, simulation) {
+            Ok(series) => {
+                self.logger.debug(
+                    "logEvents",
+                    &format!("VTK output to {directory}: tank.vtu, liquid.pvd, snapshot at t = {} s", simulation.time()),
+                );
+                self.output = Some(series);
+            }
+            Err(e) => self.output_error(&directory, &e),
+        }
+    }
+
+    /// Logs an output failure once and switches the output off.
+    fn output_error(&mut self, directory: &str, error: &std::io::Error) {
+        self.output = None;
+        if !self.output_failed {
+            self.output_failed = true;
+            self.logger.log_always(
+                Status::Warning,
+                &format!(
+                    "output.directory = \"{directory}\": cannot write the VTK output ({error}); VTK output is off for the rest of this run (the simulation continues)"
+                ),
+            );
+        }
+    }
+
+    /// After a successful step: a snapshot when one is due.
+    fn write_output_if_due(&mut self) {
+        let (Some(series), Some(simulation)) = (self.output.as_mut(), self.simulation.as_ref()) else {
+            return;
+        };
+        if let Err(e) = series.after_step(simulation) {
+            let directory = series.settings().directory.display().to_string();
+            self.output_error(&directory, &e);
+        }
+    }
+
+    /// After fmi2SetFMUstate: rewinds the series to the restored time, or starts one (a fresh
+    /// instance restored from a state) when the output is set; none before initialization.
+    fn restore_output(&mut self) {
+        let initialized = matches!(
+            self.state,
+            FmiState::StepComplete | FmiState::StepFailed | FmiState::Terminated | FmiState::Error
+        );
+        let settings = output_settings(&self.values).ok().flatten();
+        if !initialized || settings.is_none() || self.output_failed {
+            self.output = None;
+            return;
+        }
+        match (self.output.as_mut(), self.simulation.as_ref()) {
+            (Some(series), Some(simulation)) if Some(series.settings()) == settings.as_ref() => {
+                if let Err(e) = series.rewind(simulation) {
+                    let directory = series.settings().directory.display().to_string();
+                    self.output_error(&directory, &e);
+                }
+            }
+            _ => self.start_output(),
+        }
     }
 
     /// fmi2Terminate (§2.1.6).
@@ -230,7 +321,7 @@ impl Instance {
     pub fn get_value(&mut self, function: FmiFunction, variable_type: VariableType, vr: u32) -> Outcome<Value> {
         let (index, variable) = self.variable(function, variable_type, vr)?;
         let Role::Output(quantity) = variable.role else {
-            return self.values[index].ok_or_else(|| {
+            return self.values[index].clone().ok_or_else(|| {
                 self.refuse(function, Status::Error, format!("{} has no stored value", variable.name))
             });
         };
@@ -323,6 +414,25 @@ impl Instance {
         Ok(())
     }
 
+    /// Keeps C copies of the strings returned by one fmi2GetString call (the previous call's
+    /// are freed) and returns their pointers, valid until the next fmi2GetString. A NUL inside
+    /// a string (possible only from a deserialized state) ends it there.
+    pub fn hold_strings(&mut self, texts: Vec<String>) -> Vec<*const c_char> {
+        self.returned_strings = texts
+            .into_iter()
+            .map(|t| {
+                let cut = t.split('\0').next().unwrap_or("").to_string();
+                CString::new(cut).unwrap_or_default()
+            })
+            .collect();
+        self.returned_strings.iter().map(|s| s.as_ptr()).collect()
+    }
+
+    /// The VTK snapshot series, if the output is on.
+    pub fn output(&self) -> Option<&SnapshotSeries> {
+        self.output.as_ref()
+    }
+
     /// Logs and refuses a capability this FMU does not have.
     pub fn unsupported(&self, function: FmiFunction, why: &str) -> Status {
         self.refuse(function, Status::Error, format!("not supported: {why}"))
@@ -378,6 +488,7 @@ impl Instance {
             Ok(()) => {
                 self.time = target;
                 self.last_successful_time = target;
+                self.write_output_if_due();
                 Status::Ok
             }
             Err(e @ (SimError::NonFinite { .. } | SimError::NewtonFailed { .. })) => {
@@ -494,6 +605,7 @@ impl Instance {
         self.values = snapshot.values.clone();
         self.input_derivatives = snapshot.input_derivatives;
         self.refused_values.clear();
+        self.restore_output();
         self.logger.debug("logEvents", &format!("fmi2SetFMUstate: restored state {} at t = {} s", self.state, self.time));
         Status::Ok
     }

@@ -146,6 +146,12 @@ impl Logger {
         }
     }
 
+    /// Sends a message whatever the enabled categories: for a warning the user must see even
+    /// with debug logging off (the VTK output failing once and being switched off).
+    pub fn log_always(&self, status: Status, text: &str) {
+        self.send(status, category_of(status), text);
+    }
+
     /// A debug message of a category (sent only when enabled).
     pub fn debug(&self, category: &'static str, text: &str) {
         if self.is_enabled(category) {

@@ -302,7 +302,7 @@ mod tests {
             snapshot.values[0] = Some(Value::Real(x));
             snapshot.time = time;
             let back = deserialize(&serialize(&snapshot).unwrap()).unwrap();
-            proptest::prop_assert_eq!(back.values[0], Some(Value::Real(x)));
+            proptest::prop_assert_eq!(back.values[0].clone(), Some(Value::Real(x)));
             let Some(Value::Real(y)) = back.values[0] else { unreachable!() };
             proptest::prop_assert_eq!(y.to_bits(), x.to_bits());
             proptest::prop_assert_eq!(back.time.to_bits(), time.to_bits());

@@ -14,13 +14,21 @@
 //! | range     | type    | causality | variables                                   |
 //! |-----------|---------|-----------|---------------------------------------------|
 //! | 1–12      | Real    | input     | `tank.x` … `tank.wz`                        |
-//! | 101–119   | Real    | parameter | `tank.radius` … `liquid.shearStabilization` |
-//! | 201–207   | Integer | parameter | `contact.pointsPerEdge` … `solver.volumetricRule` |
+//! | 101–120   | Real    | parameter | `tank.radius` … `output.interval`           |
+//! | 201–208   | Integer | parameter | `contact.pointsPerEdge` … `output.pointsPerEdge` |
 //! | 301       | Boolean | parameter | `motion.velocityInputs`                     |
+//! | 401       | String  | parameter | `output.directory`                          |
 //! | 1001–1026 | Real    | output    | `force.x` … `liquid.maxRelativeSpeed`       |
 //! | 2001–2002 | Integer | output    | `solver.steps`, `solver.newtonIterations`   |
 //!
 //! New variables take the next free number of their group; numbers are never reused.
+//!
+//! # Output parameters
+//!
+//! `output.directory` (String), `output.interval` (Real) and `output.pointsPerEdge` (Integer)
+//! are FMI-layer parameters, not [`SimulationConfig`] fields: they switch on the VTK snapshots
+//! of [`crate::output`] and are read by [`output_settings`]. The empty directory (the default)
+//! means no output at all.
 //!
 //! # Counters as Integer outputs
 //!
@@ -29,6 +37,8 @@
 //! a C `int`), far beyond a practical run.
 
 use crate::config::{IntegratorKind, ParameterError, SimulationConfig, VolumetricRule};
+use crate::output::sample::POINTS_PER_EDGE_RANGE;
+use crate::output::OutputSettings;
 use crate::simulation::Outputs;
 use crate::tank::motion::{TankInput, POSE_CHANNELS};
 use serde::{Deserialize, Serialize};
@@ -118,28 +128,33 @@ impl Initial {
 }
 
 /// A variable's value as the FMI layer stores it (what `fmi2Set*` wrote, or a start value).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Value {
     Real(f64),
     Integer(i32),
     Boolean(bool),
+    /// A copy of the C string given to fmi2SetString (invalid UTF-8 replaced).
+    String(String),
 }
 
 impl Value {
     /// The FMI type of this value.
-    pub fn variable_type(self) -> VariableType {
+    pub fn variable_type(&self) -> VariableType {
         match self {
             Value::Real(_) => VariableType::Real,
             Value::Integer(_) => VariableType::Integer,
             Value::Boolean(_) => VariableType::Boolean,
+            Value::String(_) => VariableType::String,
         }
     }
-    /// The value as it appears in a `start` attribute (Real: shortest round-trip form).
-    pub fn xml_text(self) -> String {
+    /// The value as it appears in a `start` attribute (Real: shortest round-trip form; String:
+    /// XML-escaped).
+    pub fn xml_text(&self) -> String {
         match self {
-            Value::Real(x) => format_real(x),
+            Value::Real(x) => format_real(*x),
             Value::Integer(i) => i.to_string(),
             Value::Boolean(b) => b.to_string(),
+            Value::String(text) => super::description::escape_attribute(text),
         }
     }
 }
@@ -208,7 +223,19 @@ pub enum ParameterField {
     /// Not a [`SimulationConfig`] field: whether `tank.v*`/`tank.w*` are passed to the
     /// simulation at every communication point (they always are at initialization).
     VelocityInputs,
+    /// Not a [`SimulationConfig`] field: the VTK output directory ("" = no output).
+    OutputDirectory,
+    /// Not a [`SimulationConfig`] field: time between VTK snapshots [s].
+    OutputInterval,
+    /// Not a [`SimulationConfig`] field: VTK samples per element edge.
+    OutputPointsPerEdge,
 }
+
+/// Start value of `output.interval` [s].
+pub const OUTPUT_INTERVAL_START: f64 = 0.1;
+/// Start value of `output.pointsPerEdge`: 6 keeps the sampled volume within about 0.3 % of
+/// the liquid's on the default mesh (5 straight segments per curved element edge).
+pub const OUTPUT_POINTS_PER_EDGE_START: i32 = 6;
 
 fn usize_to_i32(n: usize) -> i32 {
     i32::try_from(n).unwrap_or(i32::MAX)
@@ -256,11 +283,26 @@ impl ParameterField {
             SolverExplicitSafety => Value::Real(config.solver.explicit_safety),
             Gravity => Value::Real(config.gravity),
             VelocityInputs => Value::Boolean(false),
+            OutputDirectory => Value::String(String::new()),
+            OutputInterval => Value::Real(OUTPUT_INTERVAL_START),
+            OutputPointsPerEdge => Value::Integer(OUTPUT_POINTS_PER_EDGE_START),
         }
     }
 
+    /// Whether the parameter is a [`SimulationConfig`] field (false for the FMI-layer
+    /// parameters `motion.velocityInputs` and `output.*`).
+    pub fn is_config_field(self) -> bool {
+        !matches!(
+            self,
+            ParameterField::VelocityInputs
+                | ParameterField::OutputDirectory
+                | ParameterField::OutputInterval
+                | ParameterField::OutputPointsPerEdge
+        )
+    }
+
     /// The start value: the default of [`SimulationConfig::default()`] (and `false` for
-    /// `motion.velocityInputs`).
+    /// `motion.velocityInputs`, the `OUTPUT_*_START` values for `output.*`).
     pub fn start(self) -> Value {
         self.read(&SimulationConfig::default())
     }
@@ -276,6 +318,7 @@ impl ParameterField {
                 Value::Real(x) => x,
                 Value::Integer(i) => f64::from(i),
                 Value::Boolean(b) => f64::from(u8::from(b)),
+                Value::String(_) => f64::NAN,
             },
             allowed: format!("a value of the type of {name}"),
         };
@@ -319,6 +362,7 @@ impl ParameterField {
             (SolverExplicitSafety, Value::Real(x)) => config.solver.explicit_safety = x,
             (Gravity, Value::Real(x)) => config.gravity = x,
             (VelocityInputs, Value::Boolean(_)) => {}
+            (OutputDirectory, Value::String(_)) | (OutputInterval, Value::Real(_)) | (OutputPointsPerEdge, Value::Integer(_)) => {}
             (_, other) => return Err(wrong_type(other)),
         }
         Ok(())
@@ -486,7 +530,7 @@ use OutputQuantity as Out;
 use ParameterField as P;
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 67;
+pub const VARIABLE_COUNT: usize = 70;
 
 /// Every variable, in `ModelVariables` order (a variable's 1-based position here is its
 /// `index` in `ModelStructure`).
@@ -524,6 +568,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     real_parameter("solver.newtonTolerance", 116, "1", "Relative tolerance of the Newton iterations (0 < tol < 1)", P::SolverNewtonTolerance),
     real_parameter("solver.explicitSafety", 117, "1", "Safety factor on the estimated explicit stability limit (0 < s <= 1)", P::SolverExplicitSafety),
     real_parameter("gravity", 118, "m/s2", "Magnitude of gravity, acting along world -z (>= 0)", P::Gravity),
+    real_parameter("output.interval", 120, "s", "Time between VTK snapshots when output.directory is set: written at the start time and at the first communication point at or after each further multiple (> 0)", P::OutputInterval),
     // ---- Integer parameters ----
     integer_parameter("contact.pointsPerEdge", 201, "Contact sample points per element edge on boundary faces (1..8; n x n per face)", P::ContactPointsPerEdge),
     integer_parameter("mesh.nx", 202, "Liquid elements along the tank axis (1..32)", P::MeshNx),
@@ -532,6 +577,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     integer_parameter("solver.method", 205, "Time integrator: 1 explicit central difference, 2 implicit generalized-alpha", P::SolverMethod),
     integer_parameter("solver.quadrature", 206, "Gauss points per direction of the element quadrature (2..4)", P::SolverQuadrature),
     integer_parameter("solver.volumetricRule", 207, "Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation", P::SolverVolumetricRule),
+    integer_parameter("output.pointsPerEdge", 208, "VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape", P::OutputPointsPerEdge),
     // ---- Boolean parameter ----
     parameter(
         "motion.velocityInputs",
@@ -540,6 +586,15 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         None,
         "true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses",
         P::VelocityInputs,
+    ),
+    // ---- String parameter ----
+    parameter(
+        "output.directory",
+        401,
+        VariableType::String,
+        None,
+        "VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)",
+        P::OutputDirectory,
     ),
     // ---- outputs, world frame ----
     output("force.x", 1001, "N", "Force of the liquid on the tank, world x", Out::ForceWorld(0)),
@@ -604,7 +659,7 @@ pub fn config_from_values(values: &[Option<Value>]) -> Result<SimulationConfig, 
     let mut config = SimulationConfig::default();
     for (variable, value) in VARIABLES.iter().zip(values) {
         if let (Role::Parameter(field), Some(value)) = (variable.role, value) {
-            field.write(&mut config, variable.name, *value)?;
+            field.write(&mut config, variable.name, value.clone())?;
         }
     }
     config.validate()?;
@@ -649,6 +704,31 @@ pub fn velocity_inputs_enabled(values: &[Option<Value>]) -> bool {
     VARIABLES.iter().zip(values).any(|(variable, value)| {
         variable.role == Role::Parameter(ParameterField::VelocityInputs) && *value == Some(Value::Boolean(true))
     })
+}
+
+/// The VTK output settings of the stored values: `None` when `output.directory` is empty (no
+/// output). `output.interval` and `output.pointsPerEdge` are checked whether or not the output
+/// is on, like every parameter.
+pub fn output_settings(values: &[Option<Value>]) -> Result<Option<OutputSettings>, ParameterError> {
+    let (mut directory, mut interval, mut points) = (String::new(), OUTPUT_INTERVAL_START, OUTPUT_POINTS_PER_EDGE_START);
+    for (variable, value) in VARIABLES.iter().zip(values) {
+        match (variable.role, value) {
+            (Role::Parameter(ParameterField::OutputDirectory), Some(Value::String(d))) => directory = d.clone(),
+            (Role::Parameter(ParameterField::OutputInterval), Some(Value::Real(x))) => interval = *x,
+            (Role::Parameter(ParameterField::OutputPointsPerEdge), Some(Value::Integer(n))) => points = *n,
+            _ => {}
+        }
+    }
+    if !(interval > 0.0 && interval.is_finite()) {
+        return Err(ParameterError { name: "output.interval", value: interval, allowed: "output.interval > 0 s".to_string() });
+    }
+    let range = POINTS_PER_EDGE_RANGE;
+    let points_per_edge = usize::try_from(points).ok().filter(|n| range.contains(n)).ok_or_else(|| ParameterError {
+        name: "output.pointsPerEdge",
+        value: f64::from(points),
+        allowed: format!("output.pointsPerEdge in {}..{}", range.start(), range.end()),
+    })?;
+    Ok((!directory.is_empty()).then(|| OutputSettings { directory: directory.into(), interval, points_per_edge }))
 }
 
 /// A unit of `UnitDefinitions` (§2.2.2) with its SI base-unit exponents.

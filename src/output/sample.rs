@@ -28,6 +28,10 @@ use nalgebra::{DMatrix, Matrix3, SVector, Vector3};
 
 /// How far inside the element (in natural coordinates) J is evaluated at boundary samples.
 pub const JACOBIAN_INSET: f64 = 1e-3;
+/// Near the singular lines of the mesh map, J is evaluated at the first of these insets where
+/// det J_0 reaches this fraction of its element mean.
+pub const SINGULAR_FRACTION: f64 = 0.2;
+const SINGULAR_INSETS: [f64; 5] = [0.02, 0.05, 0.1, 0.15, 0.2];
 /// Allowed points per element edge.
 pub const POINTS_PER_EDGE_RANGE: std::ops::RangeInclusive<usize> = 3..=16;
 
@@ -64,10 +68,12 @@ pub struct LiquidSampler {
     counts: [usize; 3],
     /// Shape-function values at the n³ local points (all elements have the same size).
     local_values: Vec<SVector<f64, SHAPE_FUNCTIONS>>,
-    /// Parameter-coordinate gradients at the local points moved inside by JACOBIAN_INSET.
+    /// Parameter-coordinate gradients at the local points moved inside by JACOBIAN_INSET
+    /// (the first n³ entries), then at points moved further in, near the singular lines.
     local_gradients: Vec<ShapeGradients>,
-    /// Per element: the lattice points it evaluates, as (point, local point).
-    by_element: Vec<Vec<(u32, u32)>>,
+    /// Per element: the lattice points it evaluates, as (point, local point, entry of
+    /// `local_gradients` for J).
+    by_element: Vec<Vec<(u32, u32, u32)>>,
     /// 1 / det J_0 per lattice point.
     inverse_det_j0: Vec<f64>,
     /// Element number of each cell.
@@ -114,6 +120,7 @@ impl LiquidSampler {
             let i = (p / (n - 1)).min(count - 1);
             (i, p - i * (n - 1))
         };
+        let box_volume = size[0] * size[1] * size[2];
         for pi in 0..dims[0] {
             let (i, a) = owner(pi, counts[0]);
             for pj in 0..dims[1] {
@@ -123,9 +130,30 @@ impl LiquidSampler {
                     let e = element_at[(i * counts[1] + j) * counts[2] + k];
                     let p = (pi * dims[1] + pj) * dims[2] + pk;
                     let l = local(a, b, c);
-                    let j0: Matrix3<f64> = references[e] * local_gradients[l];
-                    inverse_det_j0[p] = 1.0 / j0.determinant();
-                    by_element[e].push((p as u32, l as u32));
+                    let mut gradient = l;
+                    let mut det = (references[e] * local_gradients[l]).determinant();
+                    // near the singular lines of the mesh map det J_0 → 0 and J = det J_e / det J_0
+                    // is meaningless: move further inside until det J_0 is a fair fraction of its mean
+                    let mean = model.elements[e].volume / box_volume;
+                    if det < SINGULAR_FRACTION * mean {
+                        let xi = [a, b, c].map(|t| t as f64 * step);
+                        for inset in SINGULAR_INSETS {
+                            let moved = xi.map(|t| t.clamp(inset, 1.0 - inset));
+                            shape_functions(moved, size, &mut values, &mut gradients);
+                            let d = (references[e] * gradients).determinant();
+                            if d > det {
+                                det = d;
+                                gradient = local_gradients.len();
+                                local_gradients.push(gradients);
+                                if d >= SINGULAR_FRACTION * mean {
+                                    break;
+                                }
+                                // keep the best so far; the table grows by a few entries
+                            }
+                        }
+                    }
+                    inverse_det_j0[p] = 1.0 / det;
+                    by_element[e].push((p as u32, l as u32, gradient as u32));
                 }
             }
         }
@@ -228,12 +256,12 @@ impl LiquidSampler {
         for (e, points) in self.by_element.iter().enumerate() {
             let ex = model.gather(e, x);
             let ev = model.gather(e, v);
-            for &(p, l) in points {
-                let (p, l) = (p as usize, l as usize);
+            for &(p, l, g) in points {
+                let (p, l, g) = (p as usize, l as usize, g as usize);
                 let s = &self.local_values[l];
                 let r: Vector3<f64> = ex * s;
                 let rdot: Vector3<f64> = ev * s;
-                let je: Matrix3<f64> = ex * self.local_gradients[l];
+                let je: Matrix3<f64> = ex * self.local_gradients[g];
                 let jac = je.determinant() * self.inverse_det_j0[p];
                 let offset = r - tank.position;
                 let relative = at * (rdot - tank.velocity - tank.angular_velocity.cross(&offset));
