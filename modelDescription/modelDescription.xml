@@ -217,11 +217,11 @@
     </ScalarVariable>
     <!-- 34 -->
     <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+      <Integer start="1"/>
     </ScalarVariable>
     <!-- 35 -->
     <ScalarVariable name="mesh.ny" valueReference="203" description="Liquid elements across the tank (1..32)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+      <Integer start="3"/>
     </ScalarVariable>
     <!-- 36 -->
     <ScalarVariable name="mesh.nz" valueReference="204" description="Liquid elements vertically (1..32; nx ny nz &lt;= 4096)" causality="parameter" variability="fixed" initial="exact">

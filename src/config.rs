@@ -127,6 +127,13 @@ impl IntegratorKind {
 }
 
 /// Mesh of the liquid: elements along the tank axis, across, and vertically.
+///
+/// Default 1 × 3 × 2: the coarsest mesh found to meet every accuracy target of
+/// docs/accuracy.md (first transverse frequency within 2 % at h/D = 0.3, 0.5, 0.7, first
+/// longitudinal within 2 %, sloshing masses within 10 %, quasi-static shifts within 3 % and
+/// 5 %, and a ×10 stiffer penalty moving both frequencies by less than 1 %). One element along
+/// the 12 m tank carries the first longitudinal mode; coarser sections failed one target each:
+/// 1×1×2 and 1×2×3 lock under a ×10 penalty (+4.5 %, −1.8 %), 1×2×2 misses h/D = 0.7 (+2.1 %).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MeshParameters {
     /// Elements along the tank (`mesh.nx`).
@@ -192,7 +199,7 @@ impl Default for SimulationConfig {
                 friction_slip_speed: 1.0e-3,
                 points_per_edge: 5,
             },
-            mesh: MeshParameters { nx: 2, ny: 2, nz: 2 },
+            mesh: MeshParameters { nx: 1, ny: 3, nz: 2 },
             solver: SolverParameters {
                 method: IntegratorKind::Implicit,
                 max_step: 0.01,
