@@ -34,5 +34,9 @@ fn main() {
     }
     let o = sim.outputs();
     let st = sim.state();
-    println!("4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}", t.elapsed().as_secs_f64(), o.steps, o.newton_iterations, st.integrator.factorizations);
+    let wall = t.elapsed().as_secs_f64();
+    println!("4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}", wall, o.steps, o.newton_iterations, st.integrator.factorizations);
+    let p = &sim.model().profile;
+    println!("split of the run (incl. the static solve): element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, solves {:.3} s, force evaluations {}",
+        p.element_forces.get(), p.contact.get(), p.tangent.get(), p.factorization.get(), p.solves.get(), p.force_evaluations.get());
 }

@@ -22,6 +22,8 @@ use crate::tank::contact::{ContactLaw, PointContact};
 use crate::tank::motion::TankKinematics;
 use crate::tank::{Penetration, TankShape};
 use nalgebra::{DMatrix, Matrix3, Vector3};
+use std::cell::Cell;
+use std::time::Instant;
 
 /// A contact sample point on the liquid's boundary.
 #[derive(Clone, Debug)]
@@ -54,8 +56,35 @@ pub struct ForceEvaluation {
     pub max_penetration: f64,
 }
 
+/// Wall time spent in each part of the work (for the performance report; not part of the
+/// simulation state, and never read by the solver).
+#[derive(Debug, Default)]
+pub struct Profile {
+    /// Element internal forces [s].
+    pub element_forces: Cell<f64>,
+    /// Contact search and forces [s].
+    pub contact: Cell<f64>,
+    /// Tangent assembly (elements and contact) [s].
+    pub tangent: Cell<f64>,
+    /// Factorizations of the iteration matrix [s].
+    pub factorization: Cell<f64>,
+    /// Linear solves (mass matrix and iteration matrix) [s].
+    pub solves: Cell<f64>,
+    /// Number of force evaluations.
+    pub force_evaluations: Cell<u64>,
+}
+
+impl Profile {
+    /// Adds the time since `start` to a counter.
+    pub fn add(counter: &Cell<f64>, start: Instant) {
+        counter.set(counter.get() + start.elapsed().as_secs_f64());
+    }
+}
+
 /// The assembled model.
 pub struct Model {
+    /// Where the time goes.
+    pub profile: Profile,
     pub mesh: LiquidMesh,
     pub elements: Vec<BrickElement>,
     pub material: FluidMaterial,
@@ -116,6 +145,7 @@ impl Model {
             include_viscous: config.liquid.viscosity > 0.0,
         };
         Ok(Model {
+            profile: Profile::default(),
             mesh,
             elements,
             material,
@@ -185,8 +215,10 @@ impl Model {
 
     /// Solves M̄ Aᵀ = Qᵀ: the accelerations of a force (3×n).
     pub fn accelerations(&self, q: &DMatrix<f64>) -> DMatrix<f64> {
+        let start = Instant::now();
         let mut rhs = q.transpose();
         self.mass.solve_in_place(&mut rhs);
+        Profile::add(&self.profile.solves, start);
         rhs.transpose()
     }
 
@@ -209,6 +241,8 @@ impl Model {
             min_jacobian: f64::INFINITY,
             max_penetration: 0.0,
         };
+        let start = Instant::now();
+        self.profile.force_evaluations.set(self.profile.force_evaluations.get() + 1);
         for (e, brick) in self.elements.iter().enumerate() {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
@@ -223,6 +257,8 @@ impl Model {
                 }
             }
         }
+        Profile::add(&self.profile.element_forces, start);
+        let start = Instant::now();
         let mut walls: Vec<Penetration> = Vec::with_capacity(2);
         let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
         for s in &self.samples {
@@ -244,6 +280,7 @@ impl Model {
                 }
             }
         }
+        Profile::add(&self.profile.contact, start);
         eval
     }
 
@@ -286,6 +323,7 @@ impl Model {
         v: &DMatrix<f64>,
         tank: &TankKinematics,
     ) -> (DMatrix<f64>, DMatrix<f64>) {
+        let start = Instant::now();
         let dofs = 3 * self.scalar_dofs();
         let mut k_global = DMatrix::zeros(dofs, dofs);
         let mut c_global = DMatrix::zeros(dofs, dofs);
@@ -319,6 +357,7 @@ impl Model {
                 add_point_tangent(&mut c_global, brick, &s.shape, &c.damping);
             }
         }
+        Profile::add(&self.profile.tangent, start);
         (k_global, c_global)
     }
 }

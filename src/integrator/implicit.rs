@@ -134,7 +134,10 @@ fn iteration_matrix(
             }
         }
     }
-    jac.lu()
+    let start = std::time::Instant::now();
+    let lu = jac.lu();
+    crate::model::Profile::add(&model.profile.factorization, start);
+    lu
 }
 
 /// One generalized-α step from t to t + h. `accel` holds Aₙ on entry and Aₙ₊₁ on exit;
@@ -208,7 +211,10 @@ pub fn step(
         last_norm = norm;
         let lu = cache.lu.as_ref().expect("factorized");
         let rhs = DVector::from_column_slice(residual.as_slice());
-        let Some(delta) = lu.solve(&rhs) else {
+        let start = std::time::Instant::now();
+        let solved = lu.solve(&rhs);
+        crate::model::Profile::add(&model.profile.solves, start);
+        let Some(delta) = solved else {
             cache.clear();
             return Err(StepFailure::NewtonFailed { time: time_end, iterations: it + 1, residual: norm / scale });
         };
