@@ -57,7 +57,13 @@ pub struct ContactParameters {
     pub stiffness: f64,
     /// C of the paper's damping term C δ̇|δ̇| [Pa·s²/m²] (`contact.damping`, default 0).
     pub damping: f64,
-    /// χ of the Hunt–Crossley damping term K δ^{3/2} χ δ̇ [s/m] (`contact.huntCrossley`).
+    /// χ of the Hunt–Crossley damping term K δ^{3/2} χ δ̇ [s/m] (`contact.huntCrossley`,
+    /// default 0). χ ≈ 50 s/m (restitution → 0 at sloshing impact speeds) removes most of the
+    /// contact chatter of large sloshing (the longitudinal paper scene: largest penetration
+    /// 6.0 → 1.35 cm, peak |force.x| 73 → 50 kN) without changing free sloshing, but the
+    /// force sampled at communication points then no longer integrates to the liquid's
+    /// momentum change in a coupled run (measured: 1.5e5 N·s off in 6 s of braking at 25 m/s,
+    /// against 72 N·s with χ = 0), so it is off by default; see the issue notes.
     pub hunt_crossley: f64,
     /// Coulomb friction coefficient μ_f [1] (`contact.friction`, default 0: liquid–wall
     /// friction has no physical basis).

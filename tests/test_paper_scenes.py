@@ -34,7 +34,7 @@ import scenes
 #: FMU parameters of the regression runs (explicit, so that a change of the FMU's defaults
 #: does not silently change what is compared; the rest are the FMU's defaults, recorded in the
 #: reference's .json). Coarsen the mesh here if the runs are too slow for CI.
-PARAMETERS = {"mesh.nx": 2, "mesh.ny": 2, "mesh.nz": 2}
+PARAMETERS = {"mesh.nx": 1, "mesh.ny": 3, "mesh.nz": 2}
 #: Run length per scene [s]; None = the paper's full duration (4 s, 20 s). Shorten for CI if needed.
 STOP_TIME = {"lateral": None, "longitudinal": None}
 #: Communication step [s] (= output interval); None = the scene's (10 ms).

@@ -13,8 +13,8 @@ import scenes
 # --- Run settings (shorten or coarsen here if the runs are too slow for CI) --------------------
 STOP_TIME = 0.5  # [s] of each scene
 STEP = 0.01  # communication step [s]
-PARAMETERS_A = {"mesh.nx": 2, "mesh.ny": 2, "mesh.nz": 2}
-PARAMETERS_B = {"mesh.nx": 2, "mesh.ny": 2, "mesh.nz": 2, "fill.height": 1.0, "motion.velocityInputs": True}
+PARAMETERS_A = {"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1}
+PARAMETERS_B = {"mesh.nx": 1, "mesh.ny": 3, "mesh.nz": 2, "fill.height": 1.0, "motion.velocityInputs": True}
 # -----------------------------------------------------------------------------------------------
 
 
