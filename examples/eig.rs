@@ -1,3 +1,13 @@
+//! Eigen-analysis of the hydrostatic state: solves the static equilibrium, forms the
+//! tangent K and prints the lowest eigenvalues ω² of M⁻¹K (negative = unstable modes) with the
+//! DOFs that dominate them, and the first positive frequencies. This probe found the
+//! unstable vortical modes that `liquid.shearStabilization` holds, and the contact density
+//! and quadrature the default needs.
+//!
+//! `cargo run --release --example eig -- NX NY NZ [POINTS_PER_EDGE] [QUADRATURE]`, with
+//! overrides TS_G (shear stabilization), TS_K (bulk modulus), TS_KC (contact stiffness),
+//! TS_A (head depth), TS_L (cylinder length) from the environment.
+
 use tankslosh::config::*;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::TankKinematics;
@@ -49,5 +59,3 @@ fn main() {
     println!("first positive (Hz): {:?}", f);
     println!("highest: {:.3e} -> omega {:.1}", ev[ev.len()-1], ev[ev.len()-1].sqrt());
 }
-#[allow(dead_code)]
-fn unused() {}

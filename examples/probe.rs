@@ -1,3 +1,8 @@
+//! A quick run of the lateral sine (or the tank at rest with amplitude 0) straight on the
+//! Rust API, printing forces, centroid, step statistics every 1/40 of the run.
+//! `cargo run --release --example probe -- NX NY NZ METHOD POINTS QUAD AMPLITUDE T_END DT`
+//! (TS_MAXSTEP overrides solver.maxStep).
+
 use tankslosh::config::*;
 use tankslosh::*;
 use std::time::Instant;

@@ -1,3 +1,6 @@
+//! Per-call costs (force evaluation, tangent, LU) and the time split of a 4 s lateral run
+//! from `Model::profile`. `cargo run --release --example timing -- NX NY NZ`.
+
 use std::time::Instant;
 use tankslosh::config::*;
 use tankslosh::model::Model;
