@@ -26,8 +26,16 @@ fn main() {
     for _ in 0..10 { std::hint::black_box(k.clone().lu()); }
     let tl = t.elapsed().as_secs_f64() / 10.0;
     println!("dofs {} forces {:.3} ms tangent {:.3} ms lu {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3);
-    // a 4 s lateral run
+    // a 4 s lateral run; the counters are reset first so that the split is that of the run
+    // (the static solve of Simulation::new is excluded, as it is from the wall time)
     let mut sim = sim;
+    {
+        let p = &sim.model().profile;
+        for c in [&p.element_forces, &p.contact, &p.tangent, &p.factorization, &p.solves] {
+            c.set(0.0);
+        }
+        p.force_evaluations.set(0);
+    }
     let t = Instant::now();
     for i in 1..=400 {
         let time = i as f64 * 0.01;
@@ -40,6 +48,6 @@ fn main() {
     let wall = t.elapsed().as_secs_f64();
     println!("4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}", wall, o.steps, o.newton_iterations, st.integrator.factorizations);
     let p = &sim.model().profile;
-    println!("split of the run (incl. the static solve): element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, solves {:.3} s, force evaluations {}",
+    println!("split of the run (static solve excluded): element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, solves {:.3} s, force evaluations {}",
         p.element_forces.get(), p.contact.get(), p.tangent.get(), p.factorization.get(), p.solves.get(), p.force_evaluations.get());
 }

@@ -20,6 +20,13 @@ bash scripts/build_fmu.sh
 stage "Rust tests (cargo test --release)"
 cargo test --release
 
+stage "valgrind: 0 bytes lost (scripts/valgrind_check.sh)"
+if command -v valgrind >/dev/null; then
+    bash scripts/valgrind_check.sh
+else
+    echo "test.sh: valgrind is not installed; skipping the leak check" >&2
+fi
+
 stage "Python tests (pytest tests/)"
 status=0
 .venv/bin/python -m pytest tests/ -q --durations=10 || status=$?

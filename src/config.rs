@@ -327,7 +327,12 @@ impl SimulationConfig {
             format!("mesh.nx · mesh.ny · mesh.nz ≤ {MAX_ELEMENTS_TOTAL} (is {total})"),
         )?;
         let s = &self.solver;
-        check("solver.maxStep", s.max_step, s.max_step > 0.0 && s.max_step <= 1.0, "0 < solver.maxStep ≤ 1 [s]")?;
+        check(
+            "solver.maxStep",
+            s.max_step,
+            (1e-6..=1.0).contains(&s.max_step),
+            "1e-6 ≤ solver.maxStep ≤ 1 [s] (a smaller step would take millions of internal steps per communication step)",
+        )?;
         check(
             "solver.quadrature",
             s.quadrature as f64,

@@ -134,6 +134,8 @@ pub struct SimulationState {
 
 /// Smallest implicit step, as a fraction of `solver.maxStep`, before Newton failure is final.
 const MIN_STEP_FRACTION: f64 = 1.0 / 256.0;
+/// Most internal steps one advance may take (explicit integrator) before it gives up.
+const MAX_SUBSTEPS: usize = 2_000_000;
 /// Relative time tolerance: a requested time this close to the current one is "now".
 const TIME_TOLERANCE: f64 = 1e-12;
 
@@ -292,6 +294,10 @@ impl Simulation {
         }
         let h_max = self.memory.stable_step.min(self.config.solver.max_step);
         let n = Self::substeps(t_end - t0, h_max);
+        if n > MAX_SUBSTEPS {
+            // a degenerate stable step (a stiff state, or a crafted one) would hang the master
+            return Err(StepFailure::NonFinite { time: t0 });
+        }
         let h = (t_end - t0) / n as f64;
         let mut last = None;
         for i in 1..=n {

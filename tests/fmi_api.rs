@@ -453,7 +453,7 @@ fn inputs_and_parameters_are_stored_before_initialization() {
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.real("tank.y"), 0.0);
     assert_eq!(fmu.real("fill.height"), 1.4);
-    assert_eq!(fmu.integer("mesh.nx"), 2);
+    assert_eq!(fmu.integer("mesh.nx"), tankslosh::SimulationConfig::default().mesh.nx as i32, "the start value");
 }
 
 #[test]

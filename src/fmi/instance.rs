@@ -496,7 +496,9 @@ impl Instance {
                 self.last_successful_time = self.time;
                 self.refuse(f, Status::Discard, format!("step from t = {} s to {target} s discarded: {e}", self.time))
             }
-            Err(e @ SimError::Input { .. }) => self.refuse(f, Status::Error, e.to_string()),
+            // Refused before anything changed (a non-finite input; a step too short to move the
+            // time, e.g. h = 1e-300): fmi2Error, and the instance stays usable (stepComplete).
+            Err(e @ (SimError::Input { .. } | SimError::TimeNotAhead { .. })) => self.refuse(f, Status::Error, e.to_string()),
             Err(e) => {
                 self.state = FmiState::Error;
                 self.refuse(f, Status::Error, e.to_string())
@@ -576,6 +578,9 @@ impl Instance {
             let reuse = self.simulation.as_ref().is_some_and(|s| s.config() == &config);
             if reuse {
                 if let Some(existing) = self.simulation.as_mut() {
+                    if let Err(why) = check_state_shape(existing, state) {
+                        return self.refuse(f, Status::Error, why);
+                    }
                     if let Err(e) = existing.set_state(state) {
                         return self.refuse(f, Status::Error, e.to_string());
                     }
@@ -587,6 +592,9 @@ impl Instance {
                     Ok(s) => s,
                     Err(e) => return self.refuse(f, Status::Error, format!("the state's simulation cannot be rebuilt: {e}")),
                 };
+                if let Err(why) = check_state_shape(&rebuilt, state) {
+                    return self.refuse(f, Status::Error, why);
+                }
                 if let Err(e) = rebuilt.set_state(state) {
                     return self.refuse(f, Status::Error, e.to_string());
                 }
@@ -609,4 +617,25 @@ impl Instance {
         self.logger.debug("logEvents", &format!("fmi2SetFMUstate: restored state {} at t = {} s", self.state, self.time));
         Status::Ok
     }
+}
+
+/// What [`Simulation::set_state`] does not check of a (deserialized) state: the shape of the
+/// implicit integrator's Jacobian anchor. A wrong length there is not caught on restore and
+/// panics in the next fmi2DoStep when the iteration matrix is rebuilt (fmi2Fatal); refused
+/// here instead, before anything changes (regression test
+/// `wrong_length_arrays_in_a_running_state_are_refused_not_fatal` in tests/fmi_robustness.rs).
+fn check_state_shape(simulation: &Simulation, state: &crate::simulation::SimulationState) -> Result<(), String> {
+    let Some(anchor) = &state.integrator.jacobian_anchor else {
+        return Ok(());
+    };
+    let len = 3 * simulation.model().scalar_dofs();
+    for (name, v, expected) in [("x", &anchor.x, len), ("v", &anchor.v, len), ("tank", &anchor.tank, 18)] {
+        if v.len() != expected {
+            return Err(format!(
+                "state does not fit this simulation: the Jacobian anchor's {name} has {} numbers, {expected} expected",
+                v.len()
+            ));
+        }
+    }
+    Ok(())
 }

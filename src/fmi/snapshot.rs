@@ -104,6 +104,17 @@ impl FmuSnapshot {
         if self.input_derivatives.iter().flatten().flatten().any(|d| !d.is_finite()) {
             return invalid("a non-finite input derivative".to_string());
         }
+        if let Some(simulation) = &self.simulation {
+            // The core integrates from its own time to the FMU time + h: a state whose two
+            // times disagree (possible only in crafted bytes) would make the next fmi2DoStep
+            // integrate an arbitrary span (from t = -1e308: practically forever).
+            if simulation.time.to_bits() != self.time.to_bits() {
+                return invalid(format!(
+                    "the simulation time {} s differs from the FMU time {} s",
+                    simulation.time, self.time
+                ));
+            }
+        }
         match self.mode {
             FmiState::Fatal => return invalid("a snapshot of an instance in the fatal state".to_string()),
             FmiState::StepComplete | FmiState::StepFailed | FmiState::Terminated if self.simulation.is_none() => {

@@ -241,13 +241,24 @@ fn usize_to_i32(n: usize) -> i32 {
     i32::try_from(n).unwrap_or(i32::MAX)
 }
 
-/// A count parameter: negative values are refused here, the upper range by `validate`.
+/// A count parameter: negative values are refused here (with the same allowed range as the
+/// message of `validate`, which checks the upper range), the upper range by `validate`.
 fn count_from(name: &'static str, value: i32) -> Result<usize, ParameterError> {
     usize::try_from(value).map_err(|_| ParameterError {
         name,
         value: f64::from(value),
-        allowed: format!("a positive integer {name} (see the documentation for its range)"),
+        allowed: count_range(name),
     })
+}
+
+/// The allowed range of a count parameter, in the words of `SimulationConfig::validate`.
+fn count_range(name: &'static str) -> String {
+    use crate::config::MAX_ELEMENTS_PER_DIRECTION;
+    match name {
+        "contact.pointsPerEdge" => "an integer 1 ≤ contact.pointsPerEdge ≤ 8".to_string(),
+        "solver.quadrature" => "an integer 2 ≤ solver.quadrature ≤ 4 (Gauss points per direction)".to_string(),
+        _ => format!("an integer 1 ≤ {name} ≤ {MAX_ELEMENTS_PER_DIRECTION}"),
+    }
 }
 
 impl ParameterField {

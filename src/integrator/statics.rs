@@ -42,7 +42,10 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
             return StaticSolve { iterations, residual, converged: true };
         }
         iterations += 1;
-        let (mut k, _) = model.iteration_tangent(x, &zero, tank);
+        // the exact tangent: the soft vortical modes are held only by the shear
+        // stabilization, which the lean iteration tangent leaves out (fine for dynamics,
+        // where M/(βh²) dominates, but singular here)
+        let (mut k, _) = model.tangent(x, &zero, tank);
         let inv_tau2 = 1.0 / (tau * tau);
         for a in 0..n {
             for b in 0..n {

@@ -1,0 +1,255 @@
+"""Shared helpers of scripts/benchmark.py and scripts/stress.py: the machine record, timed and
+guarded runs through fmpy, and the sectioned docs/performance.md.
+
+- :func:`machine_info` records what the numbers depend on (CPU model and flags from
+  /proc/cpuinfo, cores, load average, date, git commit, command line);
+- :func:`timed_simulate` wraps ``fmpy.simulate_fmu`` so that every call made by
+  ``scenes.run_scene`` or ``sloshing.*`` is timed (wall time of the simulate call only), the
+  FMU's log messages of status Discard or worse are kept, and a run whose time stops
+  advancing (fmpy retries a discarded step forever, since the FMU does not ask to terminate)
+  is stopped and reported instead of hanging;
+- :func:`write_section` replaces one ``## `` section of a generated markdown file and keeps
+  the others, so that the benchmark and the stress script can each regenerate their own part
+  of docs/performance.md.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime
+import math
+import os
+import platform
+import re
+import shlex
+import subprocess
+import sys
+import time
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
+
+
+# ------------------------------------------------------------------------------------------
+# The machine
+# ------------------------------------------------------------------------------------------
+
+def loadavg() -> str:
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "n/a"
+
+
+def cpu_info() -> Dict[str, Any]:
+    """CPU model, logical cores, clock [GHz] and the SIMD flags that matter for the peak."""
+    model, mhz, flags = platform.processor() or "unknown", None, set()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                key = key.strip()
+                if key == "model name" and model in ("unknown", "", platform.processor()):
+                    model = value.strip()
+                elif key == "cpu MHz" and mhz is None:
+                    mhz = float(value)
+                elif key == "flags" and not flags:
+                    flags = set(value.split())
+    except OSError:
+        pass
+    simd = [f for f in ("sse2", "avx", "avx2", "fma", "avx512f") if f in flags]
+    return {"model": model, "cores": os.cpu_count() or 1, "ghz": (mhz or 0.0) / 1000.0, "simd": simd}
+
+
+def peak_flops(info: Dict[str, Any]) -> Dict[str, float]:
+    """Peak double-precision flop rates [GFLOP/s] per core and for the machine.
+
+    Assumption (stated in the report): two vector FMA pipes per core (Intel since Haswell;
+    Sapphire-Rapids-class Xeons have two 512-bit FMA units), so the peak per cycle is
+    2 pipes × (vector width in doubles) × 2 flops (an FMA) — 32 with AVX-512, 16 with AVX2+FMA.
+    The crate is built for the x86-64 baseline (no target-cpu in Cargo.toml or
+    .cargo/config), so its code can use SSE2 only: 2 pipes × 2 doubles, separate multiply and
+    add (no FMA) = 4 flops/cycle — the attainable peak for this build."""
+    ghz = info["ghz"]
+    if "avx512f" in info["simd"]:
+        per_cycle, isa = 32, "AVX-512 + FMA (2 × 8 doubles × 2)"
+    elif "avx2" in info["simd"] and "fma" in info["simd"]:
+        per_cycle, isa = 16, "AVX2 + FMA (2 × 4 doubles × 2)"
+    else:
+        per_cycle, isa = 4, "SSE2 (2 × 2 doubles, no FMA)"
+    return {"per_cycle": per_cycle, "isa": isa, "core": ghz * per_cycle, "machine": ghz * per_cycle * info["cores"],
+            "sse2_core": ghz * 4}
+
+
+def git_commit() -> str:
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True).stdout.strip()
+        return rev + (" (+ uncommitted changes)" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def machine_info() -> Dict[str, Any]:
+    info = cpu_info()
+    return {
+        "cpu": info,
+        "load_start": loadavg(),
+        "date": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+        "commit": git_commit(),
+        "command": " ".join(shlex.quote(a) for a in [os.path.relpath(sys.argv[0], ROOT)] + sys.argv[1:]),
+        "python": platform.python_version(),
+    }
+
+
+def machine_lines(m: Dict[str, Any]) -> List[str]:
+    c = m["cpu"]
+    return [
+        f"- machine: {c['model']}, {c['cores']} logical cores at {c['ghz']:.2f} GHz "
+        f"(SIMD: {', '.join(c['simd']) or 'n/a'}), Python {m['python']}",
+        f"- load average (1, 5, 15 min) at start: {m['load_start']}; at end: {m.get('load_end', loadavg())}",
+        f"- date: {m['date']}; git commit: {m['commit']}",
+        f"- command: `{m['command']}`",
+    ]
+
+
+# ------------------------------------------------------------------------------------------
+# Timed, guarded runs through fmpy.simulate_fmu
+# ------------------------------------------------------------------------------------------
+
+class RunLog:
+    """What the wrapped simulate calls of one measurement did."""
+
+    def __init__(self):
+        self.wall = 0.0  # total wall time of the simulate calls [s]
+        self.calls = 0
+        self.messages: List[str] = []  # FMU log messages of status >= Discard
+        self.stalled = False  # a step was discarded (time stopped advancing)
+        self.last_time = 0.0
+
+
+_original_simulate = None
+_current: Optional[RunLog] = None
+
+
+def _install():
+    global _original_simulate
+    import fmpy
+
+    if _original_simulate is not None:
+        return
+    _original_simulate = fmpy.simulate_fmu
+
+    def simulate(*args, **kwargs):
+        log = _current
+        if log is None:
+            return _original_simulate(*args, **kwargs)
+        user_cb = kwargs.pop("step_finished", None)
+        state = {"t": None, "same": 0}
+
+        def step_finished(t, recorder):
+            log.last_time = t
+            if state["t"] is not None and t <= state["t"]:
+                state["same"] += 1
+                if state["same"] >= 2:  # fmpy would retry the discarded step forever
+                    log.stalled = True
+                    return False
+            else:
+                state["same"] = 0
+            state["t"] = t
+            return True if user_cb is None else user_cb(t, recorder)
+
+        def logger(env, instance, status, category, message):
+            if status >= 2:
+                text = message.decode(errors="replace") if isinstance(message, bytes) else str(message)
+                log.messages.append(text)
+
+        kwargs.setdefault("logger", logger)
+        start = time.perf_counter()
+        try:
+            return _original_simulate(*args, step_finished=step_finished, **kwargs)
+        finally:
+            log.wall += time.perf_counter() - start
+            log.calls += 1
+
+    fmpy.simulate_fmu = simulate
+
+
+@contextlib.contextmanager
+def measuring():
+    """Within the block, every fmpy.simulate_fmu call is timed and guarded into the RunLog."""
+    global _current
+    _install()
+    log = RunLog()
+    previous, _current = _current, log
+    try:
+        yield log
+    finally:
+        _current = previous
+
+
+def finite_result(res) -> bool:
+    """True when every recorded column of a result array is finite."""
+    return all(np.all(np.isfinite(res[n])) for n in res.dtype.names)
+
+
+# ------------------------------------------------------------------------------------------
+# Sectioned markdown
+# ------------------------------------------------------------------------------------------
+
+def split_sections(text: str) -> "tuple[str, List[tuple]]":
+    """(preamble, [(title, body), ...]) for the ``## `` sections of a markdown text."""
+    parts = re.split(r"(?m)^## ", text)
+    pre, sections = parts[0], []
+    for p in parts[1:]:
+        title, _, body = p.partition("\n")
+        sections.append((title.strip(), body))
+    return pre, sections
+
+
+def write_section(path: str, title: str, body: str, preamble: Optional[str] = None, keep_others: bool = True) -> None:
+    """Replaces (or appends) the section ``## title`` of ``path``; with ``preamble`` the text
+    before the first section is replaced too. Other sections are kept when ``keep_others``."""
+    old = ""
+    if os.path.exists(path):
+        with open(path) as f:
+            old = f.read()
+    pre, sections = split_sections(old)
+    if preamble is not None:
+        pre = preamble
+    if not keep_others:
+        sections = []
+    out, done = [], False
+    for t, b in sections:
+        if t == title:
+            out.append((title, body))
+            done = True
+        else:
+            out.append((t, b))
+    if not done:
+        out.append((title, body))
+    text = pre.rstrip() + "\n\n" + "".join(f"## {t}\n{b.rstrip()}\n\n" for t, b in out)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        f.write(text.rstrip() + "\n")
+
+
+def md_table(header: List[str], rows: List[List[Any]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for r in rows:
+        lines.append("| " + " | ".join(str(x) for x in r) + " |")
+    return "\n".join(lines)
+
+
+def fmt_g(x: Optional[float], digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "—"
+    return f"{x:.{digits}g}"
