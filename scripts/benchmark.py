@@ -464,8 +464,8 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
               "One factor at a time around the default. Cases: " +
               "; ".join(f"`{k}`: {v[0]}" for k, v in CASES.items()) + ".", "",
               f"Reference of the scenes (the converged run of the same model): **{ref_cfg.label}**, implicit, "
-              "rule 1 — the finest mesh and smallest step affordable here (sections with nz = 3, e.g. 1×3×3 and "
-              "2×3×3, fail the FMU's hydrostatic initialization: see the failed configurations below). Its wall time: " +
+              "rule 1 — the finest mesh and smallest step affordable in a quick run (the full sweep uses a finer "
+              "one). Its wall time: " +
               ", ".join(f"{c} {g(refs['walls'][c])} s" if refs["walls"][c] else f"{c} (cached)" for c in SCENE_CASES) + ".", "",
               "Error: (a) relative to theory; (b) max of the centroid and force RMS errors relative to the reference's RMS.",
               "RTF = wall / simulated time. `n` = repeats. Communication step 10 ms, or maxStep when longer "
