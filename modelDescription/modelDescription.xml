@@ -356,10 +356,22 @@
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 69 -->
+    <ScalarVariable name="forceMean.x" valueReference="1027" description="Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid&apos;s momentum balance), world x: feed this back to conserve momentum exactly" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="forceMean.y" valueReference="1028" description="The same, world y" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 71 -->
+    <ScalarVariable name="forceMean.z" valueReference="1029" description="The same, world z" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <!-- 72 -->
     <ScalarVariable name="solver.steps" valueReference="2001" description="Internal integration steps since the start (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 73 -->
     <ScalarVariable name="solver.newtonIterations" valueReference="2002" description="Newton iterations since the start, implicit integrator (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
@@ -394,6 +406,9 @@
       <Unknown index="68" dependencies=""/>
       <Unknown index="69" dependencies=""/>
       <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+      <Unknown index="73" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="43"/>
@@ -424,6 +439,9 @@
       <Unknown index="68"/>
       <Unknown index="69"/>
       <Unknown index="70"/>
+      <Unknown index="71"/>
+      <Unknown index="72"/>
+      <Unknown index="73"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

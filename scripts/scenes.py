@@ -70,8 +70,11 @@ LIQUID: List[str] = [
     "contact.maxPenetration",
     "liquid.maxRelativeSpeed",
 ]
-#: Every output of the FMU.
-OUTPUTS: List[str] = FORCE + MOMENT + CENTROID + FORCE_TANK + MOMENT_TANK + CENTROID_TANK + LIQUID
+#: The force of the liquid on the tank averaged over the last communication step (its impulse
+#: divided by the step, world frame): what a coupled master feeds back to conserve momentum.
+FORCE_MEAN: List[str] = [f"forceMean.{a}" for a in AXES]
+#: Every Real output of the FMU.
+OUTPUTS: List[str] = FORCE + MOMENT + CENTROID + FORCE_TANK + MOMENT_TANK + CENTROID_TANK + LIQUID + FORCE_MEAN
 
 #: The FMU's model identifier and where scripts/build_fmu.sh writes it (relative to the
 #: cargo target directory, by default <repo>/target).

@@ -33,9 +33,14 @@ Coupling scheme (explicit co-simulation, FMU first, then the wagon; communicatio
   1. inputs tank.x = x_n, tank.vx = v_n (motion.velocityInputs = true); doStep(t_n, h)
      → F_{n+1};
   2. coupler force F_c,n = k (x_L,n − x_n) + c (v_L,n − v_n);
-  3. wagon by symplectic Euler with the trapezoidal mean of the liquid force over the step:
-        v_{n+1} = v_n + h (F_c,n + ½(F_n + F_{n+1})) / m_T,
+  3. wagon by symplectic Euler with the liquid's mean force over the step, the FMU's
+     forceMean.x (the impulse the liquid gave the tank in the step divided by h, from the
+     liquid's momentum balance):
+        v_{n+1} = v_n + h (F_c,n + F̄_{n+1}) / m_T,
         x_{n+1} = x_n + h v_{n+1}.
+     (The trapezoid ½(F_n + F_{n+1}) of the instantaneous force.x is second-order accurate
+     for a smooth force, but not across contact impacts inside a step: with Hunt–Crossley
+     contact damping it missed 1.5e5 N·s in 6 s of braking; forceMean is exact.)
 
 The FMU integrates the step with the tank motion extrapolated from the samples it has (see
 README, "Using the FMU"), so the liquid answers the wagon's motion with a lag ≤ h. Inside the
@@ -130,7 +135,7 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
     if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * max(1.0, stop_time):
         raise ValueError(f"stop time {stop_time} s is not a multiple of the step {step} s")
     m_t = car.tare_mass
-    outputs = al.LOAD_OUTPUTS
+    outputs = al.LOAD_OUTPUTS + ["forceMean.x"]
     slave = None
     try:
         if fmu_path is not None:
@@ -149,7 +154,6 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
             m_wagon = m_t + m_l
         x, v = 0.0, train.speed
         a_prev = 0.0
-        fx = vals["force.x"] if vals else 0.0
         rows = []
         with scenes.Progress(stop_time, desc="train_braking" + ("" if slave else " (frozen)"),
                              enabled=progress) as bar:
@@ -166,7 +170,8 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
                     slave.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
                     slave.time = t + h
                     new = dict(zip(outputs, slave.get_many(outputs)))
-                    fx_mean = 0.5 * (fx + new["force.x"])
+                    # the liquid's impulse on the tank over this step, / h (momentum-exact)
+                    fx_mean = new["forceMean.x"]
                     ma = train.added_mass
                     acc = (fc + fx_mean + ma * a_prev) / (m_wagon + ma)
                 else:
@@ -177,7 +182,7 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
                 x = x + h * v
                 a_prev = acc
                 if new is not None:
-                    vals, fx = new, new["force.x"]
+                    vals = new
                 bar.update(t + h)
     finally:
         if slave is not None:

@@ -206,6 +206,17 @@ impl Model {
         c / self.total_mass
     }
 
+    /// Momentum P = ∫ρ ṙ dV0 = Σ_a m_a V_a [kg·m/s].
+    pub fn momentum(&self, v: &DMatrix<f64>) -> Vector3<f64> {
+        let mut p = Vector3::zeros();
+        for (a, m) in self.first_moment.iter().enumerate() {
+            if *m != 0.0 {
+                p += *m * column3(v, a);
+            }
+        }
+        p
+    }
+
     /// Kinetic energy ½ Σ_i v_iᵀ M̄ v_i [J].
     pub fn kinetic_energy(&self, v: &DMatrix<f64>) -> f64 {
         let vt = v.transpose();

@@ -30,6 +30,13 @@ pub struct Outputs {
     pub force_world: [f64; 3],
     /// Moment of the liquid's force on the tank about the tank origin, world frame [N·m].
     pub moment_world: [f64; 3],
+    /// The force of the liquid on the tank averaged over the last advance, world frame [N]:
+    /// its impulse divided by the span, from the liquid's momentum balance
+    /// m g − (P_end − P_start)/Δt (P = ∫ρṙ dV0, exact for the discrete model). A master that
+    /// feeds this back conserves the momentum of tank + liquid exactly, whatever happens inside
+    /// the step (impacts, contact chatter); `force_world` is the instantaneous value at the end.
+    /// Equal to `force_world` before the first advance.
+    pub force_mean_world: [f64; 3],
     /// Liquid centroid, world frame [m].
     pub centroid_world: [f64; 3],
     /// The same force in the tank frame [N].
@@ -243,6 +250,8 @@ impl Simulation {
             return Err(SimError::TimeNotAhead { now: self.time, requested: t });
         }
         let saved = (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone(), self.memory.clone());
+        let momentum_start = self.model.momentum(&self.v);
+        let t_start = self.time;
         let segment = self.tracker.segment_to(t);
         let result = match self.config.solver.method {
             IntegratorKind::Explicit => self.advance_explicit(&segment, t),
@@ -254,6 +263,9 @@ impl Simulation {
                 self.time = t;
                 let tank = segment.kinematics_at(t);
                 self.update_outputs(&eval, &tank, h);
+                let mean = self.model.total_mass * self.model.gravity
+                    - (self.model.momentum(&self.v) - momentum_start) / (t - t_start);
+                self.outputs.force_mean_world = [mean.x, mean.y, mean.z];
                 Ok(())
             }
             Err(failure) => {
@@ -400,6 +412,7 @@ impl Simulation {
             time: self.time,
             force_world: arr(eval.force_on_tank),
             moment_world: arr(eval.moment_on_tank),
+            force_mean_world: arr(eval.force_on_tank),
             centroid_world: arr(centroid),
             force_tank: arr(at * eval.force_on_tank),
             moment_tank: arr(at * eval.moment_on_tank),

@@ -217,11 +217,12 @@ fn interface_names_are_the_documented_ones() {
         "forceTank.x", "forceTank.y", "forceTank.z", "momentTank.x", "momentTank.y", "momentTank.z", "centroidTank.x",
         "centroidTank.y", "centroidTank.z", "liquid.mass", "liquid.volumeError", "liquid.kineticEnergy",
         "liquid.potentialEnergy", "liquid.volume", "liquid.minJacobian", "contact.maxPenetration",
-        "liquid.maxRelativeSpeed", "solver.steps", "solver.newtonIterations",
+        "liquid.maxRelativeSpeed", "solver.steps", "solver.newtonIterations", "forceMean.x", "forceMean.y",
+        "forceMean.z",
     ] {
         assert!(outputs.contains(name), "missing output {name}");
     }
-    assert_eq!(outputs.len(), 28);
+    assert_eq!(outputs.len(), 31);
     let parameters: BTreeSet<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
     for name in [
         "tank.radius", "tank.length", "tank.headDepth", "fill.height", "liquid.density", "liquid.viscosity",

@@ -120,7 +120,8 @@ def test_quasi_static_longitudinal_transfer_matches_closed_form(fmu_path):
     assert abs(fx / (-m_l * a) - 1) < 0.01
 
 
-def test_coupled_momentum_balance(fmu_path):
+@pytest.mark.parametrize("hunt_crossley", [0.0, 50.0])
+def test_coupled_momentum_balance(fmu_path, hunt_crossley):
     """The coupled example (locomotive braking through the coupler, wagon + FMU) runs to the
     end, and the total momentum of car + liquid changes by the impulse of the coupler force:
         m_T (v(t) − v0) + m_L (ċ_x(t) − ċ_x(0)) = Σ h F_c,n ,
@@ -128,14 +129,17 @@ def test_coupled_momentum_balance(fmu_path):
     centroid, so m_L ċ_x is the liquid's momentum exactly).
 
     Tolerance, 0.1 % of the impulse (≈ 290 N·s here). The car's momentum update is exact by
-    construction (m_T Δv = h (F_c,n + ½(F_n + F_{n+1}))); what remains is the trapezoidal
-    rule of the liquid impulse against the FMU's own integral and the finite-difference
-    error of ċ_x, both O(h²): measured ~3 N·s at h = 10 ms. A feedback off by one step
+    construction (m_T Δv = h (F_c,n + F̄_{n+1}) with the FMU's step-mean force forceMean.x);
+    what remains is the finite-difference error of ċ_x, O(h²). A feedback off by one step
     (the liquid force of the wrong step, or a step lost) would show as ~h·F_x ≈ 600 N·s and
-    fail; so would a liquid that does not conserve momentum with the tank."""
+    fail; so would a liquid that does not conserve momentum with the tank.
+
+    Run also with Hunt–Crossley contact damping χ = 50 s/m: regression for the trapezoid of
+    the instantaneous force.x, which then missed 1.5e5 N·s in 6 s (impacts inside a step)."""
     train = tb.Train(decel=COUPLED_DECEL, ramp=COUPLED_RAMP)
     car = al.TankCar()
-    res = tb.simulate(fmu_path, train, car, COUPLED_TIME, 0.01, LONG_PARAMETERS)
+    params = dict(LONG_PARAMETERS, **{"contact.huntCrossley": hunt_crossley})
+    res = tb.simulate(fmu_path, train, car, COUPLED_TIME, 0.01, params)
     t = res["time"]
     assert t[-1] == pytest.approx(COUPLED_TIME)
     for name in ("wagon.x", "wagon.v", "coupler.F", "force.x", "centroid.x"):

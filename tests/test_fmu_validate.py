@@ -62,7 +62,7 @@ PARAMETERS = {
 }
 
 OUTPUT_UNITS = {
-    **{n: N for n in scenes.FORCE + scenes.FORCE_TANK},
+    **{n: N for n in scenes.FORCE + scenes.FORCE_TANK + scenes.FORCE_MEAN},
     **{n: NM for n in scenes.MOMENT + scenes.MOMENT_TANK},
     **{n: M for n in scenes.CENTROID + scenes.CENTROID_TANK},
     "liquid.mass": KG,

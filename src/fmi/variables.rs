@@ -384,6 +384,7 @@ impl ParameterField {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputQuantity {
     ForceWorld(usize),
+    ForceMeanWorld(usize),
     MomentWorld(usize),
     CentroidWorld(usize),
     ForceTank(usize),
@@ -408,6 +409,7 @@ impl OutputQuantity {
         let count = |n: u64| Value::Integer(i32::try_from(n).unwrap_or(i32::MAX));
         match self {
             ForceWorld(i) => Value::Real(outputs.force_world[i]),
+            ForceMeanWorld(i) => Value::Real(outputs.force_mean_world[i]),
             MomentWorld(i) => Value::Real(outputs.moment_world[i]),
             CentroidWorld(i) => Value::Real(outputs.centroid_world[i]),
             ForceTank(i) => Value::Real(outputs.force_tank[i]),
@@ -541,7 +543,7 @@ use OutputQuantity as Out;
 use ParameterField as P;
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 70;
+pub const VARIABLE_COUNT: usize = 73;
 
 /// Every variable, in `ModelVariables` order (a variable's 1-based position here is its
 /// `index` in `ModelStructure`).
@@ -636,6 +638,15 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     output("liquid.minJacobian", 1024, "1", "Smallest J = det F over the quadrature points (mesh quality; must stay > 0)", Out::MinJacobian),
     output("contact.maxPenetration", 1025, "m", "Largest penetration of the liquid boundary into the wall", Out::MaxPenetration),
     output("liquid.maxRelativeSpeed", 1026, "m/s", "Largest node speed relative to the tank's rigid motion", Out::MaxRelativeSpeed),
+    output(
+        "forceMean.x",
+        1027,
+        "N",
+        "Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid's momentum balance), world x: feed this back to conserve momentum exactly",
+        Out::ForceMeanWorld(0),
+    ),
+    output("forceMean.y", 1028, "N", "The same, world y", Out::ForceMeanWorld(1)),
+    output("forceMean.z", 1029, "N", "The same, world z", Out::ForceMeanWorld(2)),
     counter_output("solver.steps", 2001, "Internal integration steps since the start (saturates at 2^31-1)", Out::Steps),
     counter_output("solver.newtonIterations", 2002, "Newton iterations since the start, implicit integrator (saturates at 2^31-1)", Out::NewtonIterations),
 ];
