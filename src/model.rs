@@ -14,7 +14,6 @@ use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::brick::{mass_integrals, BrickElement};
 use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
 use crate::element::quadrature::gauss_legendre_01;
-use crate::element::shape::shape_values;
 use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
 use crate::linalg::SymmetricBandedCholesky;
 use crate::mesh::{LiquidMesh, Side};
@@ -442,7 +441,7 @@ fn contact_samples(mesh: &LiquidMesh, per_edge: usize) -> Vec<ContactSample> {
                 let ts: Vector3<f64> = j0.column(s_axis) * el.size[s_axis];
                 let tt: Vector3<f64> = j0.column(t_axis) * el.size[t_axis];
                 let area = ts.cross(&tt).norm() * ws * wt;
-                samples.push(ContactSample { element: face.element, shape: shape_values(xi, el.size), area });
+                samples.push(ContactSample { element: face.element, shape: vals, area });
             }
         }
     }

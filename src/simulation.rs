@@ -85,6 +85,8 @@ pub enum SimError {
     NonFinite { time: f64 },
     /// Newton did not converge at the smallest allowed step.
     NewtonFailed { time: f64, iterations: usize, residual: f64 },
+    /// The explicit integrator's stable step would need more internal steps than allowed.
+    TooManySteps { time: f64, steps: usize },
     /// The static equilibrium solve before t = 0 did not converge.
     StaticSolveFailed { iterations: usize, residual: f64 },
     /// A restored state does not fit this simulation's mesh or configuration.
@@ -106,6 +108,10 @@ impl fmt::Display for SimError {
             SimError::NewtonFailed { time, iterations, residual } => write!(
                 f,
                 "Newton iteration failed at t = {time} s after {iterations} iterations (residual {residual:e}) at the smallest step; the last good state is kept"
+            ),
+            SimError::TooManySteps { time, steps } => write!(
+                f,
+                "the step from t = {time} s would need {steps} internal explicit steps (more than {MAX_SUBSTEPS}): the stable step is degenerate; the last good state is kept"
             ),
             SimError::StaticSolveFailed { iterations, residual } => write!(
                 f,
@@ -199,7 +205,7 @@ impl Simulation {
             outputs: Outputs::default(),
             cache: JacobianCache::new(),
         };
-        sim.update_outputs(&eval, &moving, 0.0);
+        sim.update_outputs(&eval, &moving, 0.0, eval.force_on_tank);
         Ok(sim)
     }
 
@@ -262,10 +268,9 @@ impl Simulation {
                 self.tracker.finish_segment(&segment);
                 self.time = t;
                 let tank = segment.kinematics_at(t);
-                self.update_outputs(&eval, &tank, h);
                 let mean = self.model.total_mass * self.model.gravity
                     - (self.model.momentum(&self.v) - momentum_start) / (t - t_start);
-                self.outputs.force_mean_world = [mean.x, mean.y, mean.z];
+                self.update_outputs(&eval, &tank, h, mean);
                 Ok(())
             }
             Err(failure) => {
@@ -276,6 +281,7 @@ impl Simulation {
                     StepFailure::NewtonFailed { time, iterations, residual } => {
                         SimError::NewtonFailed { time, iterations, residual }
                     }
+                    StepFailure::TooManySteps { time, steps } => SimError::TooManySteps { time, steps },
                 })
             }
         }
@@ -308,7 +314,7 @@ impl Simulation {
         let n = Self::substeps(t_end - t0, h_max);
         if n > MAX_SUBSTEPS {
             // a degenerate stable step (a stiff state, or a crafted one) would hang the master
-            return Err(StepFailure::NonFinite { time: t0 });
+            return Err(StepFailure::TooManySteps { time: t0, steps: n });
         }
         let h = (t_end - t0) / n as f64;
         let mut last = None;
@@ -336,28 +342,27 @@ impl Simulation {
         if self.cache.anchor != self.memory.jacobian_anchor {
             self.cache.restore(self.memory.jacobian_anchor.clone());
         }
-        let n = Self::substeps(t_end - t0, h_max);
-        let h = (t_end - t0) / n as f64;
-        let (eval, h) = self.implicit_steps(segment, &ga, t0, t_end, n, h, h_max * MIN_STEP_FRACTION)?;
+        let (eval, h) = self.implicit_steps(segment, &ga, t0, t_end, h_max, h_max * MIN_STEP_FRACTION)?;
         self.memory.jacobian_anchor = self.cache.anchor.clone();
         Ok((eval, h))
     }
 
-    /// Integrates from t_start to t_end with n equal steps; a failed step is retried with
-    /// half the step for the rest of the span, down to h_min. Returns the last evaluation and
-    /// the step used at the end.
-    #[allow(clippy::too_many_arguments)]
+    /// Integrates from t_start to t_end with equal steps of at most h_max; a failed step is
+    /// retried with half the step for the rest of the span, down to h_min (`implicit::step`
+    /// leaves the state unchanged when it fails). Returns the last evaluation and the step
+    /// used at the end.
     fn implicit_steps(
         &mut self,
         segment: &crate::tank::motion::MotionSegment,
         ga: &GeneralizedAlpha,
         t_start: f64,
         t_end: f64,
-        mut n: usize,
-        mut h: f64,
+        h_max: f64,
         h_min: f64,
     ) -> Result<(ForceEvaluation, f64), StepFailure> {
         let tol = self.config.solver.newton_tolerance;
+        let mut n = Self::substeps(t_end - t_start, h_max);
+        let mut h = (t_end - t_start) / n as f64;
         let mut t = t_start;
         let mut base = t_start;
         let mut done = 0;
@@ -367,7 +372,6 @@ impl Simulation {
             let tank = segment.kinematics_at(ti);
             let (a0, a1) = (segment.channel_accelerations_at(t), segment.channel_accelerations_at(ti));
             let accel_change = Vector3::new(a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]);
-            let saved = (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone());
             match implicit::step(
                 &self.model, ga, &mut self.cache, &mut self.x, &mut self.v, &mut self.a, &mut self.q, ti - t, &tank,
                 ti, tol, &accel_change,
@@ -381,7 +385,6 @@ impl Simulation {
                     last = Some(eval);
                 }
                 Err(failure) => {
-                    (self.x, self.v, self.a, self.q) = saved;
                     if h * 0.5 < h_min {
                         return Err(failure);
                     }
@@ -397,7 +400,9 @@ impl Simulation {
         Ok((last.expect("at least one step"), h))
     }
 
-    fn update_outputs(&mut self, eval: &ForceEvaluation, tank: &TankKinematics, h: f64) {
+    /// Fills the outputs; `force_mean` is the step's mean force on the tank (before any step:
+    /// the instantaneous one).
+    fn update_outputs(&mut self, eval: &ForceEvaluation, tank: &TankKinematics, h: f64, force_mean: Vector3<f64>) {
         let at: Matrix3<f64> = tank.rotation.transpose();
         let centroid = self.model.centroid(&self.x);
         let ke = self.model.kinetic_energy(&self.v);
@@ -412,7 +417,7 @@ impl Simulation {
             time: self.time,
             force_world: arr(eval.force_on_tank),
             moment_world: arr(eval.moment_on_tank),
-            force_mean_world: arr(eval.force_on_tank),
+            force_mean_world: arr(force_mean),
             centroid_world: arr(centroid),
             force_tank: arr(at * eval.force_on_tank),
             moment_tank: arr(at * eval.moment_on_tank),

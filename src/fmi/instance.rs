@@ -491,7 +491,7 @@ impl Instance {
                 self.write_output_if_due();
                 Status::Ok
             }
-            Err(e @ (SimError::NonFinite { .. } | SimError::NewtonFailed { .. })) => {
+            Err(e @ (SimError::NonFinite { .. } | SimError::NewtonFailed { .. } | SimError::TooManySteps { .. })) => {
                 self.state = FmiState::StepFailed;
                 self.last_successful_time = self.time;
                 self.refuse(f, Status::Discard, format!("step from t = {} s to {target} s discarded: {e}", self.time))

@@ -40,4 +40,5 @@ pub struct IntegratorMemory {
 pub enum StepFailure {
     NonFinite { time: f64 },
     NewtonFailed { time: f64, iterations: usize, residual: f64 },
+    TooManySteps { time: f64, steps: usize },
 }
