@@ -5,238 +5,22 @@
 //! alone (arguments, state machine, logger, serialization) and never reach the solver.
 
 use proptest::prelude::*;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 use tankslosh::fmi::exports::*;
 use tankslosh::fmi::guard::with_instance;
 use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
 use tankslosh::fmi::state_machine::FmiFunction;
 use tankslosh::fmi::types::{
-    CallbackFunctions, Component, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION, FMI2_FALSE,
+    Component, FmuStatePointer, Status, FMI2_CO_SIMULATION, FMI2_FALSE,
     FMI2_MODEL_EXCHANGE, FMI2_TRUE,
 };
-use tankslosh::fmi::variables::{by_name, Causality, VariableType, VARIABLES};
+use tankslosh::fmi::variables::{Causality, VariableType, VARIABLES};
 use tankslosh::fmi::GUID;
 
-// ------------------------------------------------------------------------------------------
-// A recording logger
-// ------------------------------------------------------------------------------------------
+mod common;
+use common::*;
 
-/// One logger call.
-#[derive(Clone, Debug)]
-struct LogRecord {
-    instance: String,
-    status: c_int,
-    category: String,
-    format: String,
-    message: String,
-}
-
-type LogBook = Mutex<Vec<LogRecord>>;
-
-fn c_text(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".to_string()
-    } else {
-        // SAFETY: the FMU passes NUL-terminated strings.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
-
-/// The logger, defined with the one variadic argument the FMU passes (`"%s"`, message).
-/// Defining a C-variadic function needs nightly Rust; on x86-64 System V and AArch64 Linux a
-/// variadic call passes its first arguments in the same registers as a non-variadic call of
-/// the same types, so this definition receives the message correctly. (Test-only.)
-unsafe extern "C" fn record_log(
-    environment: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    format: *const c_char,
-    message: *const c_char,
-) {
-    // SAFETY: the environment is the LogBook of the test's Fmu, alive while its instance is.
-    let book = unsafe { &*(environment as *const LogBook) };
-    let record = LogRecord {
-        instance: c_text(instance),
-        status,
-        category: c_text(category),
-        format: c_text(format),
-        message: c_text(message),
-    };
-    book.lock().unwrap().push(record);
-}
-
-type SixArgumentLogger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
-
-fn recording_logger() -> Option<LoggerFunction> {
-    if cfg!(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))) {
-        // SAFETY: see `record_log` (same calling convention for these arguments on this ABI).
-        Some(unsafe { std::mem::transmute::<SixArgumentLogger, LoggerFunction>(record_log) })
-    } else {
-        None
-    }
-}
-
-// ------------------------------------------------------------------------------------------
-// A small master
-// ------------------------------------------------------------------------------------------
-
-/// An instance with its log; freed on drop.
-struct Fmu {
-    c: Component,
-    log: Box<LogBook>,
-}
-
-// The component is used by one thread at a time (moved, never shared).
-unsafe impl Send for Fmu {}
-
-fn vr(name: &str) -> u32 {
-    by_name(name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
-}
-
-impl Fmu {
-    fn try_new(name: &str, guid: &str, fmu_type: c_int) -> (Component, Box<LogBook>) {
-        let log: Box<LogBook> = Box::new(Mutex::new(Vec::new()));
-        let callbacks = CallbackFunctions {
-            logger: recording_logger(),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: &*log as *const LogBook as *mut c_void,
-        };
-        let name = CString::new(name).unwrap();
-        let guid = CString::new(guid).unwrap();
-        let c = unsafe { fmi2Instantiate(name.as_ptr(), fmu_type, guid.as_ptr(), null(), &callbacks, FMI2_FALSE, FMI2_FALSE) };
-        (c, log)
-    }
-
-    fn new(name: &str) -> Fmu {
-        let (c, log) = Fmu::try_new(name, GUID, FMI2_CO_SIMULATION);
-        assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.lock().unwrap());
-        Fmu { c, log }
-    }
-
-    fn messages(&self) -> Vec<String> {
-        self.log.lock().unwrap().iter().map(|r| r.message.clone()).collect()
-    }
-
-    fn logged(&self, needle: &str) -> bool {
-        if recording_logger().is_none() {
-            return true; // cannot observe the log on this platform
-        }
-        self.messages().iter().any(|m| m.contains(needle))
-    }
-
-    fn set_real(&self, name: &str, value: f64) -> Status {
-        unsafe { fmi2SetReal(self.c, &vr(name), 1, &value) }
-    }
-    fn set_integer(&self, name: &str, value: i32) -> Status {
-        unsafe { fmi2SetInteger(self.c, &vr(name), 1, &value) }
-    }
-    fn set_boolean(&self, name: &str, value: bool) -> Status {
-        let b = if value { FMI2_TRUE } else { FMI2_FALSE };
-        unsafe { fmi2SetBoolean(self.c, &vr(name), 1, &b) }
-    }
-    fn get_real(&self, name: &str) -> (Status, f64) {
-        let mut x = f64::NAN;
-        let s = unsafe { fmi2GetReal(self.c, &vr(name), 1, &mut x) };
-        (s, x)
-    }
-    fn real(&self, name: &str) -> f64 {
-        let (s, x) = self.get_real(name);
-        assert_eq!(s, Status::Ok, "fmi2GetReal({name}): {:?}", self.messages());
-        x
-    }
-    fn integer(&self, name: &str) -> i32 {
-        let mut i = -1;
-        let s = unsafe { fmi2GetInteger(self.c, &vr(name), 1, &mut i) };
-        assert_eq!(s, Status::Ok, "fmi2GetInteger({name}): {:?}", self.messages());
-        i
-    }
-    fn setup(&self, start: f64, stop: Option<f64>) -> Status {
-        unsafe { fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
-    }
-    fn enter(&self) -> Status {
-        unsafe { fmi2EnterInitializationMode(self.c) }
-    }
-    fn exit(&self) -> Status {
-        unsafe { fmi2ExitInitializationMode(self.c) }
-    }
-    fn do_step(&self, t: f64, h: f64) -> Status {
-        unsafe { fmi2DoStep(self.c, t, h, FMI2_TRUE) }
-    }
-
-    /// Instantiate → setup → init → exit, asserting success (needs the core).
-    fn initialized(name: &str, stop: Option<f64>) -> Fmu {
-        let fmu = Fmu::new(name);
-        assert_eq!(fmu.setup(0.0, stop), Status::Ok);
-        assert_eq!(fmu.enter(), Status::Ok);
-        assert_eq!(fmu.exit(), Status::Ok, "{:?}", fmu.messages());
-        fmu
-    }
-
-    /// Every Real and Integer output, as bits (for bit-identity checks).
-    fn output_bits(&self) -> Vec<u64> {
-        VARIABLES
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| match v.variable_type {
-                VariableType::Real => self.real(v.name).to_bits(),
-                _ => self.integer(v.name) as u64,
-            })
-            .collect()
-    }
-
-    fn serialize_state(&self) -> Vec<u8> {
-        let mut state: FmuStatePointer = null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, Status::Ok, "{:?}", self.messages());
-        let mut size = 0usize;
-        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, Status::Ok);
-        let mut bytes = vec![0u8; size];
-        assert_eq!(unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size) }, Status::Ok);
-        assert_eq!(unsafe { fmi2FreeFMUstate(self.c, &mut state) }, Status::Ok);
-        assert!(state.is_null());
-        bytes
-    }
-
-    /// Deserializes and sets a state; returns the statuses of both calls.
-    fn restore_serialized(&self, bytes: &[u8]) -> (Status, Status) {
-        let mut state: FmuStatePointer = null_mut();
-        let s1 = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state) };
-        if s1 != Status::Ok {
-            assert!(state.is_null());
-            return (s1, Status::Error);
-        }
-        let s2 = unsafe { fmi2SetFMUstate(self.c, state) };
-        assert_eq!(unsafe { fmi2FreeFMUstate(self.c, &mut state) }, Status::Ok);
-        (s1, s2)
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
-}
-
-/// The lateral scene's input: tank.y = 0.1 sin(π t).
-fn lateral(t: f64) -> f64 {
-    0.1 * (std::f64::consts::PI * t).sin()
-}
-
-/// Runs `steps` steps of h from t0 with the lateral input; returns the output bits after each.
-fn run_lateral(fmu: &Fmu, t0: f64, h: f64, steps: usize) -> Vec<Vec<u64>> {
-    let mut trace = Vec::with_capacity(steps);
-    for n in 0..steps {
-        let t = t0 + n as f64 * h;
-        assert_eq!(fmu.set_real("tank.y", lateral(t)), Status::Ok);
-        assert_eq!(fmu.do_step(t, h), Status::Ok, "step at t = {t}: {:?}", fmu.messages());
-        trace.push(fmu.output_bits());
-    }
-    trace
-}
 
 // ------------------------------------------------------------------------------------------
 // Without the core: platform, instantiation, NULL handling, logger
@@ -774,13 +558,13 @@ fn after_initialization_parameters_are_fixed_and_nan_inputs_block_steps() {
 #[test]
 fn two_instances_equal_one_instance() {
     let alone = Fmu::initialized("alone", None);
-    let reference = run_lateral(&alone, 0.0, 0.01, 20);
+    let reference = run_lateral(&alone, 0.1, 0.0, 0.01, 20);
     let a = Fmu::initialized("a", None);
     let b = Fmu::initialized("b", None);
     for (n, expected) in reference.iter().enumerate() {
         let t = n as f64 * 0.01;
         for fmu in [&a, &b] {
-            assert_eq!(fmu.set_real("tank.y", lateral(t)), Status::Ok);
+            assert_eq!(fmu.set_real("tank.y", lateral(0.1, t)), Status::Ok);
             assert_eq!(fmu.do_step(t, 0.01), Status::Ok);
         }
         assert_eq!(&a.output_bits(), expected, "instance a at step {n}");
@@ -795,26 +579,26 @@ fn two_instances_equal_one_instance() {
 fn state_round_trip_is_bit_identical() {
     let h = 0.01;
     let fmu = Fmu::initialized("original", Some(1.0));
-    run_lateral(&fmu, 0.0, h, 10);
+    run_lateral(&fmu, 0.1, 0.0, h, 10);
     let bytes = fmu.serialize_state();
-    let continued = run_lateral(&fmu, 10.0 * h, h, 10);
+    let continued = run_lateral(&fmu, 0.1, 10.0 * h, h, 10);
 
     assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fmu.messages());
-    assert_eq!(run_lateral(&fmu, 10.0 * h, h, 10), continued, "same instance");
+    assert_eq!(run_lateral(&fmu, 0.1, 10.0 * h, h, 10), continued, "same instance");
 
     let fresh = Fmu::new("fresh");
     assert_eq!(fresh.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fresh.messages());
-    assert_eq!(run_lateral(&fresh, 10.0 * h, h, 10), continued, "fresh instance");
+    assert_eq!(run_lateral(&fresh, 0.1, 10.0 * h, h, 10), continued, "fresh instance");
 }
 
 /// (needs the core) instances stepped from parallel threads match a sequential run.
 #[test]
 fn instances_on_parallel_threads_match_sequential_runs() {
-    let sequential = run_lateral(&Fmu::initialized("sequential", None), 0.0, 0.01, 10);
+    let sequential = run_lateral(&Fmu::initialized("sequential", None), 0.1, 0.0, 0.01, 10);
     let handles: Vec<_> = (0..4)
         .map(|i| {
             let fmu = Fmu::initialized(&format!("thread{i}"), None);
-            std::thread::spawn(move || run_lateral(&fmu, 0.0, 0.01, 10))
+            std::thread::spawn(move || run_lateral(&fmu, 0.1, 0.0, 0.01, 10))
         })
         .collect();
     for handle in handles {
@@ -840,12 +624,12 @@ fn input_derivatives_drive_a_step() {
 fn state_saved_at_the_stop_time_continues_in_a_fresh_instance() {
     let h = 0.01;
     let first = Fmu::initialized("first-leg", Some(0.05));
-    run_lateral(&first, 0.0, h, 5);
+    run_lateral(&first, 0.1, 0.0, h, 5);
     let bytes = first.serialize_state();
     assert_eq!(first.do_step(0.05, h), Status::Error, "past the first run's stopTime");
     let second = Fmu::new("second-leg");
     assert_eq!(second.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", second.messages());
-    run_lateral(&second, 0.05, h, 5);
+    run_lateral(&second, 0.1, 0.05, h, 5);
     let mut last = f64::NAN;
     assert_eq!(unsafe { fmi2GetRealStatus(second.c, 2, &mut last) }, Status::Ok);
     assert!((last - 0.1).abs() < 1e-12, "continued to {last}");
@@ -854,19 +638,6 @@ fn state_saved_at_the_stop_time_continues_in_a_fresh_instance() {
 // ------------------------------------------------------------------------------------------
 // The String parameter output.directory and the VTK output (issue 8)
 // ------------------------------------------------------------------------------------------
-
-impl Fmu {
-    fn set_string(&self, name: &str, value: &str) -> Status {
-        let text = CString::new(value).unwrap();
-        unsafe { fmi2SetString(self.c, &vr(name), 1, &text.as_ptr()) }
-    }
-    fn string(&self, name: &str) -> String {
-        let mut p: *const c_char = null();
-        let s = unsafe { fmi2GetString(self.c, &vr(name), 1, &mut p) };
-        assert_eq!(s, Status::Ok, "fmi2GetString({name}): {:?}", self.messages());
-        c_text(p)
-    }
-}
 
 fn scratch_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("tankslosh-fmi-{}-{name}", std::process::id()));
@@ -947,9 +718,9 @@ fn vtk_snapshots_are_written_every_interval() {
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok, "{:?}", fmu.messages());
     assert_eq!(vtu_files(&dir), ["liquid.pvd", "liquid_000000.vtu", "tank.vtu"]);
-    run_lateral(&fmu, 0.0, 0.01, 4);
+    run_lateral(&fmu, 0.1, 0.0, 0.01, 4);
     let bytes = fmu.serialize_state(); // at t = 0.04
-    run_lateral(&fmu, 0.04, 0.01, 6); // to 0.10: snapshots at 0.03, 0.06, 0.09
+    run_lateral(&fmu, 0.1, 0.04, 0.01, 6); // to 0.10: snapshots at 0.03, 0.06, 0.09
     let pvd = std::fs::read_to_string(dir.join("liquid.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 4, "{pvd}");
     assert!(dir.join("liquid_000003.vtu").is_file());
@@ -960,7 +731,7 @@ fn vtk_snapshots_are_written_every_interval() {
     assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok));
     let pvd = std::fs::read_to_string(dir.join("liquid.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 2, "{pvd}");
-    run_lateral(&fmu, 0.04, 0.01, 2);
+    run_lateral(&fmu, 0.1, 0.04, 0.01, 2);
     assert_eq!(std::fs::read_to_string(dir.join("liquid.pvd")).unwrap().matches("<DataSet").count(), 3);
     drop(fmu);
     let _ = std::fs::remove_dir_all(&dir);
@@ -980,7 +751,7 @@ fn vtk_output_errors_warn_once_and_never_fail_a_step() {
     assert_eq!(fmu.setup(0.0, None), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok, "an output error does not fail initialization");
-    run_lateral(&fmu, 0.0, 0.01, 3);
+    run_lateral(&fmu, 0.1, 0.0, 0.01, 3);
     let warnings = fmu.messages().iter().filter(|m| m.contains("cannot write the VTK output")).count();
     if recording_logger().is_some() {
         assert_eq!(warnings, 1, "{:?}", fmu.messages());

@@ -17,256 +17,19 @@
 //! the 1×1×1 mesh.
 
 use proptest::prelude::*;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, CString};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 use tankslosh::fmi::exports::*;
 use tankslosh::fmi::guard::with_instance;
 use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
 use tankslosh::fmi::state_machine::FmiFunction;
 use tankslosh::fmi::types::{
-    CallbackFunctions, Component, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE,
+    FmuStatePointer, Status, FMI2_FALSE, FMI2_TRUE,
 };
-use tankslosh::fmi::variables::{by_name, Causality, Variable, VariableType, VARIABLES};
-use tankslosh::fmi::GUID;
+use tankslosh::fmi::variables::{Causality, Variable, VariableType, VARIABLES};
 
-// ------------------------------------------------------------------------------------------
-// A recording logger and a small master (as in tests/fmi_api.rs)
-// ------------------------------------------------------------------------------------------
-
-#[derive(Clone, Debug)]
-struct LogRecord {
-    status: c_int,
-    message: String,
-}
-
-type LogBook = Mutex<Vec<LogRecord>>;
-
-fn c_text(p: *const c_char) -> String {
-    if p.is_null() {
-        "<NULL>".to_string()
-    } else {
-        // SAFETY: the FMU passes NUL-terminated strings.
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-    }
-}
-
-/// The logger, defined with the one variadic argument the FMU passes (`"%s"`, message); on
-/// x86-64 System V and AArch64 Linux these arguments travel as in a non-variadic call.
-unsafe extern "C" fn record_log(
-    environment: *mut c_void,
-    _instance: *const c_char,
-    status: c_int,
-    _category: *const c_char,
-    _format: *const c_char,
-    message: *const c_char,
-) {
-    // SAFETY: the environment is the LogBook of the test's Fmu, alive while its instance is.
-    let book = unsafe { &*(environment as *const LogBook) };
-    book.lock().unwrap().push(LogRecord { status, message: c_text(message) });
-}
-
-type SixArgumentLogger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
-
-fn recording_logger() -> Option<LoggerFunction> {
-    if cfg!(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))) {
-        // SAFETY: see `record_log`.
-        Some(unsafe { std::mem::transmute::<SixArgumentLogger, LoggerFunction>(record_log) })
-    } else {
-        None
-    }
-}
-
-struct Fmu {
-    c: Component,
-    log: Box<LogBook>,
-}
-
-// The component is used by one thread at a time (moved, never shared).
-unsafe impl Send for Fmu {}
-
-fn vr(name: &str) -> u32 {
-    by_name(name).unwrap_or_else(|| panic!("no variable {name}")).value_reference
-}
-
-const SMALL_MESH: [(&str, i32); 3] = [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1)];
-
-impl Fmu {
-    fn new(name: &str) -> Fmu {
-        let log: Box<LogBook> = Box::new(Mutex::new(Vec::new()));
-        let callbacks = CallbackFunctions {
-            logger: recording_logger(),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: &*log as *const LogBook as *mut c_void,
-        };
-        let name = CString::new(name).unwrap();
-        let guid = CString::new(GUID).unwrap();
-        let c = unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), &callbacks, FMI2_FALSE, FMI2_FALSE) };
-        assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", log.lock().unwrap());
-        Fmu { c, log }
-    }
-
-    /// A fresh instance with the 1×1×1 mesh.
-    fn small(name: &str) -> Fmu {
-        let fmu = Fmu::new(name);
-        for (n, v) in SMALL_MESH {
-            assert_eq!(fmu.set_integer(n, v), Status::Ok);
-        }
-        fmu
-    }
-
-    /// A small instance, set up and initialized (needs the core).
-    fn initialized(name: &str, stop: Option<f64>) -> Fmu {
-        let fmu = Fmu::small(name);
-        fmu.initialize(stop);
-        fmu
-    }
-
-    fn initialize(&self, stop: Option<f64>) {
-        assert_eq!(self.setup(0.0, stop), Status::Ok);
-        assert_eq!(self.enter(), Status::Ok);
-        assert_eq!(self.exit(), Status::Ok, "{:?}", self.messages());
-    }
-
-    fn messages(&self) -> Vec<String> {
-        self.log.lock().unwrap().iter().map(|r| r.message.clone()).collect()
-    }
-
-    fn clear_log(&self) {
-        self.log.lock().unwrap().clear();
-    }
-
-    /// Whether a logged message contains all the needles (true where the log cannot be seen).
-    fn logged(&self, needles: &[&str]) -> bool {
-        recording_logger().is_none() || self.messages().iter().any(|m| needles.iter().all(|n| m.contains(n)))
-    }
-
-    fn assert_logged(&self, needles: &[&str]) {
-        assert!(self.logged(needles), "no message with {needles:?} in {:#?}", self.messages());
-    }
-
-    fn set_real(&self, name: &str, value: f64) -> Status {
-        unsafe { fmi2SetReal(self.c, &vr(name), 1, &value) }
-    }
-    fn set_integer(&self, name: &str, value: i32) -> Status {
-        unsafe { fmi2SetInteger(self.c, &vr(name), 1, &value) }
-    }
-    fn set_boolean(&self, name: &str, value: bool) -> Status {
-        let b = if value { FMI2_TRUE } else { FMI2_FALSE };
-        unsafe { fmi2SetBoolean(self.c, &vr(name), 1, &b) }
-    }
-    fn set_string(&self, name: &str, value: &str) -> Status {
-        let text = CString::new(value).unwrap();
-        unsafe { fmi2SetString(self.c, &vr(name), 1, &text.as_ptr()) }
-    }
-    fn get_real(&self, name: &str) -> (Status, f64) {
-        let mut x = f64::NAN;
-        let s = unsafe { fmi2GetReal(self.c, &vr(name), 1, &mut x) };
-        (s, x)
-    }
-    fn real(&self, name: &str) -> f64 {
-        let (s, x) = self.get_real(name);
-        assert_eq!(s, Status::Ok, "fmi2GetReal({name}): {:?}", self.messages());
-        x
-    }
-    fn integer(&self, name: &str) -> i32 {
-        let mut i = -1;
-        let s = unsafe { fmi2GetInteger(self.c, &vr(name), 1, &mut i) };
-        assert_eq!(s, Status::Ok, "fmi2GetInteger({name}): {:?}", self.messages());
-        i
-    }
-    fn setup(&self, start: f64, stop: Option<f64>) -> Status {
-        unsafe { fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
-    }
-    fn enter(&self) -> Status {
-        unsafe { fmi2EnterInitializationMode(self.c) }
-    }
-    fn exit(&self) -> Status {
-        unsafe { fmi2ExitInitializationMode(self.c) }
-    }
-    fn do_step(&self, t: f64, h: f64) -> Status {
-        unsafe { fmi2DoStep(self.c, t, h, FMI2_TRUE) }
-    }
-    fn reset(&self) -> Status {
-        unsafe { fmi2Reset(self.c) }
-    }
-    fn last_successful_time(&self) -> f64 {
-        let mut t = f64::NAN;
-        assert_eq!(unsafe { fmi2GetRealStatus(self.c, 2, &mut t) }, Status::Ok, "{:?}", self.messages());
-        t
-    }
-
-    /// Every Real and Integer output, as bits (for bit-identity checks).
-    fn output_bits(&self) -> Vec<u64> {
-        VARIABLES
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| match v.variable_type {
-                VariableType::Real => self.real(v.name).to_bits(),
-                _ => self.integer(v.name) as u64,
-            })
-            .collect()
-    }
-
-    fn get_state(&self) -> FmuStatePointer {
-        let mut state: FmuStatePointer = null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, Status::Ok, "{:?}", self.messages());
-        state
-    }
-
-    fn free_state(&self, mut state: FmuStatePointer) {
-        assert_eq!(unsafe { fmi2FreeFMUstate(self.c, &mut state) }, Status::Ok);
-    }
-
-    fn serialize_state(&self) -> Vec<u8> {
-        let state = self.get_state();
-        let mut size = 0usize;
-        assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, Status::Ok);
-        let mut bytes = vec![0u8; size];
-        assert_eq!(unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size) }, Status::Ok);
-        self.free_state(state);
-        bytes
-    }
-
-    /// Deserializes and sets a state; the statuses of both calls (Error for the second if the
-    /// first failed).
-    fn restore_serialized(&self, bytes: &[u8]) -> (Status, Status) {
-        let mut state: FmuStatePointer = null_mut();
-        let s1 = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state) };
-        if s1 != Status::Ok {
-            assert!(state.is_null(), "a refused deserialization allocates nothing");
-            return (s1, Status::Error);
-        }
-        let s2 = unsafe { fmi2SetFMUstate(self.c, state) };
-        self.free_state(state);
-        (s1, s2)
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi2FreeInstance(self.c) };
-    }
-}
-
-/// A lateral input: tank.y = a sin(π t).
-fn lateral(a: f64, t: f64) -> f64 {
-    a * (std::f64::consts::PI * t).sin()
-}
-
-/// `steps` steps of h from t0 with the lateral input of amplitude a; output bits after each.
-fn run_lateral(fmu: &Fmu, a: f64, t0: f64, h: f64, steps: usize) -> Vec<Vec<u64>> {
-    (0..steps)
-        .map(|n| {
-            let t = t0 + n as f64 * h;
-            assert_eq!(fmu.set_real("tank.y", lateral(a, t)), Status::Ok);
-            assert_eq!(fmu.do_step(t, h), Status::Ok, "step at t = {t}: {:?}", fmu.messages());
-            fmu.output_bits()
-        })
-        .collect()
-}
+mod common;
+use common::*;
 
 fn real_variables(causality: Causality) -> impl Iterator<Item = &'static Variable> {
     VARIABLES.iter().filter(move |v| v.causality == causality && v.variable_type == VariableType::Real)
@@ -313,7 +76,7 @@ fn every_non_finite_real_input_and_parameter_is_refused_twice() {
 /// unblocks the steps. Parameters are refused as fixed whatever their value.
 #[test]
 fn every_non_finite_input_blocks_the_next_do_step_until_replaced() {
-    let fmu = Fmu::initialized("nonfinite-step", None);
+    let fmu = Fmu::initialized_small("nonfinite-step", None);
     let mut t = 0.0;
     let h = 0.01;
     for v in real_variables(Causality::Input) {
@@ -435,7 +198,7 @@ fn a_corrected_parameter_initializes() {
 /// fmi2Error naming it, the value unchanged; inputs stay settable.
 #[test]
 fn every_parameter_is_fixed_after_initialization() {
-    let fmu = Fmu::initialized("fixed-all", None);
+    let fmu = Fmu::initialized_small("fixed-all", None);
     let mut count = 0;
     for v in parameters() {
         let r = v.value_reference;
@@ -623,10 +386,10 @@ fn null_arrays_with_nonzero_counts_are_refused_by_every_function() {
 #[test]
 fn do_step_arguments_are_checked_and_a_refusal_changes_nothing() {
     let h = 0.01;
-    let reference = Fmu::initialized("reference", Some(0.1));
+    let reference = Fmu::initialized_small("reference", Some(0.1));
     let expected = run_lateral(&reference, 0.05, 0.0, h, 3);
 
-    let fmu = Fmu::initialized("checked", Some(0.1));
+    let fmu = Fmu::initialized_small("checked", Some(0.1));
     let mut got = Vec::new();
     for n in 0..3 {
         let t = n as f64 * h;
@@ -1022,7 +785,7 @@ const HUGE_JUMP: f64 = 1.0e8;
 #[test]
 fn divergence_is_discarded_and_the_master_can_restore_and_retry() {
     let h = 0.01;
-    let fmu = Fmu::initialized("diverge", None);
+    let fmu = Fmu::initialized_small("diverge", None);
     run_lateral(&fmu, 0.05, 0.0, h, 3);
     let t1 = 3.0 * h;
     let saved = fmu.get_state();
@@ -1060,7 +823,7 @@ fn divergence_is_discarded_and_the_master_can_restore_and_retry() {
     fmu.free_state(saved);
 
     // the same run without the failed attempt
-    let clean = Fmu::initialized("clean", None);
+    let clean = Fmu::initialized_small("clean", None);
     run_lateral(&clean, 0.05, 0.0, h, 3);
     assert_eq!(clean.set_real("tank.y", lateral(0.05, t1)), Status::Ok);
     assert_eq!(clean.do_step(t1, h / 2.0), Status::Ok);
@@ -1073,7 +836,7 @@ fn divergence_is_discarded_and_the_master_can_restore_and_retry() {
 #[test]
 fn a_discarded_instance_restores_from_serialized_bytes_and_resets() {
     let h = 0.01;
-    let fmu = Fmu::initialized("diverge-bytes", None);
+    let fmu = Fmu::initialized_small("diverge-bytes", None);
     run_lateral(&fmu, 0.05, 0.0, h, 2);
     let bytes = fmu.serialize_state();
     let continued = {
@@ -1108,9 +871,9 @@ fn a_discarded_instance_restores_from_serialized_bytes_and_resets() {
 /// which every export uses); no test hook ships in the library.
 #[test]
 fn after_a_panic_the_instance_refuses_every_function_but_free() {
-    let doomed = Fmu::initialized("doomed", None);
-    let other = Fmu::initialized("bystander", None);
-    let expected = run_lateral(&Fmu::initialized("alone", None), 0.05, 0.0, 0.01, 2);
+    let doomed = Fmu::initialized_small("doomed", None);
+    let other = Fmu::initialized_small("bystander", None);
+    let expected = run_lateral(&Fmu::initialized_small("alone", None), 0.05, 0.0, 0.01, 2);
     run_lateral(&doomed, 0.05, 0.0, 0.01, 1);
     let status = unsafe { with_instance(doomed.c, FmiFunction::DoStep, |_| panic!("injected failure")) };
     assert_eq!(status, Status::Fatal);
@@ -1190,7 +953,7 @@ fn reseal(bytes: &[u8], payload: &[u8]) -> Vec<u8> {
 /// deserialized state (a wrong length panicked in the next fmi2DoStep: fmi2Fatal).
 #[test]
 fn wrong_length_arrays_in_a_running_state_are_refused_not_fatal() {
-    let fmu = Fmu::initialized("source", None);
+    let fmu = Fmu::initialized_small("source", None);
     run_lateral(&fmu, 0.05, 0.0, 0.01, 2);
     let bytes = fmu.serialize_state();
     let payload = String::from_utf8(bytes[HEADER_LENGTH..].to_vec()).unwrap();
@@ -1339,7 +1102,7 @@ fn status_is_a_c_int() {
 /// call. Now fmi2Error without a state change: the next correct step works.
 #[test]
 fn a_step_too_short_to_advance_is_refused_and_the_instance_stays_usable() {
-    let fmu = Fmu::initialized("tiny-step", None);
+    let fmu = Fmu::initialized_small("tiny-step", None);
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok);
     for h in [1e-300, 1e-15, f64::MIN_POSITIVE] {
         assert_eq!(fmu.do_step(0.01, h), Status::Error, "h = {h}");
@@ -1355,7 +1118,7 @@ fn a_step_too_short_to_advance_is_refused_and_the_instance_stays_usable() {
 /// fmi2DeSerializeFMUstate.
 #[test]
 fn a_state_whose_simulation_time_differs_from_the_fmu_time_is_refused() {
-    let fmu = Fmu::initialized("times", None);
+    let fmu = Fmu::initialized_small("times", None);
     run_lateral(&fmu, 0.05, 0.0, 0.01, 2);
     let bytes = fmu.serialize_state();
     let payload = String::from_utf8(bytes[HEADER_LENGTH..].to_vec()).unwrap();
