@@ -25,7 +25,10 @@ fn main() {
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(k.clone().lu()); }
     let tl = t.elapsed().as_secs_f64() / 10.0;
-    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3);
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseLu::new(k.clone())); }
+    let tb = t.elapsed().as_secs_f64() / 10.0;
+    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3);
     // a 4 s lateral run; the counters are reset first so that the split is that of the run
     // (the static solve of Simulation::new is excluded, as it is from the wall time)
     let mut sim = sim;

@@ -13,11 +13,12 @@
 use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::brick::{mass_integrals, BrickElement};
 use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
+use crate::element::iteration::{iteration_matrix as element_iteration_matrix, IterationWorkspace};
 use crate::element::quadrature::gauss_legendre_01;
 use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
 use crate::linalg::SymmetricBandedCholesky;
 use crate::mesh::{LiquidMesh, Side};
-use crate::tank::contact::{ContactLaw, PointContact};
+use crate::tank::contact::{ContactLaw, PointContact, WallFrame};
 use crate::tank::motion::TankKinematics;
 use crate::tank::{Penetration, TankShape};
 use nalgebra::{DMatrix, Matrix3, Vector3};
@@ -30,6 +31,8 @@ pub struct ContactSample {
     pub element: usize,
     /// Shape-function values at the point.
     pub shape: [f64; SHAPE_FUNCTIONS],
+    /// The shape functions that do not vanish at the point (on a face, about half).
+    pub support: Vec<u8>,
     /// Tributary reference area [m²].
     pub area: f64,
 }
@@ -271,27 +274,76 @@ impl Model {
         let start = Instant::now();
         let mut walls: Vec<Penetration> = Vec::with_capacity(2);
         let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
+        let frame = WallFrame::new(tank);
+        // samples are sorted by element: gather each element once, accumulate its contact
+        // forces as a 3×32 matrix Σ f sᵀ and scatter that once
+        let mut current = usize::MAX;
+        let (mut ex, mut ev, mut q_el) = (ElementCoordinates::zeros(), ElementCoordinates::zeros(), ElementCoordinates::zeros());
         for s in &self.samples {
-            let brick = &self.elements[s.element];
-            let (r, rdot) = self.sample_point(brick, s, x, v);
-            self.law.point_contacts(&self.shape, tank, s.area, &r, &rdot, false, &mut walls, &mut contacts);
+            if s.element != current {
+                if current != usize::MAX {
+                    self.scatter_add(current, &q_el, &mut eval.total);
+                }
+                current = s.element;
+                ex = self.gather(current, x);
+                ev = self.gather(current, v);
+                q_el.fill(0.0);
+            }
+            let (mut r, mut rdot) = (Vector3::zeros(), Vector3::zeros());
+            for &a in &s.support {
+                let w = s.shape[a as usize];
+                r += w * ex.fixed_view::<3, 1>(0, a as usize);
+                rdot += w * ev.fixed_view::<3, 1>(0, a as usize);
+            }
+            self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, false, &mut walls, &mut contacts);
             for c in &contacts {
                 eval.max_penetration = eval.max_penetration.max(c.depth);
                 eval.contact_energy += c.energy;
                 eval.force_on_tank -= c.force;
                 eval.moment_on_tank -= (c.wall_point - tank.position).cross(&c.force);
-                for a in 0..SHAPE_FUNCTIONS {
-                    if s.shape[a] != 0.0 {
-                        let g = global_scalar(brick, a);
-                        for i in 0..3 {
-                            eval.total[(i, g)] += s.shape[a] * c.force[i];
-                        }
-                    }
+                for &a in &s.support {
+                    let mut col = q_el.fixed_view_mut::<3, 1>(0, a as usize);
+                    col += s.shape[a as usize] * c.force;
                 }
             }
         }
+        if current != usize::MAX {
+            self.scatter_add(current, &q_el, &mut eval.total);
+        }
         Profile::add(&self.profile.contact, start);
         eval
+    }
+
+    /// Adds an element's 3×32 generalized force to the global one.
+    fn scatter_add(&self, e: usize, q_el: &ElementCoordinates, total: &mut DMatrix<f64>) {
+        let brick = &self.elements[e];
+        for a in 0..SHAPE_FUNCTIONS {
+            let g = global_scalar(brick, a);
+            for i in 0..3 {
+                total[(i, g)] += q_el[(i, a)];
+            }
+        }
+    }
+
+    /// Calls `f` for every wall contact of every sample point, with its tangents.
+    fn for_each_contact(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+        mut f: impl FnMut(&BrickElement, &ContactSample, &PointContact),
+    ) {
+        let frame = WallFrame::new(tank);
+        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
+        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
+        for s in &self.samples {
+            let brick = &self.elements[s.element];
+            let (r, rdot) = self.sample_point(brick, s, x, v);
+            self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, true, &mut walls, &mut contacts);
+            for c in &contacts {
+                f(brick, s, c);
+            }
+        }
     }
 
     fn sample_point(
@@ -326,6 +378,49 @@ impl Model {
         self.tangent_with(&lean, x, v, tank)
     }
 
+    /// The implicit integrator's iteration matrix c_M M + c_K K + c_C C with the lean tangent
+    /// of [`Model::iteration_tangent`] (K = −∂Q/∂X, C = −∂Q/∂Ẋ, dense 3n×3n): the element
+    /// shares come from the matrix-product kernel `element::iteration`, and everything is
+    /// scattered once into one matrix (instead of assembling K and C and combining them).
+    pub fn iteration_matrix(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+        c_m: f64,
+        c_k: f64,
+        c_c: f64,
+    ) -> DMatrix<f64> {
+        let start = Instant::now();
+        let dofs = 3 * self.scalar_dofs();
+        let mut jac = DMatrix::zeros(dofs, dofs);
+        let mut el_matrix = Box::new(ElementMatrix::zeros());
+        let mut work = IterationWorkspace::default();
+        for (e, brick) in self.elements.iter().enumerate() {
+            let ex = self.gather(e, x);
+            let ev = self.gather(e, v);
+            element_iteration_matrix(brick, &self.material, &ex, &ev, c_k, c_c, &mut el_matrix, &mut work);
+            add_element_matrix(&mut jac, brick, &el_matrix);
+        }
+        self.for_each_contact(x, v, tank, |brick, s, c| {
+            add_point_tangent(&mut jac, brick, &s.shape, &(c_k * c.stiffness + c_c * c.damping));
+        });
+        let n = self.scalar_dofs();
+        let band = self.mass.bandwidth();
+        for b in 0..n {
+            for a in b.saturating_sub(band)..(b + band + 1).min(n) {
+                let m = c_m * self.mass.entry(a, b);
+                if m != 0.0 {
+                    for i in 0..3 {
+                        jac[(3 * a + i, 3 * b + i)] += m;
+                    }
+                }
+            }
+        }
+        Profile::add(&self.profile.tangent, start);
+        jac
+    }
+
     fn tangent_with(
         &self,
         material: &FluidMaterial,
@@ -343,32 +438,30 @@ impl Model {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
             internal_tangent(brick, material, &ex, &ev, &mut k_el, &mut c_el);
-            for a in 0..SHAPE_FUNCTIONS {
-                let ga = global_scalar(brick, a);
-                for b in 0..SHAPE_FUNCTIONS {
-                    let gb = global_scalar(brick, b);
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            k_global[(3 * ga + i, 3 * gb + j)] += k_el[(3 * a + i, 3 * b + j)];
-                            c_global[(3 * ga + i, 3 * gb + j)] += c_el[(3 * a + i, 3 * b + j)];
-                        }
-                    }
+            add_element_matrix(&mut k_global, brick, &k_el);
+            add_element_matrix(&mut c_global, brick, &c_el);
+        }
+        self.for_each_contact(x, v, tank, |brick, s, c| {
+            add_point_tangent(&mut k_global, brick, &s.shape, &c.stiffness);
+            add_point_tangent(&mut c_global, brick, &s.shape, &c.damping);
+        });
+        Profile::add(&self.profile.tangent, start);
+        (k_global, c_global)
+    }
+}
+
+/// Adds an element's 96×96 matrix (DOF order 3a + i) to a global one.
+fn add_element_matrix(m: &mut DMatrix<f64>, brick: &BrickElement, el: &ElementMatrix) {
+    for b in 0..SHAPE_FUNCTIONS {
+        let gb = global_scalar(brick, b);
+        for a in 0..SHAPE_FUNCTIONS {
+            let ga = global_scalar(brick, a);
+            for j in 0..3 {
+                for i in 0..3 {
+                    m[(3 * ga + i, 3 * gb + j)] += el[(3 * a + i, 3 * b + j)];
                 }
             }
         }
-        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
-        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
-        for s in &self.samples {
-            let brick = &self.elements[s.element];
-            let (r, rdot) = self.sample_point(brick, s, x, v);
-            self.law.point_contacts(&self.shape, tank, s.area, &r, &rdot, true, &mut walls, &mut contacts);
-            for c in &contacts {
-                add_point_tangent(&mut k_global, brick, &s.shape, &c.stiffness);
-                add_point_tangent(&mut c_global, brick, &s.shape, &c.damping);
-            }
-        }
-        Profile::add(&self.profile.tangent, start);
-        (k_global, c_global)
     }
 }
 
@@ -441,9 +534,12 @@ fn contact_samples(mesh: &LiquidMesh, per_edge: usize) -> Vec<ContactSample> {
                 let ts: Vector3<f64> = j0.column(s_axis) * el.size[s_axis];
                 let tt: Vector3<f64> = j0.column(t_axis) * el.size[t_axis];
                 let area = ts.cross(&tt).norm() * ws * wt;
-                samples.push(ContactSample { element: face.element, shape: vals, area });
+                let support = (0..SHAPE_FUNCTIONS as u8).filter(|&a| vals[a as usize] != 0.0).collect();
+                samples.push(ContactSample { element: face.element, shape: vals, support, area });
             }
         }
     }
+    // grouped by element (stable: a face's points stay in order), see `Model::forces`
+    samples.sort_by_key(|s| s.element);
     samples
 }

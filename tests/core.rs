@@ -4,7 +4,7 @@
 //! momentum balance F_tank = m(g − a) of the liquid as a whole.
 
 use nalgebra::DMatrix;
-use tankslosh::config::{MeshParameters, SimulationConfig};
+use tankslosh::config::{MeshParameters, SimulationConfig, VolumetricRule};
 use tankslosh::mesh::exact_liquid_volume;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::{TankInput, TankKinematics};
@@ -16,18 +16,12 @@ fn gravity_force(sim: &Simulation) -> f64 {
 
 /// The assembled tangent (internal forces and every contact, with the tank moving) agrees
 /// with central differences of the assembled force.
-#[test]
-fn assembled_tangent_matches_finite_differences() {
-    let mut config = SimulationConfig::default();
-    config.mesh = MeshParameters { nx: 1, ny: 1, nz: 1 };
-    config.tank.head_depth = 0.4;
-    config.contact.damping = 2e4;
-    config.contact.hunt_crossley = 0.3;
-    config.contact.friction = 0.2;
-    let model = Model::new(&config).expect("model");
+/// A moving, rotated tank and the reference mesh placed in it, pushed 2 cm down and 1 cm
+/// sideways into the wall and stretched 0.3 %, with node velocities: a state with contact,
+/// pressure and strain rates on.
+fn deformed_moving_state(model: &Model) -> (TankKinematics, DMatrix<f64>, DMatrix<f64>) {
     let tank = TankKinematics::from_channels(&[0.1, -0.05, 0.02, 0.03, 0.02, -0.04], &[0.2, 0.1, 0.0, 0.05, -0.02, 0.1]);
     let n = model.scalar_dofs();
-    // the reference mesh placed in the tank and pushed 2 cm down and 1 cm sideways into the wall
     let mut x = model.reference_state();
     for a in 0..n {
         let p = nalgebra::Vector3::new(x[(0, a)], x[(1, a)], x[(2, a)]);
@@ -40,6 +34,20 @@ fn assembled_tangent_matches_finite_differences() {
         }
     }
     let v = DMatrix::from_fn(3, n, |i, a| 0.01 * (((3 * a + i) % 7) as f64 - 3.0));
+    (tank, x, v)
+}
+
+#[test]
+fn assembled_tangent_matches_finite_differences() {
+    let mut config = SimulationConfig::default();
+    config.mesh = MeshParameters { nx: 1, ny: 1, nz: 1 };
+    config.tank.head_depth = 0.4;
+    config.contact.damping = 2e4;
+    config.contact.hunt_crossley = 0.3;
+    config.contact.friction = 0.2;
+    let model = Model::new(&config).expect("model");
+    let (tank, x, v) = deformed_moving_state(&model);
+    let n = model.scalar_dofs();
     let (k, c) = model.tangent(&x, &v, &tank);
     let h = 1e-7;
     let mut worst_k: f64 = 0.0;
@@ -66,6 +74,36 @@ fn assembled_tangent_matches_finite_differences() {
 
 /// Liquid mass of the default tank within 0.5 % of ρ × the exact volume, flat and
 /// ellipsoidal heads.
+/// The implicit integrator's iteration matrix (element matrix products, one scatter)
+/// equals c_M M + c_K K + c_C C assembled from the loop kernels' lean tangent, in a deformed,
+/// moving state with wall contact, for each (J − 1) rule.
+#[test]
+fn iteration_matrix_equals_the_assembled_lean_tangent() {
+    for rule in [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation] {
+        let mut config = SimulationConfig::default();
+        config.mesh = MeshParameters { nx: 1, ny: 2, nz: 1 };
+        config.solver.volumetric_rule = rule;
+        config.contact.damping = 2e4;
+        config.contact.friction = 0.2;
+        let model = Model::new(&config).expect("model");
+        let (tank, x, v) = deformed_moving_state(&model);
+        let n = model.scalar_dofs();
+        let (c_m, c_k, c_c) = (0.9, 2.7e-5, 5.4e-3);
+        let (k, c) = model.iteration_tangent(&x, &v, &tank);
+        let mut expected = c_k * k + c_c * c;
+        for a in 0..n {
+            for b in 0..n {
+                for i in 0..3 {
+                    expected[(3 * a + i, 3 * b + i)] += c_m * model.mass.entry(a, b);
+                }
+            }
+        }
+        let got = model.iteration_matrix(&x, &v, &tank, c_m, c_k, c_c);
+        let diff = (&got - &expected).norm() / expected.norm();
+        assert!(diff < 1e-12, "rule {rule:?}: relative difference {diff:e}");
+    }
+}
+
 #[test]
 fn liquid_mass_of_the_default_tank_is_exact() {
     for head in [0.0, 0.5] {

@@ -80,7 +80,7 @@ pub fn cofactor(f: &Matrix3<f64>) -> Matrix3<f64> {
 
 /// d/dt cof F for the rate Ḟ.
 #[inline]
-fn cofactor_rate(f: &Matrix3<f64>, fd: &Matrix3<f64>) -> Matrix3<f64> {
+pub fn cofactor_rate(f: &Matrix3<f64>, fd: &Matrix3<f64>) -> Matrix3<f64> {
     let c = |m: &Matrix3<f64>, i: usize| -> Vector3<f64> { m.column(i).into_owned() };
     let (f1, f2, f3) = (c(f, 0), c(f, 1), c(f, 2));
     let (d1, d2, d3) = (c(fd, 0), c(fd, 1), c(fd, 2));

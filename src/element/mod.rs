@@ -23,6 +23,7 @@
 
 pub mod brick;
 pub mod fluid;
+pub mod iteration;
 pub mod quadrature;
 pub mod reference;
 pub mod shape;

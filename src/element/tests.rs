@@ -203,3 +203,27 @@ fn hydrostatic_compression_is_representable() {
     assert!((forces.volume - (1.0 - 0.5 * beta)).abs() < 1e-14);
     assert!((forces.min_jacobian - (1.0 - beta * (1.0 - 0.0694318442029737))).abs() < 1e-9);
 }
+
+#[test]
+fn iteration_matrix_products_equal_the_loop_kernel() {
+    use super::iteration::{iteration_matrix, IterationWorkspace};
+    let mut work = IterationWorkspace::default();
+    for rule in RULES {
+        for q in [3, 4] {
+            let (el, e0) = curved_element(q);
+            let mut rng = Lcg(11 + q as u64);
+            let e = e0 + rng.matrix(0.05);
+            let edot = rng.matrix(0.3);
+            let mat = with_shear(material(rule, 1e-3, 2e6, 3e4), 10.0);
+            let lean = FluidMaterial { shear_modulus: 0.0, include_viscous: false, ..mat };
+            let (mut k, mut c) = (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
+            internal_tangent(&el, &lean, &e, &edot, &mut k, &mut c);
+            let (ck, cc) = (3.1e-5, 6.2e-3);
+            let expected = ck * &*k + cc * &*c;
+            let mut got = Box::new(ElementMatrix::zeros());
+            iteration_matrix(&el, &mat, &e, &edot, ck, cc, &mut got, &mut work);
+            let d = rel_diff(got.as_slice(), expected.as_slice());
+            assert!(d < 1e-12, "rule {rule:?} q {q}: relative difference {d:e}");
+        }
+    }
+}

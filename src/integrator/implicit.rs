@@ -18,7 +18,8 @@
 use super::StepFailure;
 use crate::model::{ForceEvaluation, Model};
 use crate::tank::motion::TankKinematics;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3, LU};
+use crate::linalg::DenseLu;
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Coefficients of generalized-α for a spectral radius ρ∞.
@@ -74,7 +75,7 @@ impl JacobianAnchor {
 /// The factorized iteration matrix and its anchor.
 #[derive(Default)]
 pub struct JacobianCache {
-    lu: Option<LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+    lu: Option<DenseLu>,
     /// Serializable description of the matrix in `lu` (or of the one to rebuild).
     pub anchor: Option<JacobianAnchor>,
 }
@@ -98,7 +99,7 @@ impl JacobianCache {
         let n = model.scalar_dofs();
         let x = DMatrix::from_column_slice(3, n, &anchor.x);
         let v = DMatrix::from_column_slice(3, n, &anchor.v);
-        self.lu = Some(iteration_matrix(model, ga, anchor.h, &x, &v, &anchor.tank()));
+        self.lu = iteration_matrix(model, ga, anchor.h, &x, &v, &anchor.tank());
         self.anchor = Some(anchor);
     }
 }
@@ -120,22 +121,13 @@ fn iteration_matrix(
     x: &DMatrix<f64>,
     v: &DMatrix<f64>,
     tank: &TankKinematics,
-) -> LU<f64, nalgebra::Dyn, nalgebra::Dyn> {
-    let (k, c) = model.iteration_tangent(x, v, tank);
-    let mut jac = (1.0 - ga.alpha_f) * (ga.beta * h * h * k + ga.gamma * h * c);
-    let n = model.scalar_dofs();
-    for a in 0..n {
-        for b in 0..n {
-            let m = model.mass.entry(a, b);
-            if m != 0.0 {
-                for i in 0..3 {
-                    jac[(3 * a + i, 3 * b + i)] += (1.0 - ga.alpha_m) * m;
-                }
-            }
-        }
-    }
+) -> Option<DenseLu> {
+    let c_m = 1.0 - ga.alpha_m;
+    let c_k = (1.0 - ga.alpha_f) * ga.beta * h * h;
+    let c_c = (1.0 - ga.alpha_f) * ga.gamma * h;
+    let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c);
     let start = std::time::Instant::now();
-    let lu = jac.lu();
+    let lu = DenseLu::new(jac);
     crate::model::Profile::add(&model.profile.factorization, start);
     lu
 }
@@ -209,16 +201,16 @@ pub fn step(
             refreshed = it > 0;
         }
         last_norm = norm;
-        let lu = cache.lu.as_ref().expect("factorized");
-        let rhs = DVector::from_column_slice(residual.as_slice());
-        let start = std::time::Instant::now();
-        let solved = lu.solve(&rhs);
-        crate::model::Profile::add(&model.profile.solves, start);
-        let Some(delta) = solved else {
+        let Some(lu) = cache.lu.as_ref() else {
+            // a singular iteration matrix
             cache.clear();
             return Err(StepFailure::NewtonFailed { time: time_end, iterations: it + 1, residual: norm / scale });
         };
-        a_new -= DMatrix::from_column_slice(3, model.scalar_dofs(), delta.as_slice());
+        let mut delta = residual;
+        let start = std::time::Instant::now();
+        lu.solve_in_place(delta.as_mut_slice());
+        crate::model::Profile::add(&model.profile.solves, start);
+        a_new -= delta;
     }
     cache.clear();
     Err(StepFailure::NewtonFailed { time: time_end, iterations: 25, residual: last_norm / scale })

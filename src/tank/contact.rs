@@ -56,6 +56,32 @@ pub struct PointContact {
     pub damping: Matrix3<f64>,
 }
 
+/// The tank's pose and rates as the contact law needs them, computed once per force
+/// evaluation instead of once per sample point.
+#[derive(Clone, Copy, Debug)]
+pub struct WallFrame {
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    /// A (tank to world).
+    pub rotation: Matrix3<f64>,
+    /// Aᵀ.
+    pub rotation_t: Matrix3<f64>,
+    /// Ȧᵀ.
+    pub rotation_rate_t: Matrix3<f64>,
+}
+
+impl WallFrame {
+    pub fn new(tank: &TankKinematics) -> Self {
+        WallFrame {
+            position: tank.position,
+            velocity: tank.velocity,
+            rotation: tank.rotation,
+            rotation_t: tank.rotation.transpose(),
+            rotation_rate_t: tank.rotation_rate().transpose(),
+        }
+    }
+}
+
 impl ContactLaw {
     /// Normal pressure φ/A and its partial derivatives by δ and δ̇ (before the clamp).
     fn normal_pressure(&self, depth: f64, rate: f64) -> (f64, f64, f64) {
@@ -67,13 +93,13 @@ impl ContactLaw {
         (p, p_depth, p_rate)
     }
 
-    /// Contacts of a sample point of tributary area `area` at r (velocity ṙ) with the tank
-    /// walls; the tangents are computed when `with_tangent`.
+    /// Contacts of a sample point of tributary area `area` at r (velocity ṙ) with the walls
+    /// of the tank in `frame`; the tangents are computed when `with_tangent`.
     #[allow(clippy::too_many_arguments)]
     pub fn point_contacts(
         &self,
         shape: &TankShape,
-        tank: &TankKinematics,
+        tank: &WallFrame,
         area: f64,
         r: &Vector3<f64>,
         rdot: &Vector3<f64>,
@@ -82,14 +108,14 @@ impl ContactLaw {
         out: &mut Vec<PointContact>,
     ) {
         out.clear();
-        let at = tank.rotation.transpose();
+        let at = tank.rotation_t;
         let rel = r - tank.position;
         let u = at * rel;
         shape.penetrations(&u, walls);
         if walls.is_empty() {
             return;
         }
-        let adot_t = tank.rotation_rate().transpose();
+        let adot_t = tank.rotation_rate_t;
         let udot = at * (rdot - tank.velocity) + adot_t * rel;
         for wall in walls.iter() {
             let nu = wall.normal;
@@ -158,7 +184,7 @@ mod tests {
 
     fn total_force(law: &ContactLaw, shape: &TankShape, r: &Vector3<f64>, v: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
         let (mut walls, mut out) = (Vec::new(), Vec::new());
-        law.point_contacts(shape, &kinematics(), 0.7, r, v, true, &mut walls, &mut out);
+        law.point_contacts(shape, &WallFrame::new(&kinematics()), 0.7, r, v, true, &mut walls, &mut out);
         out.iter().fold((Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros()), |acc, c| {
             (acc.0 + c.force, acc.1 + c.stiffness, acc.2 + c.damping)
         })
@@ -202,12 +228,12 @@ mod tests {
         let tank = TankKinematics::at_rest(&[0.0, 0.0, 0.0, 0.1, 0.0, 0.0]);
         let energy = |r: &Vector3<f64>| {
             let (mut w, mut out) = (Vec::new(), Vec::new());
-            law.point_contacts(&shape, &tank, 0.7, r, &Vector3::zeros(), false, &mut w, &mut out);
+            law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, r, &Vector3::zeros(), false, &mut w, &mut out);
             out.iter().map(|c| c.energy).sum::<f64>()
         };
         let r = tank.rotation * Vector3::new(6.2, 0.6, -1.2);
         let (mut w, mut out) = (Vec::new(), Vec::new());
-        law.point_contacts(&shape, &tank, 0.7, &r, &Vector3::zeros(), false, &mut w, &mut out);
+        law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, &r, &Vector3::zeros(), false, &mut w, &mut out);
         let h = 1e-7;
         for j in 0..3 {
             let mut p = r;

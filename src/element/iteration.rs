@@ -1,0 +1,125 @@
+//! The element's share of the implicit integrator's iteration matrix,
+//! c_K K + c_C C with K = ∂Q/∂e, C = ∂Q/∂ė of the penalty terms (the lean tangent of
+//! `Model::iteration_tangent`: no shear stabilization, no viscous stress), as matrix products.
+//!
+//! With G_q = cof F ĝ (3×32, flattened to 96 in the DOF order 3a + i), Ġ_q its rate and
+//! p_q = k(J − 1) + cJ̇ at point q (see `fluid`):
+//!
+//! ```text
+//! material:  Σ_q w G_q [c_K (k G_q + c Ġ_q) + c_C c G_q]ᵀ   = A Bᵀ, A = [w G_q], B = [...]
+//! geometric: block(a, b) = −c_K [u_ab]×,  u_ab = Σ_q w p F (ĝ_a × ĝ_b)
+//! ```
+//!
+//! The geometric vectors come from three 32×32 products: with (ĝ_a × ĝ_b)_γ = ε_γαβ ĝ_aα ĝ_bβ,
+//! u_ab,k = Σ_q Σ_αβ ĝ_aα W_qk,αβ ĝ_bβ where W_qk = w p Σ_γ F_kγ ε_γ·· = −w p [f_k]× (f_k row k
+//! of F), i.e. U_k = Σ_q Ĝ_q W_qk Ĝ_qᵀ = T_k Gsᵀ with T_k = [Ĝ_q W_qk]_q and Gs = [Ĝ_q]_q
+//! (32 × 3n_q). Both products run through `linalg::gemm_a_bt` (SIMD kernels); the loop kernel
+//! `fluid::internal_tangent` is the reference they are tested against (`tests.rs`).
+
+use super::brick::BrickElement;
+use super::fluid::{cofactor_rate, internal_tangent, FluidMaterial, PointKinematics};
+use super::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS, SHAPE_FUNCTIONS};
+use crate::config::VolumetricRule;
+use crate::linalg::gemm_a_bt;
+use nalgebra::SMatrix;
+
+/// Scratch space of [`iteration_matrix`], reused across elements and calls.
+#[derive(Default)]
+pub struct IterationWorkspace {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    t: Vec<f64>,
+    gs: Vec<f64>,
+    u: Vec<f64>,
+    k: Box<Option<(ElementMatrix, ElementMatrix)>>,
+}
+
+/// `out` = c_K K + c_C C of the element's penalty terms (overwritten). The shear and viscous
+/// terms of `mat` are ignored (the lean tangent); the mean-dilatation rule falls back to the
+/// loop kernel.
+pub fn iteration_matrix(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+    c_k: f64,
+    c_c: f64,
+    out: &mut ElementMatrix,
+    work: &mut IterationWorkspace,
+) {
+    let lean = FluidMaterial { shear_modulus: 0.0, include_viscous: false, ..*mat };
+    let points = match mat.rule {
+        VolumetricRule::Full => &el.points,
+        VolumetricRule::Reduced => &el.reduced_points,
+        VolumetricRule::MeanDilatation => {
+            let (k, c) = work.k.get_or_insert_with(|| (ElementMatrix::zeros(), ElementMatrix::zeros()));
+            internal_tangent(el, &lean, e, edot, k, c);
+            *out = c_k * &*k + c_c * &*c;
+            return;
+        }
+    };
+    let (k, c) = (mat.bulk_modulus, mat.bulk_viscosity);
+    let nq = points.len();
+    let n = ELEMENT_DOFS;
+    let s = SHAPE_FUNCTIONS;
+    work.a.resize(n * nq, 0.0);
+    work.b.resize(n * nq, 0.0);
+    for w in [&mut work.t, &mut work.gs] {
+        w.resize(3 * s * 3 * nq, 0.0);
+    }
+    work.u.resize(3 * s * s, 0.0);
+    let block = s * 3 * nq; // one T_k
+    for (q, p) in points.iter().enumerate() {
+        let kin = PointKinematics::at(p, e, edot);
+        let gt = p.gradient.transpose();
+        let g: SMatrix<f64, 3, SHAPE_FUNCTIONS> = kin.cof * gt;
+        let gdot: SMatrix<f64, 3, SHAPE_FUNCTIONS> = cofactor_rate(&kin.f, &kin.fdot) * gt;
+        let pressure = k * (kin.j - 1.0) + c * kin.jdot;
+        let (ca, cb) = (c_k * k + c_c * c, c_k * c);
+        let a_col = &mut work.a[q * n..(q + 1) * n];
+        let b_col = &mut work.b[q * n..(q + 1) * n];
+        for r in 0..n {
+            a_col[r] = p.weight * g.as_slice()[r];
+            b_col[r] = ca * g.as_slice()[r] + cb * gdot.as_slice()[r];
+        }
+        // Gs columns 3q + β = ĝ_·β; T_k columns 3q + β = Σ_α ĝ_·α W_qk,αβ
+        let grad = p.gradient.as_slice(); // 32×3 column-major
+        work.gs[3 * q * s..3 * (q + 1) * s].copy_from_slice(grad);
+        let wp = p.weight * pressure;
+        for kr in 0..3 {
+            let f = kin.f.row(kr);
+            // W = −wp [f]×
+            let w = [
+                [0.0, wp * f[2], -wp * f[1]],
+                [-wp * f[2], 0.0, wp * f[0]],
+                [wp * f[1], -wp * f[0], 0.0],
+            ];
+            let t = &mut work.t[kr * block + 3 * q * s..kr * block + 3 * (q + 1) * s];
+            for beta in 0..3 {
+                for a in 0..s {
+                    t[beta * s + a] = grad[a] * w[0][beta] + grad[s + a] * w[1][beta] + grad[2 * s + a] * w[2][beta];
+                }
+            }
+        }
+    }
+    gemm_a_bt(n, nq, n, 1.0, &work.a, &work.b, 0.0, out.as_mut_slice());
+    for kr in 0..3 {
+        let u = &mut work.u[kr * s * s..(kr + 1) * s * s];
+        gemm_a_bt(s, 3 * nq, s, 1.0, &work.t[kr * block..(kr + 1) * block], &work.gs, 0.0, u);
+    }
+    // block(a, b) += −c_K [u_ab]×: entry (i, j) = c_K ε_ijl u_ab,l
+    let u = &work.u;
+    for b in 0..s {
+        for a in 0..s {
+            let idx = a + b * s;
+            let (x, y, z) = (c_k * u[idx], c_k * u[s * s + idx], c_k * u[2 * s * s + idx]);
+            let (r, col) = (3 * a, 3 * b);
+            out[(r, col + 1)] += z;
+            out[(r, col + 2)] -= y;
+            out[(r + 1, col)] -= z;
+            out[(r + 1, col + 2)] += x;
+            out[(r + 2, col)] += y;
+            out[(r + 2, col + 1)] -= x;
+        }
+    }
+}
