@@ -10,7 +10,9 @@ fn arg<T: std::str::FromStr>(i: usize, d: T) -> T { std::env::args().nth(i).and_
 fn main() {
     let mut c = SimulationConfig::default();
     c.mesh = MeshParameters { nx: arg(1, 1), ny: arg(2, 2), nz: arg(3, 2) };
+    let t = Instant::now();
     let sim = Simulation::new(c.clone(), 0.0, &TankInput::default()).unwrap();
+    println!("initialization (static solve) {:.3} s, {} iterations", t.elapsed().as_secs_f64(), sim.outputs().newton_iterations);
     let model = Model::new(&c).unwrap();
     let (x, v) = sim.coordinates();
     let tank = TankKinematics::at_rest(&[0.0; 6]);
@@ -28,6 +30,7 @@ fn main() {
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseLu::new(k.clone())); }
     let tb = t.elapsed().as_secs_f64() / 10.0;
+    println!("contact samples {}", model.samples.len());
     println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3);
     // a 4 s lateral run; the counters are reset first so that the split is that of the run
     // (the static solve of Simulation::new is excluded, as it is from the wall time)

@@ -13,6 +13,13 @@ pub const MAX_ELEMENTS_PER_DIRECTION: usize = 32;
 /// Largest total element count nx·ny·nz.
 pub const MAX_ELEMENTS_TOTAL: usize = 4096;
 
+/// Below this estimated viscous damping ratio of the fundamental sloshing mode the viscous
+/// stress is not computed (it is negligible against the penalty terms: the integrator and
+/// the penalty alone damp the mode by ζ ≈ 1e-3, docs/accuracy.md). Water in the default tank:
+/// ζ_visc ≈ 8e-7, skipped (measured: 11 % less element-force time on the lateral scene); a heavy oil of 1 Pa·s:
+/// ζ_visc ≈ 8e-4, kept.
+pub const VISCOUS_DAMPING_THRESHOLD: f64 = 1e-4;
+
 /// Tank geometry in its own frame: origin at the tank centre on its axis, x along the axis.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TankParameters {
@@ -32,6 +39,8 @@ pub struct LiquidParameters {
     /// Density ρ [kg/m³] (`liquid.density`, default 1000).
     pub density: f64,
     /// Dynamic (shear) viscosity μ [Pa·s] (`liquid.viscosity`, default 9.3e-4, the paper's).
+    /// The viscous stress is computed only where it matters: see
+    /// [`SimulationConfig::viscous_damping_estimate`] and [`VISCOUS_DAMPING_THRESHOLD`].
     pub viscosity: f64,
     /// Penalty bulk modulus k of the position-level incompressibility energy ½k(J−1)² per unit
     /// reference volume [Pa] (`liquid.bulkModulus`, default 1e6, the paper's k_IC).
@@ -164,7 +173,12 @@ pub struct SolverParameters {
     pub volumetric_rule: VolumetricRule,
     /// Spectral radius at infinite frequency of the generalized-α integrator, 0…1.
     pub rho_infinity: f64,
-    /// Relative tolerance of the Newton iterations (implicit integrator and static solve).
+    /// Tolerance of the implicit integrator's Newton iterations on |residual| / (m g)
+    /// (`solver.newtonTolerance`, default 1e-4; the static solve always uses 1e-10).
+    /// Measured on the 4 s lateral scene (1×3×2, examples/newton_tolerance.rs) against a run
+    /// at 1e-10: RMS force error 0.27 % at 1e-4 (0.08 % at 1e-5, 0.006 % at 1e-6), centroid
+    /// 5e-5 — far below the mesh's own error against a converged run (≈ 13 %), for 40 % fewer
+    /// Newton iterations than 1e-6.
     pub newton_tolerance: f64,
     /// Safety factor applied to the estimated explicit stability limit, (0, 1].
     pub explicit_safety: f64,
@@ -212,7 +226,7 @@ impl Default for SimulationConfig {
                 quadrature: 4,
                 volumetric_rule: VolumetricRule::Full,
                 rho_infinity: 0.8,
-                newton_tolerance: 1.0e-6,
+                newton_tolerance: 1.0e-4,
                 explicit_safety: 0.8,
             },
             gravity: 9.81,
@@ -258,6 +272,17 @@ fn check_count(name: &'static str, value: usize) -> Result<(), ParameterError> {
 
 impl SimulationConfig {
     /// Checks every parameter against its allowed range; the first violation is returned.
+    /// Viscous damping ratio of the fundamental transverse sloshing mode of a bulk (resolved,
+    /// boundary-layer-free) flow, ζ = 2νk²/ω (the decay rate 2νk² of a linear gravity wave,
+    /// Lamb, Hydrodynamics §348), with k = π/(2R), ω² = g k tanh(k h) and ν = μ/ρ: the
+    /// measure the viscous-stress threshold is applied to.
+    pub fn viscous_damping_estimate(&self) -> f64 {
+        let k = std::f64::consts::PI / (2.0 * self.tank.radius);
+        let omega = (self.gravity.max(1e-9) * k * (k * self.fill_height).tanh()).sqrt();
+        let nu = self.liquid.viscosity / self.liquid.density;
+        2.0 * nu * k * k / omega.max(1e-12)
+    }
+
     pub fn validate(&self) -> Result<(), ParameterError> {
         let r = self.tank.radius;
         check("tank.radius", r, r > 0.0, "tank.radius > 0 [m]")?;

@@ -144,7 +144,9 @@ impl Model {
             bulk_viscosity: config.liquid.bulk_viscosity,
             rule: config.solver.volumetric_rule,
             shear_modulus: config.liquid.shear_stabilization,
-            include_viscous: config.liquid.viscosity > 0.0,
+            // skipped when negligible (config::VISCOUS_DAMPING_THRESHOLD)
+            include_viscous: config.liquid.viscosity > 0.0
+                && config.viscous_damping_estimate() >= crate::config::VISCOUS_DAMPING_THRESHOLD,
         };
         Ok(Model {
             profile: Profile::default(),
@@ -382,6 +384,8 @@ impl Model {
     /// of [`Model::iteration_tangent`] (K = −∂Q/∂X, C = −∂Q/∂Ẋ, dense 3n×3n): the element
     /// shares come from the matrix-product kernel `element::iteration`, and everything is
     /// scattered once into one matrix (instead of assembling K and C and combining them).
+    /// `with_shear` adds the shear stabilization's stiffness: at rest (Ẋ = 0) K is then the
+    /// exact tangent of [`Model::tangent`] (the viscous stiffness vanishes with the strain rate).
     pub fn iteration_matrix(
         &self,
         x: &DMatrix<f64>,
@@ -390,6 +394,7 @@ impl Model {
         c_m: f64,
         c_k: f64,
         c_c: f64,
+        with_shear: bool,
     ) -> DMatrix<f64> {
         let start = Instant::now();
         let dofs = 3 * self.scalar_dofs();
@@ -399,7 +404,7 @@ impl Model {
         for (e, brick) in self.elements.iter().enumerate() {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
-            element_iteration_matrix(brick, &self.material, &ex, &ev, c_k, c_c, &mut el_matrix, &mut work);
+            element_iteration_matrix(brick, &self.material, &ex, &ev, c_k, c_c, with_shear, &mut el_matrix, &mut work);
             add_element_matrix(&mut jac, brick, &el_matrix);
         }
         self.for_each_contact(x, v, tank, |brick, s, c| {

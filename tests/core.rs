@@ -98,10 +98,33 @@ fn iteration_matrix_equals_the_assembled_lean_tangent() {
                 }
             }
         }
-        let got = model.iteration_matrix(&x, &v, &tank, c_m, c_k, c_c);
+        let got = model.iteration_matrix(&x, &v, &tank, c_m, c_k, c_c, false);
         let diff = (&got - &expected).norm() / expected.norm();
         assert!(diff < 1e-12, "rule {rule:?}: relative difference {diff:e}");
+        // at rest, with the shear stabilization, K is the exact tangent (the static solve's)
+        let rest = DMatrix::zeros(3, n);
+        let (exact, _) = model.tangent(&x, &rest, &tank);
+        let got = model.iteration_matrix(&x, &rest, &tank, 0.0, 1.0, 0.0, true);
+        let diff = (&got - &exact).norm() / exact.norm();
+        assert!(diff < 1e-12, "rule {rule:?}: static tangent differs by {diff:e}");
     }
+}
+
+/// The viscous stress is skipped for water (estimated viscous damping ratio of the first
+/// sloshing mode 2νk²/ω ≈ 7e-7, below config::VISCOUS_DAMPING_THRESHOLD) and computed for a
+/// heavy oil (≈ 9e-4).
+#[test]
+fn viscous_stress_is_computed_only_where_it_matters() {
+    let water = SimulationConfig::default();
+    let zeta = water.viscous_damping_estimate();
+    assert!((5e-7..1e-6).contains(&zeta), "water: {zeta:e}");
+    assert!(!Model::new(&water).expect("model").material.include_viscous);
+    let mut oil = SimulationConfig::default();
+    oil.liquid.viscosity = 1.0;
+    oil.liquid.density = 900.0;
+    let zeta = oil.viscous_damping_estimate();
+    assert!((5e-4..2e-3).contains(&zeta), "oil: {zeta:e}");
+    assert!(Model::new(&oil).expect("model").material.include_viscous);
 }
 
 #[test]

@@ -105,7 +105,7 @@ impl PointKinematics {
 
 /// P_v = 2μ d cof F, d = sym(Ḟ F⁻¹) = sym(Ḟ cof Fᵀ)/J.
 #[inline]
-fn viscous_piola(mu: f64, k: &PointKinematics) -> Matrix3<f64> {
+pub fn viscous_piola(mu: f64, k: &PointKinematics) -> Matrix3<f64> {
     let l = k.fdot * k.cof.transpose() / k.j;
     let d = 0.5 * (l + l.transpose());
     2.0 * mu * d * k.cof
@@ -113,7 +113,7 @@ fn viscous_piola(mu: f64, k: &PointKinematics) -> Matrix3<f64> {
 
 /// Deviatoric stabilization W = G|dev E|², S = 2G dev E, P = F S; returns (P, W).
 #[inline]
-fn shear_piola(g: f64, f: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
+pub fn shear_piola(g: f64, f: &Matrix3<f64>) -> (Matrix3<f64>, f64) {
     let e = 0.5 * (f.transpose() * f - Matrix3::identity());
     let dev = e - Matrix3::identity() * (e.trace() / 3.0);
     (2.0 * g * f * dev, g * dev.component_mul(&dev).sum())
@@ -152,8 +152,23 @@ fn penalty_points<'a>(el: &'a BrickElement, rule: VolumetricRule) -> &'a [Quadra
     }
 }
 
-/// The internal generalized force of one element (fast kernel).
+/// The internal generalized force of one element (fast kernel): the Full rule by batched
+/// matrix products (`element::batched`), the others point by point.
 pub fn internal_forces(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+) -> ElementForces {
+    if mat.rule == VolumetricRule::Full && el.points.len() <= 64 {
+        super::batched::internal_forces_full(el, mat, e, edot)
+    } else {
+        internal_forces_loop(el, mat, e, edot)
+    }
+}
+
+/// The internal generalized force of one element, point by point (every rule).
+pub fn internal_forces_loop(
     el: &BrickElement,
     mat: &FluidMaterial,
     e: &ElementCoordinates,

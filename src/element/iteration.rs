@@ -15,13 +15,25 @@
 //! of F), i.e. U_k = Σ_q Ĝ_q W_qk Ĝ_qᵀ = T_k Gsᵀ with T_k = [Ĝ_q W_qk]_q and Gs = [Ĝ_q]_q
 //! (32 × 3n_q). Both products run through `linalg::gemm_a_bt` (SIMD kernels); the loop kernel
 //! `fluid::internal_tangent` is the reference they are tested against (`tests.rs`).
+//!
+//! With `with_shear`, the stiffness of the shear stabilization W = G|dev E|² is added
+//! (the static solve needs it: it alone holds the vortical modes there). With H = e_j ĝ_bᵀ,
+//! δP = H S + F 2G dev(sym(Fᵀ H)), f_i = Fᵀ e_i and y_a = F ĝ_a:
+//!
+//! ```text
+//! K_ai,bj = Σ_q w [δ_ij ĝ_aᵀ S ĝ_b + G (f_i·f_j)(ĝ_a·ĝ_b) + G y_a,j y_b,i − ⅔G y_a,i y_b,j]
+//! ```
+//!
+//! The first two terms are, for each pair i ≤ j, Ĝ M_ij Ĝᵀ with M_ij = δ_ij S + G (f_i·f_j) I
+//! (symmetric in i, j and in a, b); the last two are entries of one product Z = Σ_q w y yᵀ
+//! (y in the DOF order 3a + k): G Z_(3a+j),(3b+i) − ⅔G Z_(3a+i),(3b+j).
 
 use super::brick::BrickElement;
 use super::fluid::{cofactor_rate, internal_tangent, FluidMaterial, PointKinematics};
 use super::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS, SHAPE_FUNCTIONS};
 use crate::config::VolumetricRule;
 use crate::linalg::gemm_a_bt;
-use nalgebra::SMatrix;
+use nalgebra::{Matrix3, SMatrix};
 
 /// Scratch space of [`iteration_matrix`], reused across elements and calls.
 #[derive(Default)]
@@ -31,12 +43,16 @@ pub struct IterationWorkspace {
     t: Vec<f64>,
     gs: Vec<f64>,
     u: Vec<f64>,
+    y: Vec<f64>,
+    yw: Vec<f64>,
+    z: Vec<f64>,
     k: Box<Option<(ElementMatrix, ElementMatrix)>>,
 }
 
-/// `out` = c_K K + c_C C of the element's penalty terms (overwritten). The shear and viscous
-/// terms of `mat` are ignored (the lean tangent); the mean-dilatation rule falls back to the
-/// loop kernel.
+/// `out` = c_K K + c_C C of the element's penalty terms (overwritten), plus c_K times the
+/// shear-stabilization stiffness when `with_shear`. The viscous terms of `mat` are ignored
+/// (the lean tangent); the mean-dilatation rule falls back to the loop kernel.
+#[allow(clippy::too_many_arguments)]
 pub fn iteration_matrix(
     el: &BrickElement,
     mat: &FluidMaterial,
@@ -44,10 +60,12 @@ pub fn iteration_matrix(
     edot: &ElementCoordinates,
     c_k: f64,
     c_c: f64,
+    with_shear: bool,
     out: &mut ElementMatrix,
     work: &mut IterationWorkspace,
 ) {
-    let lean = FluidMaterial { shear_modulus: 0.0, include_viscous: false, ..*mat };
+    let shear = if with_shear { mat.shear_modulus } else { 0.0 };
+    let lean = FluidMaterial { shear_modulus: shear, include_viscous: false, ..*mat };
     let points = match mat.rule {
         VolumetricRule::Full => &el.points,
         VolumetricRule::Reduced => &el.reduced_points,
@@ -120,6 +138,71 @@ pub fn iteration_matrix(
             out[(r + 1, col + 2)] += x;
             out[(r + 2, col)] += y;
             out[(r + 2, col + 1)] -= x;
+        }
+    }
+    if shear > 0.0 {
+        add_shear_stiffness(el, e, c_k * shear, out, work);
+    }
+}
+
+/// Adds the shear-stabilization stiffness times `c_k` (= c_K G as `cg`) by matrix products
+/// (module doc).
+fn add_shear_stiffness(el: &BrickElement, e: &ElementCoordinates, cg: f64, out: &mut ElementMatrix, work: &mut IterationWorkspace) {
+    let s = SHAPE_FUNCTIONS;
+    let n = ELEMENT_DOFS;
+    let nq = el.points.len();
+    let block = s * 3 * nq;
+    work.t.resize(6 * block, 0.0);
+    work.gs.resize(block, 0.0);
+    work.u.resize(6 * s * s, 0.0);
+    work.y.resize(n * nq, 0.0);
+    work.yw.resize(n * nq, 0.0);
+    work.z.resize(n * n, 0.0);
+    const PAIRS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+    const PAIR_INDEX: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
+    for (q, p) in el.points.iter().enumerate() {
+        let f = e * p.gradient;
+        let strain = 0.5 * (f.transpose() * f - Matrix3::identity());
+        // S/G = 2 dev E (the factor G is in cg)
+        let stress = 2.0 * (strain - Matrix3::identity() * (strain.trace() / 3.0));
+        let ff_t = f * f.transpose();
+        let grad = p.gradient.as_slice();
+        work.gs[3 * q * s..3 * (q + 1) * s].copy_from_slice(grad);
+        for (pi, &(i, j)) in PAIRS.iter().enumerate() {
+            let mut m = Matrix3::identity() * (p.weight * ff_t[(i, j)]);
+            if i == j {
+                m += p.weight * stress;
+            }
+            let t = &mut work.t[pi * block + 3 * q * s..pi * block + 3 * (q + 1) * s];
+            for beta in 0..3 {
+                for a in 0..s {
+                    t[beta * s + a] = grad[a] * m[(0, beta)] + grad[s + a] * m[(1, beta)] + grad[2 * s + a] * m[(2, beta)];
+                }
+            }
+        }
+        let y: SMatrix<f64, 3, SHAPE_FUNCTIONS> = f * p.gradient.transpose();
+        let col = &mut work.y[q * n..(q + 1) * n];
+        col.copy_from_slice(y.as_slice());
+        for (w, v) in work.yw[q * n..(q + 1) * n].iter_mut().zip(y.as_slice()) {
+            *w = p.weight * v;
+        }
+    }
+    for pi in 0..6 {
+        let u = &mut work.u[pi * s * s..(pi + 1) * s * s];
+        gemm_a_bt(s, 3 * nq, s, 1.0, &work.t[pi * block..(pi + 1) * block], &work.gs, 0.0, u);
+    }
+    gemm_a_bt(n, nq, n, 1.0, &work.yw, &work.y, 0.0, &mut work.z);
+    let (u, z) = (&work.u, &work.z);
+    for b in 0..s {
+        for a in 0..s {
+            for i in 0..3 {
+                for j in 0..3 {
+                    let pi = PAIR_INDEX[i][j];
+                    let gg = u[pi * s * s + a + b * s];
+                    let zz = z[(3 * a + j) + (3 * b + i) * n] - (2.0 / 3.0) * z[(3 * a + i) + (3 * b + j) * n];
+                    out[(3 * a + i, 3 * b + j)] += cg * (gg + zz);
+                }
+            }
         }
     }
 }

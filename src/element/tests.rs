@@ -215,15 +215,47 @@ fn iteration_matrix_products_equal_the_loop_kernel() {
             let e = e0 + rng.matrix(0.05);
             let edot = rng.matrix(0.3);
             let mat = with_shear(material(rule, 1e-3, 2e6, 3e4), 10.0);
-            let lean = FluidMaterial { shear_modulus: 0.0, include_viscous: false, ..mat };
+            for with_shear in [false, true] {
+                let g = if with_shear { mat.shear_modulus } else { 0.0 };
+                let lean = FluidMaterial { shear_modulus: g, include_viscous: false, ..mat };
+                let (mut k, mut c) = (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
+                internal_tangent(&el, &lean, &e, &edot, &mut k, &mut c);
+                let (ck, cc) = (3.1e-5, 6.2e-3);
+                let expected = ck * &*k + cc * &*c;
+                let mut got = Box::new(ElementMatrix::zeros());
+                iteration_matrix(&el, &mat, &e, &edot, ck, cc, with_shear, &mut got, &mut work);
+                let d = rel_diff(got.as_slice(), expected.as_slice());
+                assert!(d < 1e-12, "rule {rule:?} q {q} shear {with_shear}: relative difference {d:e}");
+            }
+            // the shear term is not negligible in this check: G large enough to show
+            let strong = with_shear(mat, 1e5);
             let (mut k, mut c) = (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
-            internal_tangent(&el, &lean, &e, &edot, &mut k, &mut c);
-            let (ck, cc) = (3.1e-5, 6.2e-3);
-            let expected = ck * &*k + cc * &*c;
+            internal_tangent(&el, &FluidMaterial { include_viscous: false, ..strong }, &e, &edot, &mut k, &mut c);
             let mut got = Box::new(ElementMatrix::zeros());
-            iteration_matrix(&el, &mat, &e, &edot, ck, cc, &mut got, &mut work);
-            let d = rel_diff(got.as_slice(), expected.as_slice());
-            assert!(d < 1e-12, "rule {rule:?} q {q}: relative difference {d:e}");
+            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, true, &mut got, &mut work);
+            let mut without = Box::new(ElementMatrix::zeros());
+            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, false, &mut without, &mut work);
+            assert!(rel_diff(got.as_slice(), k.as_slice()) < 1e-12, "rule {rule:?} q {q}: strong shear");
+            assert!(rel_diff(without.as_slice(), k.as_slice()) > 1e-3, "rule {rule:?} q {q}: shear term too small to test");
+        }
+    }
+}
+
+#[test]
+fn batched_forces_equal_the_point_loop() {
+    use super::fluid::internal_forces_loop;
+    for q in [2, 3, 4] {
+        let (el, e0) = curved_element(q);
+        let mut rng = Lcg(5 + q as u64);
+        let e = e0 + rng.matrix(0.05);
+        let edot = rng.matrix(0.3);
+        for mat in [material(VolumetricRule::Full, 1e-3, 2e6, 3e4), with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3)] {
+            let fast = super::batched::internal_forces_full(&el, &mat, &e, &edot);
+            let slow = internal_forces_loop(&el, &mat, &e, &edot);
+            assert!(rel_diff(fast.force.as_slice(), slow.force.as_slice()) < 1e-13, "q {q}: force");
+            assert!((fast.energy - slow.energy).abs() <= 1e-13 * slow.energy.abs());
+            assert!((fast.volume - slow.volume).abs() <= 1e-13 * slow.volume);
+            assert!((fast.min_jacobian - slow.min_jacobian).abs() <= 1e-13);
         }
     }
 }

@@ -125,7 +125,7 @@ fn iteration_matrix(
     let c_m = 1.0 - ga.alpha_m;
     let c_k = (1.0 - ga.alpha_f) * ga.beta * h * h;
     let c_c = (1.0 - ga.alpha_f) * ga.gamma * h;
-    let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c);
+    let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c, false);
     let start = std::time::Instant::now();
     let lu = DenseLu::new(jac);
     crate::model::Profile::add(&model.profile.factorization, start);

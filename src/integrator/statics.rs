@@ -12,7 +12,8 @@
 
 use crate::model::Model;
 use crate::tank::motion::TankKinematics;
-use nalgebra::{DMatrix, DVector};
+use crate::linalg::DenseLu;
+use nalgebra::DMatrix;
 
 /// Outcome of the static solve.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,27 +43,18 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
             return StaticSolve { iterations, residual, converged: true };
         }
         iterations += 1;
-        // the exact tangent: the soft vortical modes are held only by the shear
-        // stabilization, which the lean iteration tangent leaves out (fine for dynamics,
-        // where M/(βh²) dominates, but singular here)
-        let (mut k, _) = model.tangent(x, &zero, tank);
-        let inv_tau2 = 1.0 / (tau * tau);
-        for a in 0..n {
-            for b in 0..n {
-                let m = model.mass.entry(a, b);
-                if m != 0.0 {
-                    for i in 0..3 {
-                        k[(3 * a + i, 3 * b + i)] += m * inv_tau2;
-                    }
-                }
-            }
-        }
-        let rhs = DVector::from_column_slice(q.as_slice());
-        let Some(delta) = k.lu().solve(&rhs) else {
+        // K + M/τ² with the exact tangent (at rest the iteration matrix with the shear
+        // stabilization is exact): the soft vortical modes are held only by the shear
+        // stabilization, which the lean dynamic iteration matrix leaves out (fine for
+        // dynamics, where M/(βh²) dominates, but singular here)
+        let k = model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, true);
+        let Some(lu) = DenseLu::new(k) else {
             tau *= 0.25;
             continue;
         };
-        let trial = &*x + DMatrix::from_column_slice(3, n, delta.as_slice());
+        let mut delta = q.clone();
+        lu.solve_in_place(delta.as_mut_slice());
+        let trial = &*x + delta;
         let eval_trial = model.forces(&trial, &zero, tank);
         let e_trial = energy(&trial, &eval_trial);
         let q_trial = eval_trial.total;

@@ -121,7 +121,7 @@ impl ContactLaw {
             let nu = wall.normal;
             let rate = nu.dot(&udot);
             let (p, p_d, p_r) = self.normal_pressure(wall.depth, rate);
-            let energy = area * self.stiffness * wall.depth.powf(2.5) / 2.5;
+            let energy = area * self.stiffness * wall.depth * wall.depth * wall.depth.sqrt() / 2.5;
             let wall_point = tank.position + tank.rotation * (u - wall.depth * nu);
             if p <= 0.0 {
                 out.push(PointContact {
