@@ -112,6 +112,16 @@ def configs(quick: bool) -> List[Config]:
         out.append(Config("mesh 1×2×2, q3", {**mesh_params((1, 2, 2)), "solver.quadrature": 3}))
     for rule in (2, 3):
         out.append(Config(f"(J−1) rule {rule}", {"solver.volumetricRule": rule}))
+    # what the default skips or loosens, each switched back on (or tightened) to measure it
+    out.append(Config("Newton tol 1e-5", {"solver.newtonTolerance": 1e-5},
+                      "looser than the default 1e-6: the energy at rest creeps up (tests/test_stress.py)"))
+    out.append(Config("no Jacobian reuse", {"solver.jacobianReuse": False},
+                      "iteration matrix formed and factorized at every step"))
+    out.append(Config("viscous stress always", {"solver.viscousThreshold": 0.0},
+                      "the default skips it below an estimated viscous damping ratio of 1e-4 (water: 7e-7)"))
+    if not quick:
+        out.append(Config("contact 4 points/edge", {"contact.pointsPerEdge": 4},
+                          "the default 5; 3 has unstable hydrostatic modes (examples/eig.rs)"))
     return out
 
 

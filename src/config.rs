@@ -174,14 +174,24 @@ pub struct SolverParameters {
     /// Spectral radius at infinite frequency of the generalized-α integrator, 0…1.
     pub rho_infinity: f64,
     /// Tolerance of the implicit integrator's Newton iterations on |residual| / (m g)
-    /// (`solver.newtonTolerance`, default 1e-4; the static solve always uses 1e-10).
+    /// (`solver.newtonTolerance`, default 1e-6; the static solve always uses 1e-10).
     /// Measured on the 4 s lateral scene (1×3×2, examples/newton_tolerance.rs) against a run
-    /// at 1e-10: RMS force error 0.27 % at 1e-4 (0.08 % at 1e-5, 0.006 % at 1e-6), centroid
-    /// 5e-5 — far below the mesh's own error against a converged run (≈ 13 %), for 40 % fewer
-    /// Newton iterations than 1e-6.
+    /// at 1e-10: RMS force error 0.006 % at 1e-6, 0.08 % at 1e-5, 0.27 % at 1e-4, for 2085,
+    /// 1648 and 1262 Newton iterations. Looser than 1e-6 fails two requirements: at 1e-5 the
+    /// total energy of the liquid at rest grows (+0.02 J in 60 s, tests/test_stress.py), at
+    /// 1e-4 the force is noisy by ~4e-4 of the liquid's weight in slow manoeuvres
+    /// (tests/test_axle_load.py: the bogie loads must sum to the weight within 1e-4).
     pub newton_tolerance: f64,
     /// Safety factor applied to the estimated explicit stability limit, (0, 1].
     pub explicit_safety: f64,
+    /// Keep the implicit integrator's factorized iteration matrix across steps, refreshing it
+    /// only when Newton contracts slowly (`solver.jacobianReuse`, default true); false forms
+    /// and factorizes it at the start of every step (for the benchmark's comparison).
+    pub jacobian_reuse: bool,
+    /// The viscous stress is computed only when the estimated viscous damping ratio
+    /// [`SimulationConfig::viscous_damping_estimate`] reaches this value
+    /// (`solver.viscousThreshold`, default [`VISCOUS_DAMPING_THRESHOLD`]; 0 = always).
+    pub viscous_threshold: f64,
 }
 
 /// Everything that defines a simulation.
@@ -226,8 +236,10 @@ impl Default for SimulationConfig {
                 quadrature: 4,
                 volumetric_rule: VolumetricRule::Full,
                 rho_infinity: 0.8,
-                newton_tolerance: 1.0e-4,
+                newton_tolerance: 1.0e-6,
                 explicit_safety: 0.8,
+                jacobian_reuse: true,
+                viscous_threshold: VISCOUS_DAMPING_THRESHOLD,
             },
             gravity: 9.81,
         }
@@ -381,6 +393,12 @@ impl SimulationConfig {
             s.explicit_safety,
             s.explicit_safety > 0.0 && s.explicit_safety <= 1.0,
             "0 < solver.explicitSafety ≤ 1",
+        )?;
+        check(
+            "solver.viscousThreshold",
+            s.viscous_threshold,
+            s.viscous_threshold >= 0.0 && s.viscous_threshold.is_finite(),
+            "solver.viscousThreshold ≥ 0 (finite)",
         )?;
         check("gravity", self.gravity, self.gravity >= 0.0, "gravity ≥ 0 [m/s2]")?;
         Ok(())

@@ -146,7 +146,7 @@ impl Model {
             shear_modulus: config.liquid.shear_stabilization,
             // skipped when negligible (config::VISCOUS_DAMPING_THRESHOLD)
             include_viscous: config.liquid.viscosity > 0.0
-                && config.viscous_damping_estimate() >= crate::config::VISCOUS_DAMPING_THRESHOLD,
+                && config.viscous_damping_estimate() >= config.solver.viscous_threshold,
         };
         Ok(Model {
             profile: Profile::default(),

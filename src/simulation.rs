@@ -361,6 +361,7 @@ impl Simulation {
         h_min: f64,
     ) -> Result<(ForceEvaluation, f64), StepFailure> {
         let tol = self.config.solver.newton_tolerance;
+        let reuse = self.config.solver.jacobian_reuse;
         let mut n = Self::substeps(t_end - t_start, h_max);
         let mut h = (t_end - t_start) / n as f64;
         let mut t = t_start;
@@ -372,6 +373,9 @@ impl Simulation {
             let tank = segment.kinematics_at(ti);
             let (a0, a1) = (segment.channel_accelerations_at(t), segment.channel_accelerations_at(ti));
             let accel_change = Vector3::new(a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]);
+            if !reuse {
+                self.cache.clear();
+            }
             match implicit::step(
                 &self.model, ga, &mut self.cache, &mut self.x, &mut self.v, &mut self.a, &mut self.q, ti - t, &tank,
                 ti, tol, &accel_change,

@@ -68,7 +68,7 @@ fn every_non_finite_real_input_and_parameter_is_refused_twice() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 3 * (12 + 20), "12 Real inputs and 20 Real parameters");
+    assert_eq!(checked, 3 * (12 + 21), "12 Real inputs and 21 Real parameters");
 }
 
 /// (needs the core) After initialization, every Real input with NaN/±inf: fmi2SetReal refuses,
@@ -235,7 +235,7 @@ fn every_parameter_is_fixed_after_initialization() {
         fmu.assert_logged(&[&format!("{} is a fixed parameter", v.name)]);
         count += 1;
     }
-    assert_eq!(count, 20 + 8 + 1 + 1);
+    assert_eq!(count, 21 + 8 + 2 + 1);
     assert_eq!(fmu.set_real("tank.y", 0.01), Status::Ok, "inputs remain settable");
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok);
     // still fixed after a step, and after fmi2Terminate setting is an illegal call

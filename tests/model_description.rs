@@ -230,11 +230,11 @@ fn interface_names_are_the_documented_ones() {
         "contact.friction", "contact.frictionSlipSpeed", "contact.pointsPerEdge", "mesh.nx", "mesh.ny", "mesh.nz",
         "solver.method", "solver.maxStep", "solver.quadrature", "solver.volumetricRule", "solver.rhoInfinity",
         "solver.newtonTolerance", "solver.explicitSafety", "gravity", "motion.velocityInputs", "output.directory",
-        "output.interval", "output.pointsPerEdge",
+        "output.interval", "output.pointsPerEdge", "solver.jacobianReuse", "solver.viscousThreshold",
     ] {
         assert!(parameters.contains(name), "missing parameter {name}");
     }
-    assert_eq!(parameters.len(), 30);
+    assert_eq!(parameters.len(), 32);
     // the one String variable: the VTK output directory, empty (off) by default
     let strings: Vec<&str> = VARIABLES.iter().filter(|v| v.variable_type == VariableType::String).map(|v| v.name).collect();
     assert_eq!(strings, ["output.directory"]);

@@ -56,6 +56,8 @@ PARAMETERS = {
     "solver.volumetricRule": ("Integer", ANY, None),
     "gravity": ("Real", M_S2, 9.81),
     "motion.velocityInputs": ("Boolean", ANY, False),
+    "solver.jacobianReuse": ("Boolean", ANY, True),
+    "solver.viscousThreshold": ("Real", ONE, 1e-4),
     "output.directory": ("String", ANY, ""),
     "output.interval": ("Real", S, 0.1),
     "output.pointsPerEdge": ("Integer", ANY, None),

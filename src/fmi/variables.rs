@@ -14,9 +14,9 @@
 //! | range     | type    | causality | variables                                   |
 //! |-----------|---------|-----------|---------------------------------------------|
 //! | 1–12      | Real    | input     | `tank.x` … `tank.wz`                        |
-//! | 101–120   | Real    | parameter | `tank.radius` … `output.interval`           |
+//! | 101–121   | Real    | parameter | `tank.radius` … `solver.viscousThreshold`   |
 //! | 201–208   | Integer | parameter | `contact.pointsPerEdge` … `output.pointsPerEdge` |
-//! | 301       | Boolean | parameter | `motion.velocityInputs`                     |
+//! | 301–302   | Boolean | parameter | `motion.velocityInputs`, `solver.jacobianReuse` |
 //! | 401       | String  | parameter | `output.directory`                          |
 //! | 1001–1026 | Real    | output    | `force.x` … `liquid.maxRelativeSpeed`       |
 //! | 2001–2002 | Integer | output    | `solver.steps`, `solver.newtonIterations`   |
@@ -219,6 +219,8 @@ pub enum ParameterField {
     SolverRhoInfinity,
     SolverNewtonTolerance,
     SolverExplicitSafety,
+    SolverViscousThreshold,
+    SolverJacobianReuse,
     Gravity,
     /// Not a [`SimulationConfig`] field: whether `tank.v*`/`tank.w*` are passed to the
     /// simulation at every communication point (they always are at initialization).
@@ -292,6 +294,8 @@ impl ParameterField {
             SolverRhoInfinity => Value::Real(config.solver.rho_infinity),
             SolverNewtonTolerance => Value::Real(config.solver.newton_tolerance),
             SolverExplicitSafety => Value::Real(config.solver.explicit_safety),
+            SolverViscousThreshold => Value::Real(config.solver.viscous_threshold),
+            SolverJacobianReuse => Value::Boolean(config.solver.jacobian_reuse),
             Gravity => Value::Real(config.gravity),
             VelocityInputs => Value::Boolean(false),
             OutputDirectory => Value::String(String::new()),
@@ -371,6 +375,8 @@ impl ParameterField {
             (SolverRhoInfinity, Value::Real(x)) => config.solver.rho_infinity = x,
             (SolverNewtonTolerance, Value::Real(x)) => config.solver.newton_tolerance = x,
             (SolverExplicitSafety, Value::Real(x)) => config.solver.explicit_safety = x,
+            (SolverViscousThreshold, Value::Real(x)) => config.solver.viscous_threshold = x,
+            (SolverJacobianReuse, Value::Boolean(b)) => config.solver.jacobian_reuse = b,
             (Gravity, Value::Real(x)) => config.gravity = x,
             (VelocityInputs, Value::Boolean(_)) => {}
             (OutputDirectory, Value::String(_)) | (OutputInterval, Value::Real(_)) | (OutputPointsPerEdge, Value::Integer(_)) => {}
@@ -543,7 +549,7 @@ use OutputQuantity as Out;
 use ParameterField as P;
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 73;
+pub const VARIABLE_COUNT: usize = 75;
 
 /// Every variable, in `ModelVariables` order (a variable's 1-based position here is its
 /// `index` in `ModelStructure`).
@@ -581,6 +587,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     real_parameter("solver.newtonTolerance", 116, "1", "Relative tolerance of the Newton iterations (0 < tol < 1)", P::SolverNewtonTolerance),
     real_parameter("solver.explicitSafety", 117, "1", "Safety factor on the estimated explicit stability limit (0 < s <= 1)", P::SolverExplicitSafety),
     real_parameter("gravity", 118, "m/s2", "Magnitude of gravity, acting along world -z (>= 0)", P::Gravity),
+    real_parameter("solver.viscousThreshold", 121, "1", "The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (>= 0; 0 = always; water in the default tank: 7e-7)", P::SolverViscousThreshold),
     real_parameter("output.interval", 120, "s", "Time between VTK snapshots when output.directory is set: written at the start time and at the first communication point at or after each further multiple (> 0)", P::OutputInterval),
     // ---- Integer parameters ----
     integer_parameter("contact.pointsPerEdge", 201, "Contact sample points per element edge on boundary faces (1..8; n x n per face)", P::ContactPointsPerEdge),
@@ -591,7 +598,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     integer_parameter("solver.quadrature", 206, "Gauss points per direction of the element quadrature (2..4)", P::SolverQuadrature),
     integer_parameter("solver.volumetricRule", 207, "Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation", P::SolverVolumetricRule),
     integer_parameter("output.pointsPerEdge", 208, "VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape", P::OutputPointsPerEdge),
-    // ---- Boolean parameter ----
+    // ---- Boolean parameters ----
     parameter(
         "motion.velocityInputs",
         301,
@@ -599,6 +606,14 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
         None,
         "true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses",
         P::VelocityInputs,
+    ),
+    parameter(
+        "solver.jacobianReuse",
+        302,
+        VariableType::Boolean,
+        None,
+        "true: the implicit integrator keeps its factorized iteration matrix across steps and refreshes it when Newton contracts slowly; false: forms and factorizes it at the start of every step",
+        P::SolverJacobianReuse,
     ),
     // ---- String parameter ----
     parameter(
