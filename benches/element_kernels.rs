@@ -7,7 +7,10 @@
 //!   the stress, and P·∇sᵀ (3·3·32 multiply–adds), ≈ 1 900 flops, +200 with shear stabilization;
 //! - tangent, per point: two rank-3 outer products over 32×32 blocks (2 × 2 · 32·32·9) and the
 //!   geometric term over 496 pairs (≈ 50 flops each), ≈ 61 700 flops; the shear-stabilization
-//!   tangent adds 96 directional derivatives of ≈ 700 flops.
+//!   tangent adds 96 directional derivatives of ≈ 700 flops;
+//! - iteration matrix by matrix products (`element::iteration`, the Newton iterations' matrix
+//!   c_K K + c_C C), per point: the 96×96 material product (2·96·96), three 32×32 geometric
+//!   products over 3 columns each (3 · 2·32·32·3) and their operands (≈ 2 300), ≈ 39 200 flops.
 //! Run: `cargo bench --bench element_kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -15,6 +18,7 @@ use std::hint::black_box;
 use tankslosh::config::VolumetricRule;
 use tankslosh::element::brick::{straight_box, BrickElement};
 use tankslosh::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
+use tankslosh::element::iteration::{iteration_matrix, IterationWorkspace};
 use tankslosh::element::reference::reference_forces;
 use tankslosh::element::{ElementCoordinates, ElementMatrix};
 
@@ -60,6 +64,13 @@ fn kernels(c: &mut Criterion) {
             let mut d = Box::new(ElementMatrix::zeros());
             group.bench_function(BenchmarkId::new("fast", &label), |b| {
                 b.iter(|| internal_tangent(&el, &mat, black_box(&e), black_box(&edot), &mut k, &mut d))
+            });
+            group.finish();
+            let mut group = c.benchmark_group("iteration_matrix");
+            group.throughput(Throughput::Elements(points * 39_200));
+            let mut work = IterationWorkspace::default();
+            group.bench_function(BenchmarkId::new("products", &label), |b| {
+                b.iter(|| iteration_matrix(&el, &mat, black_box(&e), black_box(&edot), 2.7e-5, 5.4e-3, false, &mut k, &mut work))
             });
             group.finish();
         }

@@ -369,7 +369,7 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
     runs = []
     for _ in range(repeats):
         text = subprocess.run([exe, *map(str, DEFAULT_MESH)], capture_output=True, text=True, check=True).stdout
-        m1 = re.search(r"dofs (\d+) forces ([\d.]+) ms tangent ([\d.]+) ms lu ([\d.]+) ms", text)
+        m1 = re.search(r"dofs (\d+) forces ([\d.]+) ms tangent ([\d.]+) ms lu \(nalgebra\) [\d.]+ ms lu \(blocked\) ([\d.]+) ms", text)
         m2 = re.search(r"4 s lateral: ([\d.]+) s wall, steps (\d+) newton (\d+) factorizations (\d+)", text)
         m3 = re.search(r"element forces ([\d.]+) s, contact ([\d.]+) s, tangent ([\d.]+) s, factorization ([\d.]+) s, "
                        r"solves ([\d.]+) s, force evaluations (\d+)", text)
@@ -521,8 +521,10 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
         lines += [f"Peak assumption: {cpu['ghz']:.2f} GHz × {pk['per_cycle']} flops/cycle ({pk['isa']}) = "
                   f"**{pk['core']:.0f} GFLOP/s per core**, {pk['machine']:.0f} GFLOP/s for the {cpu['cores']} cores "
                   f"(CPU flags: {', '.join(cpu['simd'])}; the clock is /proc/cpuinfo's, turbo ignored). "
-                  f"The crate is compiled for the x86-64 baseline (no `target-cpu`), i.e. SSE2 without FMA: "
-                  f"{pk['sse2_core']:.1f} GFLOP/s per core is the ceiling of this build. The kernels run on one core. "
+                  f"The crate is compiled for the x86-64 baseline (no `target-cpu`), i.e. SSE2 without FMA "
+                  f"({pk['sse2_core']:.1f} GFLOP/s per core) for the loop code; the matrix products (batched force, "
+                  f"iteration matrix, LU updates) run in matrixmultiply's kernels, which pick AVX2/FMA at run time. "
+                  f"The kernels run on one core. "
                   "Flop counts are the bench's own estimates (see benches/element_kernels.rs).", ""]
         krows = []
         for k in kernels:
@@ -536,8 +538,14 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
         if ("internal_force", "fast") in q4 and ("tangent", "fast") in q4:
             f, t = q4[("internal_force", "fast")], q4[("tangent", "fast")]
             lines += [f"Default (quadrature 4, rule 1): internal force {f['us']:.1f} µs ({g(f['gflops'])} GFLOP/s, "
-                      f"{100 * f['gflops'] / pk['core']:.1f} % of peak), tangent {t['us']:.0f} µs ({g(t['gflops'])} GFLOP/s, "
-                      f"{100 * t['gflops'] / pk['core']:.1f} % of peak) per element.", ""]
+                      f"{100 * f['gflops'] / pk['core']:.1f} % of peak), full tangent (loop kernel, the reference) "
+                      f"{t['us']:.0f} µs ({g(t['gflops'])} GFLOP/s, {100 * t['gflops'] / pk['core']:.1f} % of peak) per element."]
+            it = q4.get(("iteration_matrix", "products"))
+            if it:
+                lines += [f"The Newton iterations' matrix (lean tangent by matrix products, what a Jacobian refresh "
+                          f"costs per element): {it['us']:.0f} µs ({g(it['gflops'])} GFLOP/s, "
+                          f"{100 * it['gflops'] / pk['core']:.1f} % of peak)."]
+            lines += [""]
     else:
         lines += ["(not run: `--bench skip`)", ""]
     # split

@@ -298,7 +298,8 @@ fn parameters_map_to_distinct_config_fields() {
         let new_value = match field.start() {
             Value::Real(x) => Value::Real(x * 0.5 + 0.125),
             Value::Integer(i) => Value::Integer(if i == 1 { 2 } else { 1 }),
-            Value::Boolean(_) | Value::String(_) => unreachable!("{}: no Boolean or String config fields", v.name),
+            Value::Boolean(b) => Value::Boolean(!b),
+            Value::String(_) => unreachable!("{}: no String config fields", v.name),
         };
         let mut config = default.clone();
         field.write(&mut config, v.name, new_value.clone()).unwrap();
