@@ -10,7 +10,9 @@
 //!   tangent adds 96 directional derivatives of ≈ 700 flops;
 //! - iteration matrix by matrix products (`element::iteration`, the Newton iterations' matrix
 //!   c_K K + c_C C), per point: the 96×96 material product (2·96·96), three 32×32 geometric
-//!   products over 3 columns each (3 · 2·32·32·3) and their operands (≈ 2 300), ≈ 39 200 flops.
+//!   products over 3 columns each (3 · 2·32·32·3) and their operands (≈ 2 300), ≈ 39 200 flops
+//!   per point of the penalty rule (2×2×2 for Reduced; the mean-dilatation rule falls back to
+//!   the loop kernel, so its figure is not comparable).
 //! Run: `cargo bench --bench element_kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -67,7 +69,9 @@ fn kernels(c: &mut Criterion) {
             });
             group.finish();
             let mut group = c.benchmark_group("iteration_matrix");
-            group.throughput(Throughput::Elements(points * 39_200));
+            // the products run over the penalty's points: 2×2×2 for the reduced rule
+            let penalty_points = if rule == VolumetricRule::Reduced { 8 } else { points };
+            group.throughput(Throughput::Elements(penalty_points * 39_200));
             let mut work = IterationWorkspace::default();
             group.bench_function(BenchmarkId::new("products", &label), |b| {
                 b.iter(|| iteration_matrix(&el, &mat, black_box(&e), black_box(&edot), 2.7e-5, 5.4e-3, false, &mut k, &mut work))

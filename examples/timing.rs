@@ -23,6 +23,9 @@ fn main() {
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(model.tangent(x, v, &tank)); }
     let tt = t.elapsed().as_secs_f64() / 10.0;
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 0.9, 2.7e-5, 5.4e-3, false)); }
+    println!("iteration matrix (matrix products, as a Jacobian refresh forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
     let (k, _) = model.tangent(x, v, &tank);
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(k.clone().lu()); }

@@ -375,7 +375,8 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
                        r"solves ([\d.]+) s, force evaluations (\d+)", text)
         if not (m1 and m2 and m3):
             raise RuntimeError(f"unexpected output of the timing example:\n{text}")
-        runs.append({"dofs": int(m1[1]), "forces_ms": float(m1[2]), "tangent_ms": float(m1[3]), "lu_ms": float(m1[4]),
+        m4 = re.search(r"iteration matrix \(matrix products[^)]*\) ([\d.]+) ms", text)
+        runs.append({"iteration_ms": float(m4[1]) if m4 else float("nan"), "dofs": int(m1[1]), "forces_ms": float(m1[2]), "tangent_ms": float(m1[3]), "lu_ms": float(m1[4]),
                      "wall": float(m2[1]), "steps": int(m2[2]), "newton": int(m2[3]), "factorizations": int(m2[4]),
                      "element_forces": float(m3[1]), "contact": float(m3[2]), "tangent": float(m3[3]),
                      "factorization": float(m3[4]), "solves": float(m3[5]), "evals": int(m3[6])})
@@ -561,8 +562,9 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
                   f"solve of the initialization excluded from the wall time and the counters): {total:.3f} s wall (RTF {total / 4:.3f}), {split['steps']:.0f} steps, "
                   f"{split['newton']:.0f} Newton iterations ({split['newton'] / split['steps']:.1f} per step), "
                   f"{split['factorizations']:.0f} factorizations, {split['evals']:.0f} force evaluations; "
-                  f"median of {split['repeats']} runs. Per call: forces {split['forces_ms']:.3f} ms, tangent "
-                  f"{split['tangent_ms']:.3f} ms, LU {split['lu_ms']:.3f} ms.", "",
+                  f"median of {split['repeats']} runs. Per call: forces {split['forces_ms']:.3f} ms, iteration matrix "
+                  f"(matrix products: what a Jacobian refresh assembles) {split['iteration_ms']:.3f} ms, blocked LU "
+                  f"{split['lu_ms']:.3f} ms, full tangent (loop kernel, the reference) {split['tangent_ms']:.3f} ms.", "",
                   pc.md_table(["part", "time [s]", "share"], srows), ""]
         per_step = total / split["steps"]
         lines += [f"A typical step costs {1000 * per_step:.2f} ms; the RTF target 0.01 at a 10 ms step needs ≤ 0.1 ms per step.", ""]
