@@ -217,7 +217,7 @@
     </ScalarVariable>
     <!-- 34 -->
     <ScalarVariable name="contact.pointsPerEdge" valueReference="201" description="Contact sample points per element edge on boundary faces (1..8; n x n per face)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="5"/>
+      <Integer start="4"/>
     </ScalarVariable>
     <!-- 35 -->
     <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">

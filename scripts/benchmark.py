@@ -120,8 +120,8 @@ def configs(quick: bool) -> List[Config]:
     out.append(Config("viscous stress always", {"solver.viscousThreshold": 0.0},
                       "the default skips it below an estimated viscous damping ratio of 1e-4 (water: 7e-7)"))
     if not quick:
-        out.append(Config("contact 4 points/edge", {"contact.pointsPerEdge": 4},
-                          "the default 5; 3 has unstable hydrostatic modes (examples/eig.rs)"))
+        out.append(Config("contact 5 points/edge", {"contact.pointsPerEdge": 5},
+                          "the default 4; 3 has unstable hydrostatic modes (examples/eig.rs)"))
     return out
 
 

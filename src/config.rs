@@ -79,7 +79,13 @@ pub struct ContactParameters {
     pub friction: f64,
     /// Slip speed below which Coulomb friction is regularized linearly [m/s].
     pub friction_slip_speed: f64,
-    /// Contact sample points per element edge on each boundary face (n×n points per face).
+    /// Contact sample points per element edge on each boundary face (n×n points per face;
+    /// `contact.pointsPerEdge`, default 4). Eigenvalues of the hydrostatic state
+    /// (examples/eig.rs, lowest ω² of M⁻¹K): with 3 the state is strongly unstable (down to
+    /// −180 s⁻²); with 4 and 5 the default mesh 1×3×2 has none below +8e-3 s⁻² (1×1×1, 1×2×2,
+    /// 2×3×2, 2×4×2 likewise; 1×3×3 keeps one slightly unstable vortical mode, −0.16 s⁻² with
+    /// 4 and −0.14 s⁻² with 5). 4 costs 36 % fewer contact evaluations than 5 and changes
+    /// no error of the benchmark sweep by more than its noise (docs/performance.md).
     pub points_per_edge: usize,
 }
 
@@ -227,7 +233,7 @@ impl Default for SimulationConfig {
                 hunt_crossley: 0.0,
                 friction: 0.0,
                 friction_slip_speed: 1.0e-3,
-                points_per_edge: 5,
+                points_per_edge: 4,
             },
             mesh: MeshParameters { nx: 1, ny: 3, nz: 2 },
             solver: SolverParameters {

@@ -11,7 +11,12 @@
 //! slow sloshing modes (ωh ≪ 1) keep their energy to O((ωh)³).
 //!
 //! Jacobian reuse: the factorized iteration matrix is kept across steps of the same h and
-//! refreshed when Newton contracts slowly. The state it was formed at (its anchor) is part
+//! refreshed when Newton contracts slowly. Between refreshes, Broyden's "good" secant update
+//! corrects it within a step (in product form, so the factors are never touched): each
+//! iteration costs one solve and a few dot products more, and the iterations contract faster
+//! than with the frozen matrix (4 s lateral scene, 1×3×2: 2301 → 2109 Newton iterations and
+//! 94 → 64 factorizations). The updates start afresh at every step and every refresh, so no
+//! state is carried and a restored simulation stays bit-identical. The state it was formed at (its anchor) is part
 //! of the saved state, so a restored simulation rebuilds the very same matrix and continues
 //! bit-identically.
 
@@ -176,6 +181,8 @@ pub fn step(
     }
     let mut refreshed = false;
     let mut last_norm = f64::INFINITY;
+    // Newton steps since the matrix was formed (Broyden's secant updates, see below)
+    let mut steps: Vec<DMatrix<f64>> = Vec::new();
     for it in 0..25 {
         let x_new = &x_pred + h * h * ga.beta * &a_new;
         let v_new = &v_pred + h * ga.gamma * &a_new;
@@ -199,6 +206,11 @@ pub fn step(
             cache.form(model, ga, JacobianAnchor::new(h, &x_new, &v_new, tank_end));
             stats.factorizations += 1;
             refreshed = it > 0;
+            steps.clear();
+        }
+        if norm > last_norm {
+            // the secant updates made things worse: restart from the plain matrix
+            steps.clear();
         }
         last_norm = norm;
         let Some(lu) = cache.lu.as_ref() else {
@@ -206,11 +218,32 @@ pub fn step(
             cache.clear();
             return Err(StepFailure::NewtonFailed { time: time_end, iterations: it + 1, residual: norm / scale });
         };
-        let mut delta = residual;
+        let mut z = residual;
         let start = std::time::Instant::now();
-        lu.solve_in_place(delta.as_mut_slice());
+        lu.solve_in_place(z.as_mut_slice());
         crate::model::Profile::add(&model.profile.solves, start);
-        a_new -= delta;
+        z.neg_mut();
+        // Broyden's good method in product form (Kelley 1995, alg. brsol): with the steps
+        // s_0..s_n since the matrix B0 was formed, z = −B0⁻¹F, z += s_{j+1}(s_j·z)/|s_j|²
+        // (j < n), s_{n+1} = z / (1 − s_n·z/|s_n|²)
+        if !steps.is_empty() {
+            let plain = z.clone();
+            let n = steps.len();
+            for j in 0..n - 1 {
+                let c = steps[j].dot(&z) / steps[j].norm_squared();
+                z += c * &steps[j + 1];
+            }
+            let last = &steps[n - 1];
+            let denom = 1.0 - last.dot(&z) / last.norm_squared();
+            if denom.abs() > 1e-3 {
+                z /= denom;
+            } else {
+                steps.clear();
+                z = plain;
+            }
+        }
+        a_new += &z;
+        steps.push(z);
     }
     cache.clear();
     Err(StepFailure::NewtonFailed { time: time_end, iterations: 25, residual: last_norm / scale })
