@@ -223,9 +223,7 @@ impl Model {
 
     /// Kinetic energy ½ Σ_i v_iᵀ M̄ v_i [J].
     pub fn kinetic_energy(&self, v: &DMatrix<f64>) -> f64 {
-        let vt = v.transpose();
-        let mv = self.mass.multiply(&vt);
-        0.5 * vt.component_mul(&mv).sum()
+        0.5 * v.component_mul(&self.mass.multiply_components(v)).sum()
     }
 
     /// Solves M̄ Aᵀ = Qᵀ: the accelerations of a force (3×n).

@@ -116,7 +116,7 @@ pub struct StepStats {
 }
 
 fn mass_times(model: &Model, a: &DMatrix<f64>) -> DMatrix<f64> {
-    model.mass.multiply(&a.transpose()).transpose()
+    model.mass.multiply_components(a)
 }
 
 fn iteration_matrix(

@@ -111,6 +111,36 @@ impl SymmetricBandedCholesky {
         out
     }
 
+    /// X Aᵀ (= (A Xᵀ)ᵀ, A symmetric) for a 3×n matrix X whose columns are the 3 components of
+    /// one DOF: the mass times the state in the solver's layout, without transposing it. Each
+    /// band entry is applied to two contiguous 3-vectors.
+    pub fn multiply_components(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        assert_eq!(x.ncols(), self.n, "multiply_components: X must be 3×n");
+        assert_eq!(x.nrows(), 3, "multiply_components: X must be 3×n");
+        let (b, w) = (self.bandwidth, self.bandwidth + 1);
+        let xs = x.as_slice();
+        let mut out = vec![0.0; 3 * self.n];
+        for i in 0..self.n {
+            let row = &self.matrix[i * w..(i + 1) * w];
+            let xi = [xs[3 * i], xs[3 * i + 1], xs[3 * i + 2]];
+            let mut s = [0.0; 3];
+            for j in i.saturating_sub(b)..i {
+                let a = row[j + b - i];
+                if a != 0.0 {
+                    for c in 0..3 {
+                        s[c] += a * xs[3 * j + c];
+                        out[3 * j + c] += a * xi[c];
+                    }
+                }
+            }
+            let d = row[b];
+            for c in 0..3 {
+                out[3 * i + c] += s[c] + d * xi[c];
+            }
+        }
+        DMatrix::from_vec(3, self.n, out)
+    }
+
     /// The matrix entry (i, j).
     pub fn entry(&self, i: usize, j: usize) -> f64 {
         let (i, j) = if j <= i { (i, j) } else { (j, i) };
@@ -121,6 +151,27 @@ impl SymmetricBandedCholesky {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn multiply_components_is_the_transposed_product() {
+        let n = 40;
+        let mut entries = Vec::new();
+        for i in 0..n {
+            entries.push((i, i, 4.0 + i as f64 * 0.01));
+            for d in 1..6usize {
+                if i >= d {
+                    let v = 0.3 / d as f64 + 0.001 * i as f64;
+                    entries.push((i, i - d, v));
+                    entries.push((i - d, i, v));
+                }
+            }
+        }
+        let m = SymmetricBandedCholesky::from_entries(n, &entries).expect("positive definite");
+        let x = DMatrix::from_fn(3, n, |c, a| ((3 * a + c) as f64 * 0.37).sin());
+        let expected = m.multiply(&x.transpose()).transpose();
+        let got = m.multiply_components(&x);
+        assert!((got - &expected).norm() <= 1e-14 * expected.norm());
+    }
 
     #[test]
     fn banded_cholesky_solves_and_multiplies() {
