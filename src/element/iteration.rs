@@ -72,7 +72,10 @@ pub fn iteration_matrix(
         VolumetricRule::MeanDilatation => {
             let (k, c) = work.k.get_or_insert_with(|| (ElementMatrix::zeros(), ElementMatrix::zeros()));
             internal_tangent(el, &lean, e, edot, k, c);
-            *out = c_k * &*k + c_c * &*c;
+            // in place: no 96×96 temporaries on the stack
+            for ((o, kv), cv) in out.iter_mut().zip(k.iter()).zip(c.iter()) {
+                *o = c_k * kv + c_c * cv;
+            }
             return;
         }
     };

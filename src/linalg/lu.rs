@@ -86,7 +86,8 @@ fn factorize(n: usize, a: &mut [f64], pivots: &mut [usize]) -> Option<()> {
                     p = i;
                 }
             }
-            if !(best > 0.0) || !best.is_finite() {
+            // a zero pivot (singular), or NaN/∞ anywhere in the column
+            if best == 0.0 || !best.is_finite() {
                 return None;
             }
             pivots[j] = p;

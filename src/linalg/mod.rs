@@ -17,6 +17,7 @@ use nalgebra::{DMatrixView, DMatrixViewMut};
 /// Bᵀ is a strided view of B (no copy); nalgebra hands views of dynamic size to
 /// matrixmultiply, whose AVX2/FMA kernels it picks at run time (measured on this project's
 /// machine: 56 GFLOP/s for 96×64×96 against 9 GFLOP/s for nalgebra's own `gemm_tr`).
+#[allow(clippy::too_many_arguments)]
 pub fn gemm_a_bt(m: usize, k: usize, n: usize, alpha: f64, a: &[f64], b: &[f64], beta: f64, c: &mut [f64]) {
     let av = DMatrixView::from_slice(&a[..m * k], m, k);
     let bt = DMatrixView::from_slice_with_strides(&b[..n * k], k, n, n, 1);
