@@ -149,6 +149,15 @@ pub struct SimulationState {
 const MIN_STEP_FRACTION: f64 = 1.0 / 256.0;
 /// Most internal steps one advance may take (explicit integrator) before it gives up.
 const MAX_SUBSTEPS: usize = 2_000_000;
+/// Adaptive steps at rest: while the tank stands still and the liquid has settled (nodes
+/// slower than `SETTLED_SPEED` relative to the tank), the implicit step may grow to
+/// `REST_STEP_FACTOR` × `solver.maxStep` (it never exceeds the communication step). Settled
+/// sloshing of < 1 mm/s has an amplitude below 1 mm, where the larger step's period error
+/// (≈ (ωh)²/12 ≈ 0.7 % at h = 0.1 s) and numerical damping do not matter; the penalty and
+/// contact modes are damped by the implicit integrator at any step.
+const REST_STEP_FACTOR: f64 = 10.0;
+/// Largest relative node speed [m/s] of a settled liquid (see `REST_STEP_FACTOR`).
+const SETTLED_SPEED: f64 = 1e-3;
 /// Relative time tolerance: a requested time this close to the current one is "now".
 const TIME_TOLERANCE: f64 = 1e-12;
 
@@ -336,8 +345,8 @@ impl Simulation {
         t_end: f64,
     ) -> Result<(ForceEvaluation, f64), StepFailure> {
         let ga = GeneralizedAlpha::new(self.config.solver.rho_infinity);
-        let h_max = self.config.solver.max_step;
         let t0 = self.time;
+        let h_max = self.config.solver.max_step * if self.settled_at_rest(segment) { REST_STEP_FACTOR } else { 1.0 };
         // the matrix of the saved state (after a restore, the cache holds only its anchor)
         if self.cache.anchor != self.memory.jacobian_anchor {
             self.cache.restore(self.memory.jacobian_anchor.clone());
@@ -345,6 +354,19 @@ impl Simulation {
         let (eval, h) = self.implicit_steps(segment, &ga, t0, t_end, h_max, h_max * MIN_STEP_FRACTION)?;
         self.memory.jacobian_anchor = self.cache.anchor.clone();
         Ok((eval, h))
+    }
+
+    /// Whether the tank stands still over the segment (same pose at both ends, zero rates:
+    /// the Hermite segment is then constant) and the liquid has settled (every node slower
+    /// than [`SETTLED_SPEED`] relative to the tank at the last communication point). Depends
+    /// only on the saved state, so a restored run makes the same choice.
+    fn settled_at_rest(&self, segment: &crate::tank::motion::MotionSegment) -> bool {
+        let still = |r: &[f64]| r.iter().all(|&v| v == 0.0);
+        self.memory.steps > 0
+            && segment.q0 == segment.q1
+            && still(&segment.qdot0)
+            && still(&segment.qdot1)
+            && self.outputs.max_relative_speed < SETTLED_SPEED
     }
 
     /// Integrates from t_start to t_end with equal steps of at most h_max; a failed step is

@@ -166,6 +166,37 @@ fn tank_at_rest_shows_no_settling_transient() {
     assert!(worst_speed < 1e-3, "largest relative node speed {worst_speed} m/s");
 }
 
+/// Adaptive steps at rest: with 0.1 s communication steps and the tank standing still, the
+/// settled liquid is integrated in one step per communication interval (instead of ten of
+/// solver.maxStep = 0.01 s) and stays at rest; as soon as the tank moves, the steps are
+/// maxStep again.
+#[test]
+fn settled_liquid_at_rest_takes_long_steps() {
+    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default()).expect("simulation");
+    let c0 = sim.outputs().centroid_world;
+    let e0 = sim.outputs().kinetic_energy + sim.outputs().potential_energy;
+    for k in 1..=300 {
+        sim.set_input(&TankInput::default()).unwrap();
+        sim.advance_to(k as f64 * 0.1).expect("advance");
+    }
+    let o = sim.outputs().clone();
+    let drift = (0..3).map(|i| (o.centroid_world[i] - c0[i]).powi(2)).sum::<f64>().sqrt();
+    let energy_change = o.kinetic_energy + o.potential_energy - e0;
+    eprintln!("30 s at rest, 0.1 s steps: {} internal steps, drift {drift:.2e} m, energy change {energy_change:.3e} J, speed {:.2e} m/s", o.steps, o.max_relative_speed);
+    assert!(o.steps <= 320, "{} internal steps for 300 communication steps", o.steps);
+    assert!(drift < 1e-4, "centroid drift {drift} m");
+    assert!(o.max_relative_speed < 1e-3, "node speed {}", o.max_relative_speed);
+    assert!(energy_change < 1e-3, "energy grew by {energy_change} J");
+    // the tank starts moving: back to maxStep
+    let before = o.steps;
+    for k in 1..=10 {
+        let t = 30.0 + k as f64 * 0.1;
+        sim.set_input(&TankInput { position: [0.0, 0.05 * (t - 30.0).powi(2), 0.0], ..Default::default() }).unwrap();
+        sim.advance_to(t).expect("advance");
+    }
+    assert_eq!(sim.outputs().steps - before, 100, "moving tank: ten steps of 0.01 s per 0.1 s");
+}
+
 /// A steady lateral acceleration of 0.1 g, ramped in over 5 s and held: averaged over whole
 /// sloshing periods, the force on the tank is m(g − a) (the liquid pushes back).
 #[test]
