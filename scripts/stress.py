@@ -11,7 +11,8 @@ instead of ending the script.
 Cases (defaults of the FMU unless stated; motion.velocityInputs = true, exact poses and
 velocities of the motion law at every communication point):
 
-- ``rest``:     600 s at rest (``--quick``: 60 s): drift of the tank-frame centroid (limit 1 mm)
+- ``rest``:     600 s at rest (``--quick``: 60 s), with 10 ms and with 0.5 s communication steps
+                (the latter exercises the adaptive long steps at rest): drift of the tank-frame centroid (limit 1 mm)
                 and the trend of E = liquid.kineticEnergy + liquid.potentialEnergy;
 - ``comm``:     the paper's lateral scene at communication steps 1e-4 … 0.5 s; the centroid at
                 common times against the 1 ms run (the 1e-4 s run is shortened to 1 s);
@@ -281,30 +282,39 @@ def summary_cols(r: Dict[str, Any]) -> Dict[str, Any]:
 # ------------------------------------------------------------------------------------------
 
 def case_rest(fmu, quick) -> Dict[str, Any]:
+    """At rest with 10 ms communication steps, and with 0.5 s steps (the FMU's adaptive long
+    internal steps of a settled liquid, up to 10 × solver.maxStep)."""
     stop = 60.0 if quick else 600.0
-    r = isolated(guarded_run, fmu, at_rest(stop), {}, record_every=10)
-    lines = [f"### At rest, {stop:g} s (default configuration, 10 ms steps)", ""]
-    ok = False
-    if r["result"] is not None and r["result"].size > 2:
-        res = r["result"]
-        t = res["time"]
-        c = np.stack([res[n] for n in scenes.CENTROID_TANK])
-        drift = np.linalg.norm(c - c[:, :1], axis=0)
-        e = res["liquid.kineticEnergy"] + res["liquid.potentialEnergy"]
-        half = t >= t[-1] / 2
-        slope = np.polyfit(t[half], e[half], 1)[0]
-        ke = res["liquid.kineticEnergy"]
-        grow = float(e[-1] - e[0])
-        ok = r["status"] == "ok" and r["finite"] and drift.max() < 1e-3 and (e[half].max() <= e[0] + 1e-6 * abs(e[0]) + 1e-3)
-        lines += [f"- status: {verdict(r)}; wall {r['wall']:.1f} s (RTF {r['wall'] / stop:.3f})",
-                  f"- centroid drift (|c(t) − c(0)|, tank frame): max **{1000 * drift.max():.4f} mm**, at the end "
-                  f"{1000 * drift[-1]:.4f} mm (limit 1 mm): **{'pass' if drift.max() < 1e-3 else 'FAIL'}**",
-                  f"- total energy E = kinetic + potential: E(0) = {e[0]:.6g} J, E(end) − E(0) = {grow:.3g} J, "
-                  f"max E − E(0) = {float(e.max() - e[0]):.3g} J, trend over the second half {slope:.3g} J/s; "
-                  f"kinetic energy max {ke.max():.3g} J, at the end {ke[-1]:.3g} J: "
-                  f"**{'not growing' if e[half].max() <= e[0] + 1e-6 * abs(e[0]) + 1e-3 else 'GROWING'}**", ""]
-    else:
-        lines += [f"- status: {verdict(r)}: {message(r)}", ""]
+    lines: List[str] = []
+    ok = True
+    for step, every in ((0.01, 10), (0.5, 1)):
+        r = isolated(guarded_run, fmu, at_rest(stop, step), {}, record_every=every)
+        lines += [f"### At rest, {stop:g} s (default configuration, {1000 * step:g} ms communication steps)", ""]
+        case_ok = False
+        if r["result"] is not None and r["result"].size > 2:
+            res = r["result"]
+            t = res["time"]
+            c = np.stack([res[n] for n in scenes.CENTROID_TANK])
+            drift = np.linalg.norm(c - c[:, :1], axis=0)
+            e = res["liquid.kineticEnergy"] + res["liquid.potentialEnergy"]
+            half = t >= t[-1] / 2
+            slope = np.polyfit(t[half], e[half], 1)[0]
+            ke = res["liquid.kineticEnergy"]
+            grow = float(e[-1] - e[0])
+            steps = int(res["solver.steps"][-1])
+            not_growing = e[half].max() <= e[0] + 1e-6 * abs(e[0]) + 1e-3
+            case_ok = r["status"] == "ok" and r["finite"] and drift.max() < 1e-3 and not_growing
+            lines += [f"- status: {verdict(r)}; wall {r['wall']:.1f} s (RTF {r['wall'] / stop:.4f}); "
+                      f"{steps} internal steps ({stop / max(steps, 1) * 1000:.3g} ms on average)",
+                      f"- centroid drift (|c(t) − c(0)|, tank frame): max **{1000 * drift.max():.4f} mm**, at the end "
+                      f"{1000 * drift[-1]:.4f} mm (limit 1 mm): **{'pass' if drift.max() < 1e-3 else 'FAIL'}**",
+                      f"- total energy E = kinetic + potential: E(0) = {e[0]:.6g} J, E(end) − E(0) = {grow:.3g} J, "
+                      f"max E − E(0) = {float(e.max() - e[0]):.3g} J, trend over the second half {slope:.3g} J/s; "
+                      f"kinetic energy max {ke.max():.3g} J, at the end {ke[-1]:.3g} J: "
+                      f"**{'not growing' if not_growing else 'GROWING'}**", ""]
+        else:
+            lines += [f"- status: {verdict(r)}: {message(r)}", ""]
+        ok = ok and case_ok
     return {"lines": lines, "ok": ok, "limits": []}
 
 

@@ -43,9 +43,16 @@ def assert_clean(r, allow_discard=False):
         assert r["status"] == "ok", f"{r['status']}: {r.get('error')} {r['messages']}"
 
 
-def test_rest_no_drift_no_energy_growth(unzipdir):
-    r = run(unzipdir, stress.at_rest(REST_TIME), record_every=10)
+@pytest.mark.parametrize("step", [0.01, 0.5], ids=["10ms", "500ms-adaptive"])
+def test_rest_no_drift_no_energy_growth(unzipdir, step):
+    # 0.5 s communication steps: the settled liquid takes the FMU's long steps at rest
+    # (10 × solver.maxStep), which must stay as still and as energy-tight as the short ones
+    r = run(unzipdir, stress.at_rest(REST_TIME, step), record_every=10 if step < 0.1 else 1)
     assert_clean(r)
+    if step > 0.1:
+        steps = r["result"]["solver.steps"][-1]
+        assert steps < 0.2 * REST_TIME / 0.01, f"{steps} internal steps: the long steps at rest were not taken"
+
     res = r["result"]
     assert res["time"][-1] == pytest.approx(REST_TIME)
     c = np.stack([res[n] for n in scenes.CENTROID_TANK])
