@@ -469,27 +469,6 @@ def moving_average(y: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(pad, np.ones(n) / n, mode="valid")
 
 
-def parse_value(text: str):
-    """'true'/'false' -> bool, integers -> int, else float (FMU parameter values)."""
-    low = text.strip().lower()
-    if low in ("true", "false"):
-        return low == "true"
-    try:
-        return int(text)
-    except ValueError:
-        return float(text)
-
-
-def parse_params(items: Sequence[str]) -> Dict[str, object]:
-    out = {}
-    for item in items or ():
-        if "=" not in item:
-            raise SystemExit(f"--param wants name=value, got {item!r}")
-        k, v = item.split("=", 1)
-        out[k.strip()] = parse_value(v)
-    return out
-
-
 def add_car_arguments(p: argparse.ArgumentParser) -> None:
     d = TankCar()
     g = p.add_argument_group("tank car (typical 4-axle tank wagon; see the module docstring)")
@@ -558,7 +537,7 @@ def main(argv=None) -> int:
     except ValueError as e:
         p.error(str(e))
     car = car_from_args(args)
-    params = parse_params(args.param)
+    params = scenes.parse_params(args.param)
     t0 = time.time()
     result, loads, liquid_only = run(fmu, sc, car, params, progress=not args.no_progress)
     wall = time.time() - t0

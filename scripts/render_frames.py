@@ -349,18 +349,6 @@ def run_and_render(fmu: str, scene_name: str, out_dir: str, times: Optional[Sequ
     return render_series(vtk_dir, times, out_dir, sc.name, title=sc.title, gif=gif, progress=progress)
 
 
-def parse_value(text: str):
-    low = text.strip().lower()
-    if low in ("true", "false"):
-        return low == "true"
-    for convert in (int, float):
-        try:
-            return convert(text)
-        except ValueError:
-            pass
-    return text
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -378,12 +366,7 @@ def main(argv=None):
     parser.add_argument("--from-vtk", metavar="DIR", help="render an existing series (liquid.pvd, tank.vtu in DIR)")
     args = parser.parse_args(argv)
 
-    parameters = {}
-    for item in args.param:
-        name, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--param {item!r}: expected NAME=VALUE")
-        parameters[name.strip()] = parse_value(value)
+    parameters = scenes.parse_params(args.param)
     if args.from_vtk:
         prefix = os.path.basename(os.path.normpath(args.from_vtk))
         written = render_series(args.from_vtk, args.times, args.out, prefix, gif=args.gif)

@@ -35,19 +35,6 @@ import numpy as np  # noqa: E402
 import scenes  # noqa: E402
 
 
-def parse_value(text):
-    """NAME=VALUE values: true/false, integers, floats, else the string."""
-    low = text.strip().lower()
-    if low in ("true", "false"):
-        return low == "true"
-    for convert in (int, float):
-        try:
-            return convert(text)
-        except ValueError:
-            pass
-    return text
-
-
 def plot(result, sc, columns, labels, ylabel, title, path, relative=False):
     import matplotlib
 
@@ -138,12 +125,7 @@ def main(argv=None):
 
     if not os.path.isfile(args.fmu):
         sys.exit(f"FMU not found: {args.fmu}: build it with `bash scripts/build_fmu.sh`")
-    parameters = {}
-    for item in args.param:
-        name, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--param {item!r}: expected NAME=VALUE")
-        parameters[name.strip()] = parse_value(value)
+    parameters = scenes.parse_params(args.param)
     os.makedirs(args.out, exist_ok=True)
 
     texts = []

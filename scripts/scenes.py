@@ -82,6 +82,31 @@ MODEL_IDENTIFIER = "TankSlosh"
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def parse_value(text: str):
+    """A NAME=VALUE value from a command line: true/false, an integer, a float, else the string."""
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_params(items: Iterable[str]) -> Dict[str, Any]:
+    """FMU parameters from repeated ``--param NAME=VALUE`` options; SystemExit on a malformed
+    item."""
+    out: Dict[str, Any] = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise SystemExit(f"--param {item!r}: expected NAME=VALUE")
+        out[name.strip()] = parse_value(value)
+    return out
+
+
 def default_fmu_path() -> str:
     """The FMU built by scripts/build_fmu.sh: $TANKSLOSH_FMU if set, else
     ${CARGO_TARGET_DIR:-<repo>/target}/fmu/TankSlosh.fmu."""

@@ -361,7 +361,7 @@ def main(argv=None) -> int:
     except ValueError as e:
         p.error(str(e))
     car = al.car_from_args(args)
-    params = al.parse_params(args.param)
+    params = scenes.parse_params(args.param)
     if "gravity" in params:
         car.gravity = float(params["gravity"])
     fmu = args.fmu or scenes.default_fmu_path()

@@ -90,7 +90,10 @@ pub struct Model {
     pub mesh: LiquidMesh,
     pub elements: Vec<BrickElement>,
     pub material: FluidMaterial,
+    /// Contact sample points, grouped by element.
     pub samples: Vec<ContactSample>,
+    /// The range of `samples` on each element.
+    pub element_samples: Vec<std::ops::Range<usize>>,
     pub shape: TankShape,
     pub law: ContactLaw,
     /// Factorized scalar mass matrix M̄ (n×n).
@@ -138,6 +141,12 @@ impl Model {
         let total_mass: f64 = (0..mesh.node_count()).map(|k| first_moment[4 * k]).sum();
         let reference_volume = total_mass / rho;
         let samples = contact_samples(&mesh, config.contact.points_per_edge);
+        let element_samples = (0..elements.len())
+            .map(|e| {
+                let first = samples.partition_point(|s| s.element < e);
+                first..samples.partition_point(|s| s.element <= e)
+            })
+            .collect();
         let material = FluidMaterial {
             viscosity: config.liquid.viscosity,
             bulk_modulus: config.liquid.bulk_modulus,
@@ -154,6 +163,7 @@ impl Model {
             elements,
             material,
             samples,
+            element_samples,
             shape: TankShape {
                 radius: config.tank.radius,
                 half_length: 0.5 * config.tank.cylinder_length,
@@ -254,63 +264,40 @@ impl Model {
             min_jacobian: f64::INFINITY,
             max_penetration: 0.0,
         };
-        let start = Instant::now();
         self.profile.force_evaluations.set(self.profile.force_evaluations.get() + 1);
+        let frame = WallFrame::new(tank);
+        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
+        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
         for (e, brick) in self.elements.iter().enumerate() {
+            let start = Instant::now();
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
             let f = internal_forces(brick, &self.material, &ex, &ev);
             eval.penalty_energy += f.energy;
             eval.volume += f.volume;
             eval.min_jacobian = eval.min_jacobian.min(f.min_jacobian);
-            for a in 0..SHAPE_FUNCTIONS {
-                let g = global_scalar(brick, a);
-                for i in 0..3 {
-                    eval.total[(i, g)] -= f.force[(i, a)];
+            // the element's share of Q: −internal + Σ over its contact samples of f sᵀ,
+            // scattered once
+            let mut q_el = -f.force;
+            Profile::add(&self.profile.element_forces, start);
+            let start = Instant::now();
+            for s in &self.samples[self.element_samples[e].clone()] {
+                let (r, rdot) = sample_point(&ex, &ev, s);
+                self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, false, &mut walls, &mut contacts);
+                for c in &contacts {
+                    eval.max_penetration = eval.max_penetration.max(c.depth);
+                    eval.contact_energy += c.energy;
+                    eval.force_on_tank -= c.force;
+                    eval.moment_on_tank -= (c.wall_point - tank.position).cross(&c.force);
+                    for &a in &s.support {
+                        let mut col = q_el.fixed_view_mut::<3, 1>(0, a as usize);
+                        col += s.shape[a as usize] * c.force;
+                    }
                 }
             }
+            self.scatter_add(e, &q_el, &mut eval.total);
+            Profile::add(&self.profile.contact, start);
         }
-        Profile::add(&self.profile.element_forces, start);
-        let start = Instant::now();
-        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
-        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
-        let frame = WallFrame::new(tank);
-        // samples are sorted by element: gather each element once, accumulate its contact
-        // forces as a 3×32 matrix Σ f sᵀ and scatter that once
-        let mut current = usize::MAX;
-        let (mut ex, mut ev, mut q_el) = (ElementCoordinates::zeros(), ElementCoordinates::zeros(), ElementCoordinates::zeros());
-        for s in &self.samples {
-            if s.element != current {
-                if current != usize::MAX {
-                    self.scatter_add(current, &q_el, &mut eval.total);
-                }
-                current = s.element;
-                ex = self.gather(current, x);
-                ev = self.gather(current, v);
-                q_el.fill(0.0);
-            }
-            let (mut r, mut rdot) = (Vector3::zeros(), Vector3::zeros());
-            for &a in &s.support {
-                let w = s.shape[a as usize];
-                r += w * ex.fixed_view::<3, 1>(0, a as usize);
-                rdot += w * ev.fixed_view::<3, 1>(0, a as usize);
-            }
-            self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, false, &mut walls, &mut contacts);
-            for c in &contacts {
-                eval.max_penetration = eval.max_penetration.max(c.depth);
-                eval.contact_energy += c.energy;
-                eval.force_on_tank -= c.force;
-                eval.moment_on_tank -= (c.wall_point - tank.position).cross(&c.force);
-                for &a in &s.support {
-                    let mut col = q_el.fixed_view_mut::<3, 1>(0, a as usize);
-                    col += s.shape[a as usize] * c.force;
-                }
-            }
-        }
-        if current != usize::MAX {
-            self.scatter_add(current, &q_el, &mut eval.total);
-        }
-        Profile::add(&self.profile.contact, start);
         eval
     }
 
@@ -336,31 +323,16 @@ impl Model {
         let frame = WallFrame::new(tank);
         let mut walls: Vec<Penetration> = Vec::with_capacity(2);
         let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
-        for s in &self.samples {
-            let brick = &self.elements[s.element];
-            let (r, rdot) = self.sample_point(brick, s, x, v);
-            self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, true, &mut walls, &mut contacts);
-            for c in &contacts {
-                f(brick, s, c);
+        for (e, brick) in self.elements.iter().enumerate() {
+            let (ex, ev) = (self.gather(e, x), self.gather(e, v));
+            for s in &self.samples[self.element_samples[e].clone()] {
+                let (r, rdot) = sample_point(&ex, &ev, s);
+                self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, true, &mut walls, &mut contacts);
+                for c in &contacts {
+                    f(brick, s, c);
+                }
             }
         }
-    }
-
-    fn sample_point(
-        &self,
-        brick: &BrickElement,
-        s: &ContactSample,
-        x: &DMatrix<f64>,
-        v: &DMatrix<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>) {
-        let mut r = Vector3::zeros();
-        let mut rdot = Vector3::zeros();
-        for a in 0..SHAPE_FUNCTIONS {
-            let g = global_scalar(brick, a);
-            r += s.shape[a] * column3(x, g);
-            rdot += s.shape[a] * column3(v, g);
-        }
-        (r, rdot)
     }
 
     /// The tangent of −Q: stiffness K = −∂Q/∂X and damping C = −∂Q/∂Ẋ, dense 3n×3n in the
@@ -451,6 +423,18 @@ impl Model {
         Profile::add(&self.profile.tangent, start);
         (k_global, c_global)
     }
+}
+
+/// Position and velocity of a sample point from its element's coordinates (only the shape
+/// functions that do not vanish there).
+fn sample_point(ex: &ElementCoordinates, ev: &ElementCoordinates, s: &ContactSample) -> (Vector3<f64>, Vector3<f64>) {
+    let (mut r, mut rdot) = (Vector3::zeros(), Vector3::zeros());
+    for &a in &s.support {
+        let w = s.shape[a as usize];
+        r += w * ex.fixed_view::<3, 1>(0, a as usize);
+        rdot += w * ev.fixed_view::<3, 1>(0, a as usize);
+    }
+    (r, rdot)
 }
 
 /// Adds an element's 96×96 matrix (DOF order 3a + i) to a global one.

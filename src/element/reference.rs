@@ -108,6 +108,16 @@ pub fn viscous_dissipation(el: &BrickElement, mat: &FluidMaterial, e: &ElementCo
         .sum()
 }
 
+/// δE of the Green strain for a unit change of coordinate (a, i): with ∂F/∂e_(a,i) = e_i ĝ_aᵀ,
+/// δE = ½(Fᵀ δF + δFᵀ F).
+fn strain_variation(f: &Matrix3<f64>, p: &QuadraturePoint, a: usize, i: usize) -> Matrix3<f64> {
+    let mut df = Matrix3::zeros();
+    for jj in 0..3 {
+        df[(i, jj)] = p.gradient[(a, jj)];
+    }
+    0.5 * (f.transpose() * df + df.transpose() * f)
+}
+
 /// The internal generalized force (96-vector) by the literal formulas.
 pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates, edot: &ElementCoordinates) -> DVector<f64> {
     let (ev, vv) = (flatten(e), flatten(edot));
@@ -141,12 +151,7 @@ pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoord
             let s = 2.0 * mat.shear_modulus * (strain - Matrix3::identity() * (strain.trace() / 3.0));
             for a in 0..SHAPE_FUNCTIONS {
                 for i in 0..3 {
-                    let mut df = Matrix3::zeros();
-                    for jj in 0..3 {
-                        df[(i, jj)] = p.gradient[(a, jj)];
-                    }
-                    let de = 0.5 * (f.transpose() * df + df.transpose() * f);
-                    q[3 * a + i] += p.weight * s.component_mul(&de).sum();
+                    q[3 * a + i] += p.weight * s.component_mul(&strain_variation(&f, p, a, i)).sum();
                 }
             }
         }
@@ -160,13 +165,7 @@ pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoord
             let s_v = 2.0 * mat.viscosity * f.determinant() * cinv * edot_strain * cinv;
             for a in 0..SHAPE_FUNCTIONS {
                 for i in 0..3 {
-                    // ∂F/∂e_(a,i) = e_i ĝ_aᵀ
-                    let mut df = Matrix3::zeros();
-                    for jj in 0..3 {
-                        df[(i, jj)] = p.gradient[(a, jj)];
-                    }
-                    let de = 0.5 * (f.transpose() * df + df.transpose() * f);
-                    q[3 * a + i] += p.weight * s_v.component_mul(&de).sum();
+                    q[3 * a + i] += p.weight * s_v.component_mul(&strain_variation(&f, p, a, i)).sum();
                 }
             }
         }

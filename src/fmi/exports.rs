@@ -764,24 +764,25 @@ fn status_kind(instance: &Instance, function: FmiFunction, kind: c_int) -> Resul
     StatusKind::from_code(kind).ok_or_else(|| instance.error(function, &format!("unknown fmi2StatusKind {kind}")))
 }
 
-/// `fmi2GetStatus` (§4.2.3): fmi2DoStepStatus → fmi2OK.
+/// The shared body of the fmi2Get*Status functions: checks the output pointer and the kind,
+/// then writes what `get` answers (an unavailable status writes nothing).
 ///
 /// # Safety
-/// FMI 2.0 calling contract.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_int) -> Status {
-    let f = FmiFunction::GetStatus;
-    // SAFETY: FMI contract.
+/// FMI 2.0 calling contract (forwarded).
+unsafe fn status_query<T>(
+    c: Component,
+    f: FmiFunction,
+    kind: c_int,
+    value: *mut T,
+    get: impl FnOnce(&Instance, StatusKind) -> Result<T, Status>,
+) -> Status {
+    // SAFETY: forwarded FMI contract.
     unsafe {
         with_instance(c, f, |instance| {
             let Some(out) = out_arg(value) else { return instance.null_argument(f, "value") };
-            let kind = match status_kind(instance, f, kind) {
-                Ok(k) => k,
-                Err(s) => return s,
-            };
-            match instance.get_status(kind) {
-                Ok(s) => {
-                    *out = s.code();
+            match status_kind(instance, f, kind).and_then(|k| get(instance, k)) {
+                Ok(v) => {
+                    *out = v;
                     Status::Ok
                 }
                 Err(s) => s,
@@ -790,30 +791,24 @@ pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_
     }
 }
 
+/// `fmi2GetStatus` (§4.2.3): fmi2DoStepStatus → fmi2OK.
+///
+/// # Safety
+/// FMI 2.0 calling contract.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_int) -> Status {
+    // SAFETY: FMI contract.
+    unsafe { status_query(c, FmiFunction::GetStatus, kind, value, |i, k| i.get_status(k).map(|s| s.code())) }
+}
+
 /// `fmi2GetRealStatus`: fmi2LastSuccessfulTime.
 ///
 /// # Safety
 /// FMI 2.0 calling contract.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mut Real) -> Status {
-    let f = FmiFunction::GetRealStatus;
     // SAFETY: FMI contract.
-    unsafe {
-        with_instance(c, f, |instance| {
-            let Some(out) = out_arg(value) else { return instance.null_argument(f, "value") };
-            let kind = match status_kind(instance, f, kind) {
-                Ok(k) => k,
-                Err(s) => return s,
-            };
-            match instance.get_real_status(kind) {
-                Ok(t) => {
-                    *out = t;
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
-        })
-    }
+    unsafe { status_query(c, FmiFunction::GetRealStatus, kind, value, |i, k| i.get_real_status(k)) }
 }
 
 /// `fmi2GetIntegerStatus`: no Integer status is defined by FMI 2.0; fmi2Discard.
@@ -824,17 +819,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: *mut Integer) -> Status {
     let f = FmiFunction::GetIntegerStatus;
     // SAFETY: FMI contract.
-    unsafe {
-        with_instance(c, f, |instance| {
-            if out_arg(value).is_none() {
-                return instance.null_argument(f, "value");
-            }
-            match status_kind(instance, f, kind) {
-                Ok(k) => instance.status_unavailable(f, k),
-                Err(s) => s,
-            }
-        })
-    }
+    unsafe { status_query(c, f, kind, value, |i, k| Err(i.status_unavailable(f, k))) }
 }
 
 /// `fmi2GetBooleanStatus`: fmi2Terminated → false.
@@ -843,22 +828,10 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: 
 /// FMI 2.0 calling contract.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut Boolean) -> Status {
-    let f = FmiFunction::GetBooleanStatus;
     // SAFETY: FMI contract.
     unsafe {
-        with_instance(c, f, |instance| {
-            let Some(out) = out_arg(value) else { return instance.null_argument(f, "value") };
-            let kind = match status_kind(instance, f, kind) {
-                Ok(k) => k,
-                Err(s) => return s,
-            };
-            match instance.get_boolean_status(kind) {
-                Ok(b) => {
-                    *out = if b { FMI2_TRUE } else { FMI2_FALSE };
-                    Status::Ok
-                }
-                Err(s) => s,
-            }
+        status_query(c, FmiFunction::GetBooleanStatus, kind, value, |i, k| {
+            i.get_boolean_status(k).map(|b| if b { FMI2_TRUE } else { FMI2_FALSE })
         })
     }
 }
@@ -871,15 +844,5 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: 
 pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: c_int, value: *mut FmiString) -> Status {
     let f = FmiFunction::GetStringStatus;
     // SAFETY: FMI contract.
-    unsafe {
-        with_instance(c, f, |instance| {
-            if out_arg(value).is_none() {
-                return instance.null_argument(f, "value");
-            }
-            match status_kind(instance, f, kind) {
-                Ok(k) => instance.status_unavailable(f, k),
-                Err(s) => s,
-            }
-        })
-    }
+    unsafe { status_query(c, f, kind, value, |i, k| Err(i.status_unavailable(f, k))) }
 }

@@ -70,41 +70,63 @@ impl fmt::Display for FmiState {
     }
 }
 
-/// The FMI 2.0 functions that take an instance (all but fmi2GetTypesPlatform, fmi2GetVersion
-/// and fmi2Instantiate).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FmiFunction {
-    SetDebugLogging,
-    FreeInstance,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFmuState,
-    SetFmuState,
-    FreeFmuState,
-    SerializedFmuStateSize,
-    SerializeFmuState,
-    DeSerializeFmuState,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
+/// Declares [`FmiFunction`], its list [`FmiFunction::ALL`] and [`FmiFunction::name`] from one
+/// table, so the three cannot drift apart.
+macro_rules! fmi_functions {
+    ($($variant:ident => $c_name:literal,)*) => {
+        /// The FMI 2.0 functions that take an instance (all but fmi2GetTypesPlatform,
+        /// fmi2GetVersion and fmi2Instantiate).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum FmiFunction {
+            $($variant,)*
+        }
+
+        impl FmiFunction {
+            /// Every function, for tests.
+            pub const ALL: &'static [FmiFunction] = &[$(FmiFunction::$variant,)*];
+
+            /// The C name (`fmi2DoStep`, …).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(FmiFunction::$variant => $c_name,)*
+                }
+            }
+        }
+    };
+}
+
+fmi_functions! {
+    SetDebugLogging => "fmi2SetDebugLogging",
+    FreeInstance => "fmi2FreeInstance",
+    SetupExperiment => "fmi2SetupExperiment",
+    EnterInitializationMode => "fmi2EnterInitializationMode",
+    ExitInitializationMode => "fmi2ExitInitializationMode",
+    Terminate => "fmi2Terminate",
+    Reset => "fmi2Reset",
+    GetReal => "fmi2GetReal",
+    GetInteger => "fmi2GetInteger",
+    GetBoolean => "fmi2GetBoolean",
+    GetString => "fmi2GetString",
+    SetReal => "fmi2SetReal",
+    SetInteger => "fmi2SetInteger",
+    SetBoolean => "fmi2SetBoolean",
+    SetString => "fmi2SetString",
+    GetFmuState => "fmi2GetFMUstate",
+    SetFmuState => "fmi2SetFMUstate",
+    FreeFmuState => "fmi2FreeFMUstate",
+    SerializedFmuStateSize => "fmi2SerializedFMUstateSize",
+    SerializeFmuState => "fmi2SerializeFMUstate",
+    DeSerializeFmuState => "fmi2DeSerializeFMUstate",
+    GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
+    SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
+    GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
+    DoStep => "fmi2DoStep",
+    CancelStep => "fmi2CancelStep",
+    GetStatus => "fmi2GetStatus",
+    GetRealStatus => "fmi2GetRealStatus",
+    GetIntegerStatus => "fmi2GetIntegerStatus",
+    GetBooleanStatus => "fmi2GetBooleanStatus",
+    GetStringStatus => "fmi2GetStringStatus",
 }
 
 // Sets of states as bit masks.
@@ -123,82 +145,6 @@ const READABLE: u8 = INIT | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
 const SETTABLE: u8 = INSTANTIATED | INIT | STEP_COMPLETE;
 
 impl FmiFunction {
-    /// Every function, for tests.
-    pub const ALL: [FmiFunction; 31] = {
-        use FmiFunction::*;
-        [
-            SetDebugLogging,
-            FreeInstance,
-            SetupExperiment,
-            EnterInitializationMode,
-            ExitInitializationMode,
-            Terminate,
-            Reset,
-            GetReal,
-            GetInteger,
-            GetBoolean,
-            GetString,
-            SetReal,
-            SetInteger,
-            SetBoolean,
-            SetString,
-            GetFmuState,
-            SetFmuState,
-            FreeFmuState,
-            SerializedFmuStateSize,
-            SerializeFmuState,
-            DeSerializeFmuState,
-            GetDirectionalDerivative,
-            SetRealInputDerivatives,
-            GetRealOutputDerivatives,
-            DoStep,
-            CancelStep,
-            GetStatus,
-            GetRealStatus,
-            GetIntegerStatus,
-            GetBooleanStatus,
-            GetStringStatus,
-        ]
-    };
-
-    /// The C name (`fmi2DoStep`, …).
-    pub fn name(self) -> &'static str {
-        use FmiFunction::*;
-        match self {
-            SetDebugLogging => "fmi2SetDebugLogging",
-            FreeInstance => "fmi2FreeInstance",
-            SetupExperiment => "fmi2SetupExperiment",
-            EnterInitializationMode => "fmi2EnterInitializationMode",
-            ExitInitializationMode => "fmi2ExitInitializationMode",
-            Terminate => "fmi2Terminate",
-            Reset => "fmi2Reset",
-            GetReal => "fmi2GetReal",
-            GetInteger => "fmi2GetInteger",
-            GetBoolean => "fmi2GetBoolean",
-            GetString => "fmi2GetString",
-            SetReal => "fmi2SetReal",
-            SetInteger => "fmi2SetInteger",
-            SetBoolean => "fmi2SetBoolean",
-            SetString => "fmi2SetString",
-            GetFmuState => "fmi2GetFMUstate",
-            SetFmuState => "fmi2SetFMUstate",
-            FreeFmuState => "fmi2FreeFMUstate",
-            SerializedFmuStateSize => "fmi2SerializedFMUstateSize",
-            SerializeFmuState => "fmi2SerializeFMUstate",
-            DeSerializeFmuState => "fmi2DeSerializeFMUstate",
-            GetDirectionalDerivative => "fmi2GetDirectionalDerivative",
-            SetRealInputDerivatives => "fmi2SetRealInputDerivatives",
-            GetRealOutputDerivatives => "fmi2GetRealOutputDerivatives",
-            DoStep => "fmi2DoStep",
-            CancelStep => "fmi2CancelStep",
-            GetStatus => "fmi2GetStatus",
-            GetRealStatus => "fmi2GetRealStatus",
-            GetIntegerStatus => "fmi2GetIntegerStatus",
-            GetBooleanStatus => "fmi2GetBooleanStatus",
-            GetStringStatus => "fmi2GetStringStatus",
-        }
-    }
-
     /// The states in which the function may be called (the §4.2.4 table).
     const fn allowed_states(self) -> u8 {
         use FmiFunction::*;
@@ -255,7 +201,7 @@ mod tests {
 
     #[test]
     fn only_free_instance_after_fatal() {
-        for f in FmiFunction::ALL {
+        for &f in FmiFunction::ALL {
             assert_eq!(f.is_allowed_in(FmiState::Fatal), f == FmiFunction::FreeInstance, "{}", f.name());
         }
     }

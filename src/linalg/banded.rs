@@ -91,26 +91,6 @@ impl SymmetricBandedCholesky {
         }
     }
 
-    /// A X for an n×k matrix X.
-    pub fn multiply(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
-        let b = self.bandwidth;
-        let mut out = DMatrix::zeros(self.n, x.ncols());
-        for c in 0..x.ncols() {
-            for i in 0..self.n {
-                let mut s = 0.0;
-                for j in i.saturating_sub(b)..=i {
-                    let a = self.matrix[self.idx(i, j)];
-                    s += a * x[(j, c)];
-                    if j != i {
-                        out[(j, c)] += a * x[(i, c)];
-                    }
-                }
-                out[(i, c)] += s;
-            }
-        }
-        out
-    }
-
     /// X Aᵀ (= (A Xᵀ)ᵀ, A symmetric) for a 3×n matrix X whose columns are the 3 components of
     /// one DOF: the mass times the state in the solver's layout, without transposing it. Each
     /// band entry is applied to two contiguous 3-vectors.
@@ -168,7 +148,11 @@ mod tests {
         }
         let m = SymmetricBandedCholesky::from_entries(n, &entries).expect("positive definite");
         let x = DMatrix::from_fn(3, n, |c, a| ((3 * a + c) as f64 * 0.37).sin());
-        let expected = m.multiply(&x.transpose()).transpose();
+        let mut dense = DMatrix::zeros(n, n);
+        for &(i, j, v) in &entries {
+            dense[(i, j)] += v;
+        }
+        let expected = &x * &dense;
         let got = m.multiply_components(&x);
         assert!((got - &expected).norm() <= 1e-14 * expected.norm());
     }
@@ -190,7 +174,7 @@ mod tests {
         let chol = SymmetricBandedCholesky::from_entries(n, &entries).unwrap();
         assert_eq!(chol.bandwidth(), 3);
         let x = DMatrix::from_fn(n, 3, |i, j| (i as f64 * 0.7 - j as f64).sin());
-        let ax = chol.multiply(&x);
+        let ax = chol.multiply_components(&x.transpose()).transpose();
         let mut dense = DMatrix::zeros(n, n);
         for &(i, j, v) in &entries {
             dense[(i, j)] += v;
