@@ -180,13 +180,16 @@ pub struct SolverParameters {
     /// Spectral radius at infinite frequency of the generalized-α integrator, 0…1.
     pub rho_infinity: f64,
     /// Tolerance of the implicit integrator's Newton iterations on |residual| / (m g)
-    /// (`solver.newtonTolerance`, default 1e-6; the static solve always uses 1e-10).
+    /// (`solver.newtonTolerance`, default 1e-5; the static solve always uses 1e-10). Every
+    /// step takes at least one Newton correction (`integrator::implicit::step`).
     /// Measured on the 4 s lateral scene (1×3×2, examples/newton_tolerance.rs) against a run
-    /// at 1e-10: RMS force error 0.006 % at 1e-6, 0.08 % at 1e-5, 0.27 % at 1e-4, for 2085,
-    /// 1648 and 1262 Newton iterations. Looser than 1e-6 fails two requirements: at 1e-5 the
-    /// total energy of the liquid at rest grows (+0.02 J in 60 s, tests/test_stress.py), at
-    /// 1e-4 the force is noisy by ~4e-4 of the liquid's weight in slow manoeuvres
-    /// (tests/test_axle_load.py: the bogie loads must sum to the weight within 1e-4).
+    /// at 1e-10: RMS force error 0.017 % at 1e-6, 0.24 % at 1e-5, 0.63 % at 3e-5, for 2004,
+    /// 1616 and 1460 Newton iterations (the scene's discretization error against a converged
+    /// run is 13 %, docs/performance.md). Looser than 1e-5 fails a requirement: at 1e-4 the
+    /// force is noisy by ~4e-4 of the liquid's weight in slow manoeuvres
+    /// (tests/test_axle_load.py: the bogie loads must sum to the weight within 1e-4). Before
+    /// the one correction was required, 1e-5 let the energy of a liquid at rest creep up
+    /// (+0.02 J in 60 s; now −9e-11 J, tests/test_stress.py).
     pub newton_tolerance: f64,
     /// Safety factor applied to the estimated explicit stability limit, (0, 1].
     pub explicit_safety: f64,
@@ -242,7 +245,7 @@ impl Default for SimulationConfig {
                 quadrature: 4,
                 volumetric_rule: VolumetricRule::Full,
                 rho_infinity: 0.8,
-                newton_tolerance: 1.0e-6,
+                newton_tolerance: 1.0e-5,
                 explicit_safety: 0.8,
                 jacobian_reuse: true,
                 viscous_threshold: VISCOUS_DAMPING_THRESHOLD,

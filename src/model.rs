@@ -12,6 +12,7 @@
 
 use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::brick::{mass_integrals, BrickElement};
+use crate::element::batched_mesh::MeshForceKernel;
 use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
 use crate::element::iteration::{iteration_matrix as element_iteration_matrix, IterationWorkspace};
 use crate::element::quadrature::gauss_legendre_01;
@@ -90,6 +91,9 @@ pub struct Model {
     pub mesh: LiquidMesh,
     pub elements: Vec<BrickElement>,
     pub material: FluidMaterial,
+    /// The all-elements force kernel of the Full rule (`element::batched_mesh`); None for the
+    /// other rules, whose forces come element by element from `fluid::internal_forces`.
+    pub force_kernel: Option<MeshForceKernel>,
     /// Contact sample points, grouped by element.
     pub samples: Vec<ContactSample>,
     /// The range of `samples` on each element.
@@ -157,11 +161,14 @@ impl Model {
             include_viscous: config.liquid.viscosity > 0.0
                 && config.viscous_damping_estimate() >= config.solver.viscous_threshold,
         };
+        let force_kernel = (material.rule == VolumetricRule::Full)
+            .then(|| MeshForceKernel::new(&elements, config.solver.quadrature));
         Ok(Model {
             profile: Profile::default(),
             mesh,
             elements,
             material,
+            force_kernel,
             samples,
             element_samples,
             shape: TankShape {
@@ -268,21 +275,26 @@ impl Model {
         let frame = WallFrame::new(tank);
         let mut walls: Vec<Penetration> = Vec::with_capacity(2);
         let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
-        for (e, brick) in self.elements.iter().enumerate() {
-            let start = Instant::now();
-            let ex = self.gather(e, x);
-            let ev = self.gather(e, v);
-            let f = internal_forces(brick, &self.material, &ex, &ev);
+        let start = Instant::now();
+        let ex: Vec<ElementCoordinates> = (0..self.elements.len()).map(|e| self.gather(e, x)).collect();
+        let ev: Vec<ElementCoordinates> = (0..self.elements.len()).map(|e| self.gather(e, v)).collect();
+        let internal = match &self.force_kernel {
+            Some(kernel) => kernel.internal_forces(&self.elements, &self.material, &ex, &ev),
+            None => (0..self.elements.len()).map(|e| internal_forces(&self.elements[e], &self.material, &ex[e], &ev[e])).collect(),
+        };
+        Profile::add(&self.profile.element_forces, start);
+        for f in &internal {
             eval.penalty_energy += f.energy;
             eval.volume += f.volume;
             eval.min_jacobian = eval.min_jacobian.min(f.min_jacobian);
+        }
+        let start = Instant::now();
+        for (e, f) in internal.into_iter().enumerate() {
             // the element's share of Q: −internal + Σ over its contact samples of f sᵀ,
             // scattered once
             let mut q_el = -f.force;
-            Profile::add(&self.profile.element_forces, start);
-            let start = Instant::now();
             for s in &self.samples[self.element_samples[e].clone()] {
-                let (r, rdot) = sample_point(&ex, &ev, s);
+                let (r, rdot) = sample_point(&ex[e], &ev[e], s);
                 self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, false, &mut walls, &mut contacts);
                 for c in &contacts {
                     eval.max_penetration = eval.max_penetration.max(c.depth);
@@ -296,8 +308,8 @@ impl Model {
                 }
             }
             self.scatter_add(e, &q_el, &mut eval.total);
-            Profile::add(&self.profile.contact, start);
         }
+        Profile::add(&self.profile.contact, start);
         eval
     }
 

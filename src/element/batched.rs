@@ -21,6 +21,36 @@ use nalgebra::{DMatrixView, DMatrixViewMut, Matrix3};
 /// Most quadrature points (4 × 4 × 4).
 const MAX_POINTS: usize = 64;
 
+/// The stress of the Full rule at one point.
+pub struct PointStress {
+    /// First Piola stress P: penalty p cof F, viscous, shear stabilization [Pa].
+    pub piola: Matrix3<f64>,
+    /// Stored energy density ½k(J − 1)² + W_shear [J/m³].
+    pub energy_density: f64,
+    /// J = det F.
+    pub j: f64,
+}
+
+/// P at a point from F and Ḟ (the terms of `fluid`, Full rule: every term at the point).
+#[inline]
+pub fn point_stress(mat: &FluidMaterial, f: &Matrix3<f64>, fdot: &Matrix3<f64>) -> PointStress {
+    let (k, c) = (mat.bulk_modulus, mat.bulk_viscosity);
+    let cof = cofactor(f);
+    let j = f.column(0).dot(&cof.column(0));
+    let jdot = cof.component_mul(fdot).sum();
+    let mut piola = (k * (j - 1.0) + c * jdot) * cof;
+    let mut energy_density = 0.5 * k * (j - 1.0).powi(2);
+    if mat.include_viscous {
+        piola += viscous_piola(mat.viscosity, &PointKinematics { f: *f, fdot: *fdot, cof, j, jdot });
+    }
+    if mat.shear_modulus > 0.0 {
+        let (p_shear, w) = shear_piola(mat.shear_modulus, f);
+        piola += p_shear;
+        energy_density += w;
+    }
+    PointStress { piola, energy_density, j }
+}
+
 /// Internal force for the Full rule (every term at every main point).
 pub fn internal_forces_full(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates, edot: &ElementCoordinates) -> ElementForces {
     let nq = el.points.len();
@@ -45,31 +75,19 @@ pub fn internal_forces_full(el: &BrickElement, mat: &FluidMaterial, e: &ElementC
         let mut c = DMatrixViewMut::from_slice(&mut ff[..6 * rows], rows, 6);
         c.gemm(1.0, &gs_t, &b, 0.0);
     }
-    let (k, c) = (mat.bulk_modulus, mat.bulk_viscosity);
     // w P_qᵀ stacked (3n_q × 3), padded to six columns (see above)
     let mut stress = [0.0; 6 * 3 * MAX_POINTS];
     let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
     for (q, p) in el.points.iter().enumerate() {
         let f = Matrix3::from_fn(|i, a| ff[3 * q + a + rows * i]);
         let fdot = Matrix3::from_fn(|i, a| ff[3 * q + a + rows * (3 + i)]);
-        let cof = cofactor(&f);
-        let j = f.column(0).dot(&cof.column(0));
-        let jdot = cof.component_mul(&fdot).sum();
-        volume += p.weight * j;
-        min_j = min_j.min(j);
-        let mut piola = (k * (j - 1.0) + c * jdot) * cof;
-        energy += 0.5 * k * (j - 1.0).powi(2) * p.weight;
-        if mat.include_viscous {
-            piola += viscous_piola(mat.viscosity, &PointKinematics { f, fdot, cof, j, jdot });
-        }
-        if mat.shear_modulus > 0.0 {
-            let (p_shear, w) = shear_piola(mat.shear_modulus, &f);
-            piola += p_shear;
-            energy += w * p.weight;
-        }
+        let s = point_stress(mat, &f, &fdot);
+        volume += p.weight * s.j;
+        min_j = min_j.min(s.j);
+        energy += p.weight * s.energy_density;
         for i in 0..3 {
             for a in 0..3 {
-                stress[3 * q + a + rows * i] = p.weight * piola[(i, a)];
+                stress[3 * q + a + rows * i] = p.weight * s.piola[(i, a)];
             }
         }
     }

@@ -18,6 +18,10 @@ pub struct QuadraturePoint {
     pub weight: f64,
     /// ∇_X s: derivatives of the shape functions w.r.t. the reference position (32×3) [1/m].
     pub gradient: ShapeGradients,
+    /// T = diag(1/a, 1/b, 1/c) J_0⁻¹ [1/m]: with the parent-domain gradients Φ = ∂φ/∂ξ of the
+    /// unit box and the vector scales c_a (1, a, b, c per node), ∇_X s = diag(c) Φ T (the
+    /// shape functions are c_a φ_a(ξ), shape.rs). Used by `batched_mesh`.
+    pub parent_map: Matrix3<f64>,
 }
 
 /// The reference geometry of one brick and the quadrature data of its fluid forces.
@@ -63,6 +67,17 @@ pub fn reference_gradient(
     (det, values, grad)
 }
 
+/// T = diag(1/a, 1/b, 1/c) J_0⁻¹ at natural coordinates (zero where J_0 is singular; such an
+/// element is rejected by `BrickElement::new`).
+fn parent_map(reference: &ElementCoordinates, size: [f64; 3], xi: [f64; 3]) -> Matrix3<f64> {
+    let mut values = [0.0; SHAPE_FUNCTIONS];
+    let mut grad_x = ShapeGradients::zeros();
+    shape_functions(xi, size, &mut values, &mut grad_x);
+    let j0: Matrix3<f64> = reference * grad_x;
+    let inv = j0.try_inverse().unwrap_or_else(Matrix3::zeros);
+    Matrix3::from_fn(|alpha, beta| inv[(alpha, beta)] / size[alpha])
+}
+
 impl BrickElement {
     /// Builds the quadrature data (n×n×n main rule, plus 2×2×2 points when `with_reduced`).
     /// Fails if det J_0 ≤ 0 at any quadrature point.
@@ -82,7 +97,7 @@ impl BrickElement {
                     if !(det > 0.0) {
                         return Err(DegenerateElement { natural_coordinates: xi, det_j0: det });
                     }
-                    Ok(QuadraturePoint { weight: w * det * box_volume, gradient })
+                    Ok(QuadraturePoint { weight: w * det * box_volume, gradient, parent_map: parent_map(reference, size, xi) })
                 })
                 .collect()
         };

@@ -259,3 +259,34 @@ fn batched_forces_equal_the_point_loop() {
         }
     }
 }
+
+#[test]
+fn mesh_kernel_equals_the_point_loop_for_every_element() {
+    use super::batched_mesh::MeshForceKernel;
+    use super::fluid::internal_forces_loop;
+    for q in [2, 3, 4] {
+        // elements of different sizes and curved references, each with its own state
+        let mut rng = Lcg(11 + q as u64);
+        let sizes = [[1.2, 0.8, 0.6], [0.5, 1.7, 0.9], [2.0, 0.4, 1.1]];
+        let refs: Vec<ElementCoordinates> = sizes.iter().map(|&sz| straight_box(sz) + rng.matrix(0.04)).collect();
+        let elements: Vec<BrickElement> =
+            sizes.iter().zip(&refs).map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, q, false).expect("valid")).collect();
+        let e: Vec<ElementCoordinates> = refs.iter().map(|e0| e0 + rng.matrix(0.05)).collect();
+        let edot: Vec<ElementCoordinates> = refs.iter().map(|_| rng.matrix(0.3)).collect();
+        let kernel = MeshForceKernel::new(&elements, q);
+        for mat in [material(VolumetricRule::Full, 1e-3, 2e6, 3e4), with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3)] {
+            // one element alone (the padded product) and all three together
+            for n in [1, 3] {
+                let fast = kernel.internal_forces(&elements[..n], &mat, &e[..n], &edot[..n]);
+                for k in 0..n {
+                    let slow = internal_forces_loop(&elements[k], &mat, &e[k], &edot[k]);
+                    let d = rel_diff(fast[k].force.as_slice(), slow.force.as_slice());
+                    assert!(d < 1e-12, "q {q} element {k} of {n}: force differs by {d:e}");
+                    assert!((fast[k].energy - slow.energy).abs() <= 1e-12 * slow.energy.abs());
+                    assert!((fast[k].volume - slow.volume).abs() <= 1e-12 * slow.volume);
+                    assert!((fast[k].min_jacobian - slow.min_jacobian).abs() <= 1e-12);
+                }
+            }
+        }
+    }
+}

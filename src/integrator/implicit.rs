@@ -193,7 +193,11 @@ pub fn step(
             return Err(StepFailure::NonFinite { time: time_end });
         }
         stats.iterations = it + 1;
-        if norm <= tolerance * scale {
+        // converged, after at least one correction: accepting the predictor itself whenever
+        // its residual is below the tolerance lets the error of every step at rest have the
+        // same sign, and the energy of a resting liquid creeps up (tolerance 1e-5, 60 s at
+        // rest: +0.02 J; with the correction: −9e-11 J, examples/probe.rs)
+        if norm <= tolerance * scale && it > 0 {
             *x = x_new;
             *v = v_new;
             *accel = a_new;
