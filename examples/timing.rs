@@ -6,6 +6,7 @@ use tankslosh::config::*;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::TankKinematics;
 use tankslosh::*;
+use nalgebra::DMatrix;
 fn arg<T: std::str::FromStr>(i: usize, d: T) -> T { std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d) }
 fn main() {
     let mut c = SimulationConfig::default();
@@ -13,7 +14,9 @@ fn main() {
     let t = Instant::now();
     let sim = Simulation::new(c.clone(), 0.0, &TankInput::default()).unwrap();
     println!("initialization (static solve) {:.3} s, {} iterations", t.elapsed().as_secs_f64(), sim.outputs().newton_iterations);
+    let t = Instant::now();
     let model = Model::new(&c).unwrap();
+    println!("model construction {:.3} s", t.elapsed().as_secs_f64());
     let (x, v) = sim.coordinates();
     let tank = TankKinematics::at_rest(&[0.0; 6]);
     let t = Instant::now();
@@ -26,6 +29,9 @@ fn main() {
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 0.9, 2.7e-5, 5.4e-3, false)); }
     println!("iteration matrix (matrix products, as a Jacobian refresh forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 1e4, 1.0, 0.0, true)); }
+    println!("iteration matrix with the shear stiffness (as the static solve forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
     let (k, _) = model.tangent(x, v, &tank);
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(k.clone().lu()); }
@@ -33,8 +39,12 @@ fn main() {
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseLu::new(k.clone())); }
     let tb = t.elapsed().as_secs_f64() / 10.0;
+    let ks = 0.5 * (&k + k.transpose()) + DMatrix::<f64>::identity(k.nrows(), k.nrows()) * 1e3 * k.diagonal().abs().max();
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::new(ks.clone())); }
+    let tc = t.elapsed().as_secs_f64() / 10.0;
     println!("contact samples {}", model.samples.len());
-    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3);
+    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms cholesky (blocked) {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3, tc * 1e3);
     // a 4 s lateral run; the counters are reset first so that the split is that of the run
     // (the static solve of Simulation::new is excluded, as it is from the wall time)
     let mut sim = sim;

@@ -796,7 +796,14 @@ fn divergence_is_discarded_and_the_master_can_restore_and_retry() {
     fmu.clear_log();
     let status = fmu.do_step(t1, h);
     assert_eq!(status, Status::Discard, "{:?}", fmu.messages());
-    fmu.assert_logged(&["fmi2DoStep", "discarded", "Newton iteration failed", "the last good state is kept"]);
+    // the divergence shows as a failed Newton iteration or as a non-finite state, depending
+    // on the iteration matrix's factorization; either way the step is discarded with its cause
+    let causes = ["Newton iteration failed", "the liquid state became non-finite"];
+    assert!(
+        causes.iter().any(|c| fmu.logged_all(&["fmi2DoStep", "discarded", c, "the last good state is kept"])),
+        "no discard message with a cause in {:#?}",
+        fmu.messages()
+    );
     assert!(fmu.log.lock().unwrap().iter().any(|r| r.status == Status::Discard.code()), "logged as fmi2Discard");
     assert_eq!(fmu.last_successful_time(), t1, "fmi2LastSuccessfulTime is the start of the failed step");
     let mut terminated = FMI2_TRUE;

@@ -23,7 +23,7 @@
 use super::StepFailure;
 use crate::model::{ForceEvaluation, Model};
 use crate::tank::motion::TankKinematics;
-use crate::linalg::DenseLu;
+use crate::linalg::Factorization;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -80,7 +80,7 @@ impl JacobianAnchor {
 /// The factorized iteration matrix and its anchor.
 #[derive(Default)]
 pub struct JacobianCache {
-    lu: Option<DenseLu>,
+    lu: Option<Factorization>,
     /// Serializable description of the matrix in `lu` (or of the one to rebuild).
     pub anchor: Option<JacobianAnchor>,
 }
@@ -126,13 +126,13 @@ fn iteration_matrix(
     x: &DMatrix<f64>,
     v: &DMatrix<f64>,
     tank: &TankKinematics,
-) -> Option<DenseLu> {
+) -> Option<Factorization> {
     let c_m = 1.0 - ga.alpha_m;
     let c_k = (1.0 - ga.alpha_f) * ga.beta * h * h;
     let c_c = (1.0 - ga.alpha_f) * ga.gamma * h;
     let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c, false);
     let start = std::time::Instant::now();
-    let lu = DenseLu::new(jac);
+    let lu = Factorization::new(jac);
     crate::model::Profile::add(&model.profile.factorization, start);
     lu
 }

@@ -12,7 +12,7 @@
 
 use crate::model::Model;
 use crate::tank::motion::TankKinematics;
-use crate::linalg::DenseLu;
+use crate::linalg::Factorization;
 use nalgebra::DMatrix;
 
 /// Outcome of the static solve.
@@ -48,7 +48,7 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
         // stabilization, which the lean dynamic iteration matrix leaves out (fine for
         // dynamics, where M/(βh²) dominates, but singular here)
         let k = model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, true);
-        let Some(lu) = DenseLu::new(k) else {
+        let Some(lu) = Factorization::new(k) else {
             tau *= 0.25;
             continue;
         };

@@ -91,8 +91,11 @@ fn factorize(n: usize, a: &mut [f64], pivots: &mut [usize]) -> Option<()> {
                 return None;
             }
             pivots[j] = p;
+            // the swap within the panel now; the other columns take the panel's swaps
+            // together once it is done (LAPACK's dlaswp: each column is then walked
+            // contiguously instead of each swap striding across all n columns)
             if p != j {
-                for c in 0..n {
+                for c in k0..k1 {
                     a.swap(at(j, c), at(p, c));
                 }
             }
@@ -108,6 +111,12 @@ fn factorize(n: usize, a: &mut [f64], pivots: &mut [usize]) -> Option<()> {
                         a[at(i, c)] -= a[at(i, j)] * u;
                     }
                 }
+            }
+        }
+        for c in (0..k0).chain(k1..n) {
+            let col = &mut a[c * n..(c + 1) * n];
+            for j in k0..k1 {
+                col.swap(j, pivots[j]);
             }
         }
         if k1 < n {

@@ -1,17 +1,83 @@
 //! Linear algebra the solver needs beyond nalgebra:
 //! - [`SymmetricBandedCholesky`]: the scalar mass matrix M̄, factorized once;
+//! - [`DenseCholesky`]: the symmetric iteration matrices (implicit steps, static solve), a
+//!   blocked Cholesky with the trailing updates as matrix products;
 //! - [`DenseLu`]: the implicit integrator's iteration matrix, a blocked LU whose trailing
 //!   updates are matrix products (matrixmultiply's SIMD kernels, chosen at run time);
 //! - [`gemm_a_bt`]: C = βC + α A Bᵀ on column-major slices, the product the element
 //!   iteration matrices use.
 
 mod banded;
+mod cholesky;
 mod lu;
 
 pub use banded::SymmetricBandedCholesky;
+pub use cholesky::DenseCholesky;
 pub use lu::DenseLu;
 
-use nalgebra::{DMatrixView, DMatrixViewMut};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+
+/// Largest relative asymmetry ‖A − Aᵀ‖_F / ‖A‖_F for which [`Factorization`] factorizes the
+/// symmetric part instead of A. The implicit iteration matrix is symmetric but for the
+/// penalty damping's c_K c G Ġᵀ term (and contact damping or friction, off by default):
+/// 1.2e-3 in the lateral scene at t = 2.5 s; the static solve's matrix is symmetric.
+pub const SYMMETRY_TOLERANCE: f64 = 1e-2;
+
+/// A factorized iteration matrix for the Newton iterations: the Cholesky factor of the
+/// symmetric part ½(A + Aᵀ) when A is symmetric to within [`SYMMETRY_TOLERANCE`] and that
+/// part is positive definite (half the work of an LU, `cholesky`), else the LU of A. A
+/// Newton matrix only has to be close to the Jacobian: the symmetric part of a nearly
+/// symmetric one contracts as well (4 s lateral scene: see examples/timing.rs), and the
+/// secant updates of `integrator::implicit` correct for the rest.
+#[derive(Clone, Debug)]
+pub enum Factorization {
+    Cholesky(DenseCholesky),
+    Lu(DenseLu),
+}
+
+impl Factorization {
+    /// Factorizes A (see the type); None if A is singular.
+    pub fn new(mut a: DMatrix<f64>) -> Option<Self> {
+        let n = a.nrows();
+        assert_eq!(n, a.ncols(), "Factorization: square matrix expected");
+        let (mut asym, mut total) = (0.0, 0.0);
+        for j in 0..n {
+            for i in 0..n {
+                let x = a[(i, j)];
+                total += x * x;
+                if i > j {
+                    asym += 2.0 * (x - a[(j, i)]).powi(2);
+                }
+            }
+        }
+        if asym <= SYMMETRY_TOLERANCE * SYMMETRY_TOLERANCE * total {
+            let full = a.clone();
+            for j in 0..n {
+                for i in j + 1..n {
+                    a[(i, j)] = 0.5 * (a[(i, j)] + a[(j, i)]);
+                }
+            }
+            if let Some(c) = DenseCholesky::new(a) {
+                return Some(Factorization::Cholesky(c));
+            }
+            return DenseLu::new(full).map(Factorization::Lu);
+        }
+        DenseLu::new(a).map(Factorization::Lu)
+    }
+
+    /// Solves A x = b in place (with the symmetric part for a Cholesky factor).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        match self {
+            Factorization::Cholesky(c) => c.solve_in_place(b),
+            Factorization::Lu(lu) => lu.solve_in_place(b),
+        }
+    }
+
+    /// Whether the symmetric part was factorized.
+    pub fn is_cholesky(&self) -> bool {
+        matches!(self, Factorization::Cholesky(_))
+    }
+}
 
 /// C (m×n) = β C + α A Bᵀ for column-major A (m×k), B (n×k), C (m×n), all contiguous.
 /// Bᵀ is a strided view of B (no copy); nalgebra hands views of dynamic size to
@@ -23,4 +89,44 @@ pub fn gemm_a_bt(m: usize, k: usize, n: usize, alpha: f64, a: &[f64], b: &[f64],
     let bt = DMatrixView::from_slice_with_strides(&b[..n * k], k, n, n, 1);
     let mut cv = DMatrixViewMut::from_slice(&mut c[..m * n], m, n);
     cv.gemm(alpha, &av, &bt, beta);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn solves(f: &Factorization, a: &DMatrix<f64>) -> f64 {
+        let n = a.nrows();
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+        let mut b = (a * nalgebra::DVector::from_column_slice(&x)).as_slice().to_vec();
+        f.solve_in_place(&mut b);
+        b.iter().zip(&x).map(|(s, t)| (s - t).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn symmetric_definite_matrices_take_cholesky_others_lu() {
+        let n = 50;
+        let b = DMatrix::from_fn(n, n, |i, j| ((i * 5 + j * 11) as f64 * 0.23).cos());
+        let spd = &b * b.transpose() + DMatrix::identity(n, n);
+        let f = Factorization::new(spd.clone()).expect("regular");
+        assert!(f.is_cholesky());
+        assert!(solves(&f, &spd) < 1e-9);
+        // clearly asymmetric: LU of the matrix itself, exact solves
+        let asym = &spd + &b * 0.5;
+        let f = Factorization::new(asym.clone()).expect("regular");
+        assert!(!f.is_cholesky());
+        assert!(solves(&f, &asym) < 1e-9);
+        // symmetric but indefinite: the Cholesky fails, the LU takes over
+        let mut indefinite = spd.clone();
+        indefinite[(7, 7)] = -1e4;
+        let f = Factorization::new(indefinite.clone()).expect("regular");
+        assert!(!f.is_cholesky());
+        assert!(solves(&f, &indefinite) < 1e-9);
+        // nearly symmetric (below the tolerance): the symmetric part, an approximate solve
+        let mut nearly = spd.clone();
+        nearly[(3, 4)] *= 1.0 + 1e-4;
+        let f = Factorization::new(nearly.clone()).expect("regular");
+        assert!(f.is_cholesky());
+        assert!(Factorization::new(DMatrix::zeros(4, 4)).is_none(), "singular");
+    }
 }

@@ -1,0 +1,180 @@
+//! Dense Cholesky factorization A = L Lᵀ of a symmetric positive definite matrix, blocked
+//! (right-looking, LAPACK's dpotrf scheme, lower triangle): each panel of `BLOCK` columns is
+//! factorized column by column over all rows below the diagonal, and the trailing lower
+//! triangle takes A₂₂ −= L₂₁ L₂₁ᵀ one block column at a time as matrix products
+//! (matrixmultiply's SIMD kernels), so that only the lower half is updated. No pivoting and
+//! half the multiply-adds of the LU (n³/3 against 2n³/3): measured on the default iteration
+//! matrix (288×288) in examples/timing.rs.
+//!
+//! Only the lower triangle of the input is read: the caller passes a symmetric matrix (or
+//! decides which symmetric part to factorize, see `integrator::implicit`).
+
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+
+/// Columns per panel.
+const BLOCK: usize = 32;
+
+/// The factor L of A = L Lᵀ: L in the lower triangle of a column-major n×n array, Lᵀ in
+/// its upper triangle.
+#[derive(Clone, Debug)]
+pub struct DenseCholesky {
+    n: usize,
+    l: Vec<f64>,
+}
+
+impl DenseCholesky {
+    /// Factorizes the symmetric matrix whose lower triangle `a` holds; None unless it is
+    /// positive definite (a pivot ≤ 0, or not finite).
+    pub fn new(a: DMatrix<f64>) -> Option<Self> {
+        assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
+        let n = a.nrows();
+        let mut l: Vec<f64> = a.as_slice().to_vec();
+        factorize(n, &mut l)?;
+        // the upper triangle takes Lᵀ, so that both solves walk columns contiguously
+        for j in 0..n {
+            for i in j + 1..n {
+                l[j + i * n] = l[i + j * n];
+            }
+        }
+        Some(DenseCholesky { n, l })
+    }
+
+    /// Dimension.
+    pub fn dimension(&self) -> usize {
+        self.n
+    }
+
+    /// Solves A x = b in place (L y = b, then Lᵀ x = y).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let (n, l) = (self.n, &self.l);
+        assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
+        // L y = b, column-oriented
+        for j in 0..n {
+            let col = &l[j * n..(j + 1) * n];
+            b[j] /= col[j];
+            let y = b[j];
+            if y != 0.0 {
+                for (bi, li) in b[j + 1..].iter_mut().zip(&col[j + 1..]) {
+                    *bi -= li * y;
+                }
+            }
+        }
+        // Lᵀ x = y, column-oriented on the upper triangle (which holds Lᵀ)
+        for j in (0..n).rev() {
+            let col = &l[j * n..(j + 1) * n];
+            b[j] /= col[j];
+            let x = b[j];
+            if x != 0.0 {
+                for (bi, ui) in b[..j].iter_mut().zip(&col[..j]) {
+                    *bi -= ui * x;
+                }
+            }
+        }
+    }
+}
+
+fn factorize(n: usize, a: &mut [f64]) -> Option<()> {
+    let at = |i: usize, j: usize| i + j * n;
+    let mut k0 = 0;
+    while k0 < n {
+        let kb = BLOCK.min(n - k0);
+        let k1 = k0 + kb;
+        // panel: columns k0..k1, rows j..n (the diagonal block and L₂₁ together)
+        for j in k0..k1 {
+            let d = a[at(j, j)];
+            if !(d > 0.0) || !d.is_finite() {
+                return None;
+            }
+            let d = d.sqrt();
+            a[at(j, j)] = d;
+            let inv = 1.0 / d;
+            for i in j + 1..n {
+                a[at(i, j)] *= inv;
+            }
+            for c in j + 1..k1 {
+                let lcj = a[at(c, j)];
+                if lcj != 0.0 {
+                    let (left, right) = a.split_at_mut(c * n);
+                    let src = &left[j * n + c..j * n + n];
+                    let dst = &mut right[c..n];
+                    for (x, y) in dst.iter_mut().zip(src) {
+                        *x -= y * lcj;
+                    }
+                }
+            }
+        }
+        // trailing lower triangle, block column by block column:
+        // A[cb.., cb..cb+w] −= L₂₁[cb.., :] L₂₁[cb..cb+w, :]ᵀ
+        if k1 < n {
+            let (left, right) = a.split_at_mut(k1 * n);
+            let mut cb = k1;
+            while cb < n {
+                let w = BLOCK.min(n - cb);
+                let m = n - cb;
+                let l_rows = DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], m, kb, 1, n);
+                let l_block_t = DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], kb, w, n, 1);
+                let start = (cb - k1) * n + cb;
+                let mut c = DMatrixViewMut::from_slice_with_strides_mut(&mut right[start..], m, w, 1, n);
+                c.gemm(-1.0, &l_rows, &l_block_t, 1.0);
+                cb += w;
+            }
+        }
+        k0 = k1;
+    }
+    Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric positive definite test matrix of size n (pseudo-random, diagonally
+    /// weighted).
+    fn spd(n: usize) -> DMatrix<f64> {
+        let b = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 13) as f64 * 0.37).sin());
+        &b * b.transpose() + DMatrix::identity(n, n) * (n as f64 * 0.1)
+    }
+
+    #[test]
+    fn factors_and_solves_around_the_block_size() {
+        for n in [1, 5, 31, 32, 33, 64, 100, 288] {
+            let a = spd(n);
+            let chol = DenseCholesky::new(a.clone()).expect("positive definite");
+            // the factor agrees with nalgebra's
+            let reference = a.clone().cholesky().expect("nalgebra: positive definite").l();
+            let l = DMatrix::from_fn(n, n, |i, j| if i >= j { chol.l[i + j * n] } else { 0.0 });
+            assert!((&l - &reference).norm() <= 1e-12 * reference.norm(), "n {n}: factor");
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
+            let b = &a * nalgebra::DVector::from_column_slice(&x);
+            let mut sol = b.as_slice().to_vec();
+            chol.solve_in_place(&mut sol);
+            let err: f64 = sol.iter().zip(&x).map(|(s, t)| (s - t).powi(2)).sum::<f64>().sqrt();
+            assert!(err <= 1e-9 * (n as f64).sqrt(), "n {n}: solve error {err:e}");
+        }
+    }
+
+    #[test]
+    fn reads_only_the_lower_triangle() {
+        let n = 70;
+        let a = spd(n);
+        let mut garbage = a.clone();
+        for j in 1..n {
+            for i in 0..j {
+                garbage[(i, j)] = 1e3 * (i + j) as f64;
+            }
+        }
+        let (c1, c2) = (DenseCholesky::new(a).unwrap(), DenseCholesky::new(garbage).unwrap());
+        let lower = |c: &DenseCholesky| (0..n).flat_map(|j| (j..n).map(move |i| (i, j))).map(|(i, j)| c.l[i + j * n]).collect::<Vec<_>>();
+        assert_eq!(lower(&c1), lower(&c2));
+    }
+
+    #[test]
+    fn indefinite_and_non_finite_matrices_are_rejected() {
+        let mut a = spd(40);
+        a[(20, 20)] = -1e3;
+        assert!(DenseCholesky::new(a).is_none());
+        let mut b = spd(40);
+        b[(35, 3)] = f64::NAN;
+        assert!(DenseCholesky::new(b).is_none());
+    }
+}
