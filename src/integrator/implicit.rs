@@ -132,7 +132,7 @@ fn iteration_matrix(
     let c_c = (1.0 - ga.alpha_f) * ga.gamma * h;
     let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c, false);
     let start = std::time::Instant::now();
-    let lu = Factorization::new(jac);
+    let lu = Factorization::new(jac, true);
     crate::model::Profile::add(&model.profile.factorization, start);
     lu
 }

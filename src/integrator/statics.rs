@@ -48,7 +48,7 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
         // stabilization, which the lean dynamic iteration matrix leaves out (fine for
         // dynamics, where M/(βh²) dominates, but singular here)
         let k = model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, true);
-        let Some(lu) = Factorization::new(k) else {
+        let Some(lu) = Factorization::new(k, false) else {
             tau *= 0.25;
             continue;
         };

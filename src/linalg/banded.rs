@@ -16,6 +16,13 @@ pub struct SymmetricBandedCholesky {
     matrix: Vec<f64>,
     /// The factor's lower band, same layout.
     factor: Vec<f64>,
+    /// The matrix's nonzero entries row by row (both triangles, compressed rows): row i holds
+    /// `values[row_start[i]..row_start[i + 1]]` in the columns `columns[..]` of the same
+    /// range. Inside the band most entries are zero (nodes that share no element), so the
+    /// products skip them without branches.
+    row_start: Vec<usize>,
+    columns: Vec<usize>,
+    values: Vec<f64>,
 }
 
 impl SymmetricBandedCholesky {
@@ -30,7 +37,19 @@ impl SymmetricBandedCholesky {
                 matrix[i * w + (j + bandwidth - i)] += v;
             }
         }
-        let mut chol = SymmetricBandedCholesky { n, bandwidth, factor: matrix.clone(), matrix };
+        let (mut row_start, mut columns, mut values) = (vec![0], Vec::new(), Vec::new());
+        for i in 0..n {
+            for j in i.saturating_sub(bandwidth)..(i + bandwidth + 1).min(n) {
+                let (r, c) = if j <= i { (i, j) } else { (j, i) };
+                let v = matrix[r * w + (c + bandwidth - r)];
+                if v != 0.0 {
+                    columns.push(j);
+                    values.push(v);
+                }
+            }
+            row_start.push(columns.len());
+        }
+        let mut chol = SymmetricBandedCholesky { n, bandwidth, factor: matrix.clone(), matrix, row_start, columns, values };
         chol.factorize().then_some(chol)
     }
 
@@ -92,31 +111,23 @@ impl SymmetricBandedCholesky {
     }
 
     /// X Aᵀ (= (A Xᵀ)ᵀ, A symmetric) for a 3×n matrix X whose columns are the 3 components of
-    /// one DOF: the mass times the state in the solver's layout, without transposing it. Each
-    /// band entry is applied to two contiguous 3-vectors.
+    /// one DOF: the mass times the state in the solver's layout, without transposing it. Row
+    /// by row over the nonzero entries only (a gather of contiguous 3-vectors).
     pub fn multiply_components(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
         assert_eq!(x.ncols(), self.n, "multiply_components: X must be 3×n");
         assert_eq!(x.nrows(), 3, "multiply_components: X must be 3×n");
-        let (b, w) = (self.bandwidth, self.bandwidth + 1);
         let xs = x.as_slice();
         let mut out = vec![0.0; 3 * self.n];
-        for i in 0..self.n {
-            let row = &self.matrix[i * w..(i + 1) * w];
-            let xi = [xs[3 * i], xs[3 * i + 1], xs[3 * i + 2]];
+        for (i, o) in out.chunks_exact_mut(3).enumerate() {
+            let range = self.row_start[i]..self.row_start[i + 1];
             let mut s = [0.0; 3];
-            for j in i.saturating_sub(b)..i {
-                let a = row[j + b - i];
-                if a != 0.0 {
-                    for c in 0..3 {
-                        s[c] += a * xs[3 * j + c];
-                        out[3 * j + c] += a * xi[c];
-                    }
-                }
+            for (&j, &a) in self.columns[range.clone()].iter().zip(&self.values[range]) {
+                let xj = &xs[3 * j..3 * j + 3];
+                s[0] += a * xj[0];
+                s[1] += a * xj[1];
+                s[2] += a * xj[2];
             }
-            let d = row[b];
-            for c in 0..3 {
-                out[3 * i + c] += s[c] + d * xi[c];
-            }
+            o.copy_from_slice(&s);
         }
         DMatrix::from_vec(3, self.n, out)
     }

@@ -20,12 +20,20 @@ const BLOCK: usize = 32;
 pub struct DenseCholesky {
     n: usize,
     l: Vec<f64>,
+    /// The same factor rounded to single precision, when the solves are to use it.
+    l_single: Option<Vec<f32>>,
 }
 
 impl DenseCholesky {
     /// Factorizes the symmetric matrix whose lower triangle `a` holds; None unless it is
     /// positive definite (a pivot ≤ 0, or not finite).
     pub fn new(a: DMatrix<f64>) -> Option<Self> {
+        Self::with_precision(a, false)
+    }
+
+    /// The same; with `single_precision_solves` the solves use the factor rounded to f32 (half
+    /// the memory traffic and twice the SIMD width; see the solve).
+    pub fn with_precision(a: DMatrix<f64>, single_precision_solves: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
         let n = a.nrows();
         let mut l: Vec<f64> = a.as_slice().to_vec();
@@ -36,7 +44,8 @@ impl DenseCholesky {
                 l[j + i * n] = l[i + j * n];
             }
         }
-        Some(DenseCholesky { n, l })
+        let l_single = single_precision_solves.then(|| l.iter().map(|&x| x as f32).collect());
+        Some(DenseCholesky { n, l, l_single })
     }
 
     /// Dimension.
@@ -44,30 +53,48 @@ impl DenseCholesky {
         self.n
     }
 
-    /// Solves A x = b in place (L y = b, then Lᵀ x = y).
+    /// Solves A x = b in place (L y = b, then Lᵀ x = y). With a single-precision factor the
+    /// solution carries a relative error of about cond(A) · 6e-8: a Newton iteration matrix
+    /// only has to approximate the Jacobian, and the residual is evaluated in double precision.
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let (n, l) = (self.n, &self.l);
-        assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
-        // L y = b, column-oriented
-        for j in 0..n {
-            let col = &l[j * n..(j + 1) * n];
-            b[j] /= col[j];
-            let y = b[j];
-            if y != 0.0 {
-                for (bi, li) in b[j + 1..].iter_mut().zip(&col[j + 1..]) {
-                    *bi -= li * y;
-                }
+        if let Some(l) = &self.l_single {
+            let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
+            triangular_solves(self.n, l, &mut x);
+            for (bi, xi) in b.iter_mut().zip(&x) {
+                *bi = *xi as f64;
+            }
+        } else {
+            triangular_solves(self.n, &self.l, b);
+        }
+    }
+}
+
+/// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`].
+fn triangular_solves<T>(n: usize, l: &[T], b: &mut [T])
+where
+    T: Copy + PartialEq + std::ops::Mul<Output = T> + std::ops::SubAssign + std::ops::DivAssign + Default,
+{
+    assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
+    let zero = T::default();
+    // L y = b, column-oriented
+    for j in 0..n {
+        let col = &l[j * n..(j + 1) * n];
+        b[j] /= col[j];
+        let y = b[j];
+        if y != zero {
+            for (bi, li) in b[j + 1..].iter_mut().zip(&col[j + 1..]) {
+                *bi -= *li * y;
             }
         }
-        // Lᵀ x = y, column-oriented on the upper triangle (which holds Lᵀ)
-        for j in (0..n).rev() {
-            let col = &l[j * n..(j + 1) * n];
-            b[j] /= col[j];
-            let x = b[j];
-            if x != 0.0 {
-                for (bi, ui) in b[..j].iter_mut().zip(&col[..j]) {
-                    *bi -= ui * x;
-                }
+    }
+    // Lᵀ x = y, column-oriented on the upper triangle (which holds Lᵀ)
+    for j in (0..n).rev() {
+        let col = &l[j * n..(j + 1) * n];
+        b[j] /= col[j];
+        let x = b[j];
+        if x != zero {
+            for (bi, ui) in b[..j].iter_mut().zip(&col[..j]) {
+                *bi -= *ui * x;
             }
         }
     }
@@ -150,6 +177,25 @@ mod tests {
             chol.solve_in_place(&mut sol);
             let err: f64 = sol.iter().zip(&x).map(|(s, t)| (s - t).powi(2)).sum::<f64>().sqrt();
             assert!(err <= 1e-9 * (n as f64).sqrt(), "n {n}: solve error {err:e}");
+        }
+    }
+
+    #[test]
+    fn single_precision_solves_are_accurate_to_the_condition_number() {
+        for n in [7, 64, 288] {
+            let a = spd(n);
+            let double = DenseCholesky::new(a.clone()).unwrap();
+            let single = DenseCholesky::with_precision(a.clone(), true).unwrap();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.9).sin() * 1e4).collect();
+            let (mut xd, mut xs) = (b.clone(), b.clone());
+            double.solve_in_place(&mut xd);
+            single.solve_in_place(&mut xs);
+            let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let diff: Vec<f64> = xd.iter().zip(&xs).map(|(d, s)| d - s).collect();
+            let eig = nalgebra::SymmetricEigen::new(a).eigenvalues;
+            let cond = eig.max() / eig.min();
+            let rel = norm(&diff) / norm(&xd);
+            assert!(rel > 0.0 && rel < 1e-6 * cond, "n {n}: relative difference {rel:e}, cond {cond:e}");
         }
     }
 

@@ -36,8 +36,10 @@ pub enum Factorization {
 }
 
 impl Factorization {
-    /// Factorizes A (see the type); None if A is singular.
-    pub fn new(mut a: DMatrix<f64>) -> Option<Self> {
+    /// Factorizes A (see the type); None if A is singular. With `single_precision_solves` a
+    /// Cholesky factor solves in f32 (`DenseCholesky::with_precision`): for the implicit
+    /// steps, whose matrix is well conditioned (c_M M dominates); the static solve's K is not.
+    pub fn new(mut a: DMatrix<f64>, single_precision_solves: bool) -> Option<Self> {
         let n = a.nrows();
         assert_eq!(n, a.ncols(), "Factorization: square matrix expected");
         let (mut asym, mut total) = (0.0, 0.0);
@@ -57,7 +59,7 @@ impl Factorization {
                     a[(i, j)] = 0.5 * (a[(i, j)] + a[(j, i)]);
                 }
             }
-            if let Some(c) = DenseCholesky::new(a) {
+            if let Some(c) = DenseCholesky::with_precision(a, single_precision_solves) {
                 return Some(Factorization::Cholesky(c));
             }
             return DenseLu::new(full).map(Factorization::Lu);
@@ -108,25 +110,25 @@ mod tests {
         let n = 50;
         let b = DMatrix::from_fn(n, n, |i, j| ((i * 5 + j * 11) as f64 * 0.23).cos());
         let spd = &b * b.transpose() + DMatrix::identity(n, n);
-        let f = Factorization::new(spd.clone()).expect("regular");
+        let f = Factorization::new(spd.clone(), false).expect("regular");
         assert!(f.is_cholesky());
         assert!(solves(&f, &spd) < 1e-9);
         // clearly asymmetric: LU of the matrix itself, exact solves
         let asym = &spd + &b * 0.5;
-        let f = Factorization::new(asym.clone()).expect("regular");
+        let f = Factorization::new(asym.clone(), false).expect("regular");
         assert!(!f.is_cholesky());
         assert!(solves(&f, &asym) < 1e-9);
         // symmetric but indefinite: the Cholesky fails, the LU takes over
         let mut indefinite = spd.clone();
         indefinite[(7, 7)] = -1e4;
-        let f = Factorization::new(indefinite.clone()).expect("regular");
+        let f = Factorization::new(indefinite.clone(), false).expect("regular");
         assert!(!f.is_cholesky());
         assert!(solves(&f, &indefinite) < 1e-9);
         // nearly symmetric (below the tolerance): the symmetric part, an approximate solve
         let mut nearly = spd.clone();
         nearly[(3, 4)] *= 1.0 + 1e-4;
-        let f = Factorization::new(nearly.clone()).expect("regular");
+        let f = Factorization::new(nearly.clone(), false).expect("regular");
         assert!(f.is_cholesky());
-        assert!(Factorization::new(DMatrix::zeros(4, 4)).is_none(), "singular");
+        assert!(Factorization::new(DMatrix::zeros(4, 4), false).is_none(), "singular");
     }
 }

@@ -111,7 +111,7 @@ impl ContactLaw {
         let at = tank.rotation_t;
         let rel = r - tank.position;
         let u = at * rel;
-        shape.penetrations(&u, walls);
+        shape.penetrations_with(&u, with_tangent, walls);
         if walls.is_empty() {
             return;
         }
@@ -138,7 +138,7 @@ impl ContactLaw {
             let (phi_d, phi_r) = (area * p_d, area * p_r);
             let mut f = -phi * nu;
             let vt = udot - rate * nu;
-            let s = (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt();
+            let s = if self.friction > 0.0 { (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt() } else { 1.0 };
             if self.friction > 0.0 {
                 f -= self.friction * phi * vt / s;
             }
@@ -162,14 +162,10 @@ impl ContactLaw {
                 }
             }
             let a = tank.rotation;
-            out.push(PointContact {
-                force: a * f,
-                wall_point,
-                depth: wall.depth,
-                energy,
-                stiffness: a * (k_u * at + k_udot * adot_t),
-                damping: a * k_udot * at,
-            });
+            // the world tangents only when asked for (a force evaluation skips the products)
+            let (stiffness, damping) =
+                if with_tangent { (a * (k_u * at + k_udot * adot_t), a * k_udot * at) } else { (Matrix3::zeros(), Matrix3::zeros()) };
+            out.push(PointContact { force: a * f, wall_point, depth: wall.depth, energy, stiffness, damping });
         }
     }
 }

@@ -45,14 +45,25 @@ impl TankShape {
     /// The walls that the point u (tank frame) penetrates: at most two (the cylinder and a
     /// flat end, at the corner of a flat-ended tank).
     pub fn penetrations(&self, u: &Vector3<f64>, out: &mut Vec<Penetration>) {
+        self.penetrations_with(u, true, out);
+    }
+
+    /// The same; the cylinder's Hessian only `with_hessian` (a force needs depth and normal
+    /// alone; the flat ends and heads always carry theirs).
+    pub fn penetrations_with(&self, u: &Vector3<f64>, with_hessian: bool, out: &mut Vec<Penetration>) {
         out.clear();
         let rho = (u.y * u.y + u.z * u.z).sqrt();
         let beyond = u.x.abs() - self.half_length;
         if self.head_depth <= 0.0 || beyond <= 0.0 {
             if rho > self.radius {
                 let normal = Vector3::new(0.0, u.y / rho, u.z / rho);
-                let perp = Matrix3::from_diagonal(&Vector3::new(0.0, 1.0, 1.0));
-                out.push(Penetration { depth: rho - self.radius, normal, hessian: (perp - normal * normal.transpose()) / rho });
+                let hessian = if with_hessian {
+                    let perp = Matrix3::from_diagonal(&Vector3::new(0.0, 1.0, 1.0));
+                    (perp - normal * normal.transpose()) / rho
+                } else {
+                    Matrix3::zeros()
+                };
+                out.push(Penetration { depth: rho - self.radius, normal, hessian });
             }
             if self.head_depth <= 0.0 && beyond > 0.0 {
                 out.push(Penetration {
