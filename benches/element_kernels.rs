@@ -20,7 +20,7 @@ use std::hint::black_box;
 use tankslosh::config::VolumetricRule;
 use tankslosh::element::brick::{straight_box, BrickElement};
 use tankslosh::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
-use tankslosh::element::iteration::{iteration_matrix, IterationWorkspace};
+use tankslosh::element::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
 use tankslosh::element::reference::reference_forces;
 use tankslosh::element::{ElementCoordinates, ElementMatrix};
 
@@ -74,7 +74,7 @@ fn kernels(c: &mut Criterion) {
             group.throughput(Throughput::Elements(penalty_points * 39_200));
             let mut work = IterationWorkspace::default();
             group.bench_function(BenchmarkId::new("products", &label), |b| {
-                b.iter(|| iteration_matrix(&el, &mat, black_box(&e), black_box(&edot), 2.7e-5, 5.4e-3, false, &mut k, &mut work))
+                b.iter(|| iteration_matrix(&el, &mat, black_box(&e), black_box(&edot), 2.7e-5, 5.4e-3, IterationTerms::PENALTY, &mut k, &mut work))
             });
             group.finish();
         }

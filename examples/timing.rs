@@ -7,6 +7,7 @@ use tankslosh::model::Model;
 use tankslosh::tank::motion::TankKinematics;
 use tankslosh::*;
 use nalgebra::DMatrix;
+use tankslosh::element::iteration::IterationTerms;
 fn arg<T: std::str::FromStr>(i: usize, d: T) -> T { std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d) }
 fn main() {
     let mut c = SimulationConfig::default();
@@ -27,10 +28,10 @@ fn main() {
     for _ in 0..10 { std::hint::black_box(model.tangent(x, v, &tank)); }
     let tt = t.elapsed().as_secs_f64() / 10.0;
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 0.9, 2.7e-5, 5.4e-3, false)); }
+    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 0.9, 2.7e-5, 5.4e-3, IterationTerms::MATERIAL)); }
     println!("iteration matrix (matrix products, as a Jacobian refresh forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 1e4, 1.0, 0.0, true)); }
+    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 1e4, 1.0, 0.0, IterationTerms::AT_REST)); }
     println!("iteration matrix with the shear stiffness (as the static solve forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
     let (k, _) = model.tangent(x, v, &tank);
     let t = Instant::now();
@@ -43,8 +44,11 @@ fn main() {
     let t = Instant::now();
     for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::new(ks.clone())); }
     let tc = t.elapsed().as_secs_f64() / 10.0;
+    let t = Instant::now();
+    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::with_precision(ks.clone(), true)); }
+    let tc32 = t.elapsed().as_secs_f64() / 10.0;
     println!("contact samples {}", model.samples.len());
-    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms cholesky (blocked) {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3, tc * 1e3);
+    println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms cholesky (blocked) {:.3} ms, in f32 {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3, tc * 1e3, tc32 * 1e3);
     // a 4 s lateral run; the counters are reset first so that the split is that of the run
     // (the static solve of Simulation::new is excluded, as it is from the wall time)
     let mut sim = sim;

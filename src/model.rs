@@ -14,7 +14,7 @@ use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::brick::{mass_integrals, BrickElement};
 use crate::element::batched_mesh::MeshForceKernel;
 use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
-use crate::element::iteration::{iteration_matrix as element_iteration_matrix, IterationWorkspace};
+use crate::element::iteration::{iteration_matrix as element_iteration_matrix, IterationTerms, IterationWorkspace};
 use crate::element::quadrature::gauss_legendre_01;
 use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
 use crate::linalg::SymmetricBandedCholesky;
@@ -189,6 +189,16 @@ impl Model {
             reference_volume,
             gravity: Vector3::new(0.0, 0.0, -config.gravity),
         })
+    }
+
+    /// Scale of the pressure's geometric stiffness per unit mass, g·depth / L² [1/s²], with
+    /// the liquid's depth 2R (at most) and L the shortest element edge: the hydrostatic
+    /// pressure ρ g depth over an element's size. An implicit step's Newton matrix leaves the
+    /// geometric stiffness out while c_K times this stays below 1 % of c_M
+    /// (`integrator::implicit`).
+    pub fn geometric_stiffness_scale(&self) -> f64 {
+        let shortest = self.elements.iter().flat_map(|el| el.size).fold(f64::INFINITY, f64::min);
+        self.gravity.norm() * 2.0 * self.shape.radius / (shortest * shortest)
     }
 
     /// Number of scalar DOFs n (4 per node); the state has 3n numbers.
@@ -366,8 +376,10 @@ impl Model {
     /// of [`Model::iteration_tangent`] (K = −∂Q/∂X, C = −∂Q/∂Ẋ, dense 3n×3n): the element
     /// shares come from the matrix-product kernel `element::iteration`, and everything is
     /// scattered once into one matrix (instead of assembling K and C and combining them).
-    /// `with_shear` adds the shear stabilization's stiffness: at rest (Ẋ = 0) K is then the
-    /// exact tangent of [`Model::tangent`] (the viscous stiffness vanishes with the strain rate).
+    /// `terms` chooses the shear stabilization's stiffness and the geometric stiffness
+    /// ([`IterationTerms`]): with [`IterationTerms::AT_REST`] at rest (Ẋ = 0) K is the exact
+    /// tangent of [`Model::tangent`] (the viscous stiffness vanishes with the strain rate).
+    #[allow(clippy::too_many_arguments)]
     pub fn iteration_matrix(
         &self,
         x: &DMatrix<f64>,
@@ -376,7 +388,7 @@ impl Model {
         c_m: f64,
         c_k: f64,
         c_c: f64,
-        with_shear: bool,
+        terms: IterationTerms,
     ) -> DMatrix<f64> {
         let start = Instant::now();
         let dofs = 3 * self.scalar_dofs();
@@ -386,7 +398,7 @@ impl Model {
         for (e, brick) in self.elements.iter().enumerate() {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
-            element_iteration_matrix(brick, &self.material, &ex, &ev, c_k, c_c, with_shear, &mut el_matrix, &mut work);
+            element_iteration_matrix(brick, &self.material, &ex, &ev, c_k, c_c, terms, &mut el_matrix, &mut work);
             add_element_matrix(&mut jac, brick, &el_matrix);
         }
         self.for_each_contact(x, v, tank, |brick, s, c| {

@@ -6,6 +6,7 @@
 use nalgebra::DMatrix;
 use tankslosh::config::{MeshParameters, SimulationConfig, VolumetricRule};
 use tankslosh::mesh::exact_liquid_volume;
+use tankslosh::element::iteration::IterationTerms;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::{TankInput, TankKinematics};
 use tankslosh::{SimError, Simulation};
@@ -98,13 +99,13 @@ fn iteration_matrix_equals_the_assembled_lean_tangent() {
                 }
             }
         }
-        let got = model.iteration_matrix(&x, &v, &tank, c_m, c_k, c_c, false);
+        let got = model.iteration_matrix(&x, &v, &tank, c_m, c_k, c_c, IterationTerms::PENALTY);
         let diff = (&got - &expected).norm() / expected.norm();
         assert!(diff < 1e-12, "rule {rule:?}: relative difference {diff:e}");
         // at rest, with the shear stabilization, K is the exact tangent (the static solve's)
         let rest = DMatrix::zeros(3, n);
         let (exact, _) = model.tangent(&x, &rest, &tank);
-        let got = model.iteration_matrix(&x, &rest, &tank, 0.0, 1.0, 0.0, true);
+        let got = model.iteration_matrix(&x, &rest, &tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST);
         let diff = (&got - &exact).norm() / exact.norm();
         assert!(diff < 1e-12, "rule {rule:?}: static tangent differs by {diff:e}");
     }
@@ -312,4 +313,16 @@ fn restored_state_continues_bit_identically() {
     b.set_state(&saved).unwrap();
     run(&mut b, 30, 60);
     assert!(a.state() == b.state(), "the restored run differs from the original");
+}
+
+/// The default step and mesh leave the pressure's geometric stiffness out of the Newton
+/// matrix (its share of the mass term below 1 %), a 0.04 s step keeps it.
+#[test]
+fn geometric_stiffness_is_left_out_only_where_negligible() {
+    use tankslosh::integrator::implicit::{GeneralizedAlpha, GEOMETRIC_STIFFNESS_SHARE};
+    let model = Model::new(&SimulationConfig::default()).unwrap();
+    let ga = GeneralizedAlpha::new(0.8);
+    let share = |h: f64| (1.0 - ga.alpha_f) * ga.beta * h * h * model.geometric_stiffness_scale() / (1.0 - ga.alpha_m);
+    assert!(share(0.01) < GEOMETRIC_STIFFNESS_SHARE, "10 ms: {}", share(0.01));
+    assert!(share(0.04) > GEOMETRIC_STIFFNESS_SHARE, "40 ms: {}", share(0.04));
 }

@@ -35,6 +35,28 @@ use crate::config::VolumetricRule;
 use crate::linalg::gemm_a_bt;
 use nalgebra::{Matrix3, SMatrix};
 
+/// Which terms beyond the penalty's material stiffness and damping an iteration matrix has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IterationTerms {
+    /// The shear stabilization's stiffness (the static solve needs it: it alone holds the
+    /// vortical modes there).
+    pub shear: bool,
+    /// The geometric stiffness of the pressure, −c_K [u_ab]× (the hydrostatic prestress that
+    /// restores gravity waves). In an implicit step it is of relative size
+    /// c_K g·depth / (c_M L²) against the mass term (6e-3 with the default 10 ms step and
+    /// mesh) and can be left out of the Newton matrix (`Model::geometric_stiffness_scale`).
+    pub geometric: bool,
+}
+
+impl IterationTerms {
+    /// The lean tangent of `Model::iteration_tangent`: penalty material and geometric terms.
+    pub const PENALTY: IterationTerms = IterationTerms { shear: false, geometric: true };
+    /// The exact tangent at rest (the static solve): every term.
+    pub const AT_REST: IterationTerms = IterationTerms { shear: true, geometric: true };
+    /// The penalty's material terms only.
+    pub const MATERIAL: IterationTerms = IterationTerms { shear: false, geometric: false };
+}
+
 /// Scratch space of [`iteration_matrix`], reused across elements and calls.
 #[derive(Default)]
 pub struct IterationWorkspace {
@@ -49,9 +71,10 @@ pub struct IterationWorkspace {
     k: Box<Option<(ElementMatrix, ElementMatrix)>>,
 }
 
-/// `out` = c_K K + c_C C of the element's penalty terms (overwritten), plus c_K times the
-/// shear-stabilization stiffness when `with_shear`. The viscous terms of `mat` are ignored
-/// (the lean tangent); the mean-dilatation rule falls back to the loop kernel.
+/// `out` = c_K K + c_C C of the element's penalty terms (overwritten; the geometric part
+/// only with `terms.geometric`), plus c_K times the shear-stabilization stiffness with
+/// `terms.shear`. The viscous terms of `mat` are ignored (the lean tangent); the
+/// mean-dilatation rule falls back to the loop kernel (always with the geometric part).
 #[allow(clippy::too_many_arguments)]
 pub fn iteration_matrix(
     el: &BrickElement,
@@ -60,11 +83,11 @@ pub fn iteration_matrix(
     edot: &ElementCoordinates,
     c_k: f64,
     c_c: f64,
-    with_shear: bool,
+    terms: IterationTerms,
     out: &mut ElementMatrix,
     work: &mut IterationWorkspace,
 ) {
-    let shear = if with_shear { mat.shear_modulus } else { 0.0 };
+    let shear = if terms.shear { mat.shear_modulus } else { 0.0 };
     let lean = FluidMaterial { shear_modulus: shear, include_viscous: false, ..*mat };
     let points = match mat.rule {
         VolumetricRule::Full => &el.points,
@@ -103,6 +126,9 @@ pub fn iteration_matrix(
             a_col[r] = p.weight * g.as_slice()[r];
             b_col[r] = ca * g.as_slice()[r] + cb * gdot.as_slice()[r];
         }
+        if !terms.geometric {
+            continue;
+        }
         // Gs columns 3q + β = ĝ_·β; T_k columns 3q + β = Σ_α ĝ_·α W_qk,αβ
         let grad = p.gradient.as_slice(); // 32×3 column-major
         work.gs[3 * q * s..3 * (q + 1) * s].copy_from_slice(grad);
@@ -124,6 +150,18 @@ pub fn iteration_matrix(
         }
     }
     gemm_a_bt(n, nq, n, 1.0, &work.a, &work.b, 0.0, out.as_mut_slice());
+    if terms.geometric {
+        add_geometric_stiffness(nq, c_k, out, work);
+    }
+    if shear > 0.0 {
+        add_shear_stiffness(el, e, c_k * shear, out, work);
+    }
+}
+
+/// Adds −c_K [u_ab]× from the T_k and Gs that `iteration_matrix` filled (module doc).
+fn add_geometric_stiffness(nq: usize, c_k: f64, out: &mut ElementMatrix, work: &mut IterationWorkspace) {
+    let s = SHAPE_FUNCTIONS;
+    let block = s * 3 * nq;
     for kr in 0..3 {
         let u = &mut work.u[kr * s * s..(kr + 1) * s * s];
         gemm_a_bt(s, 3 * nq, s, 1.0, &work.t[kr * block..(kr + 1) * block], &work.gs, 0.0, u);
@@ -142,9 +180,6 @@ pub fn iteration_matrix(
             out[(r + 2, col)] += y;
             out[(r + 2, col + 1)] -= x;
         }
-    }
-    if shear > 0.0 {
-        add_shear_stiffness(el, e, c_k * shear, out, work);
     }
 }
 

@@ -206,7 +206,7 @@ fn hydrostatic_compression_is_representable() {
 
 #[test]
 fn iteration_matrix_products_equal_the_loop_kernel() {
-    use super::iteration::{iteration_matrix, IterationWorkspace};
+    use super::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
     let mut work = IterationWorkspace::default();
     for rule in RULES {
         for q in [3, 4] {
@@ -223,7 +223,7 @@ fn iteration_matrix_products_equal_the_loop_kernel() {
                 let (ck, cc) = (3.1e-5, 6.2e-3);
                 let expected = ck * &*k + cc * &*c;
                 let mut got = Box::new(ElementMatrix::zeros());
-                iteration_matrix(&el, &mat, &e, &edot, ck, cc, with_shear, &mut got, &mut work);
+                iteration_matrix(&el, &mat, &e, &edot, ck, cc, IterationTerms { shear: with_shear, geometric: true }, &mut got, &mut work);
                 let d = rel_diff(got.as_slice(), expected.as_slice());
                 assert!(d < 1e-12, "rule {rule:?} q {q} shear {with_shear}: relative difference {d:e}");
             }
@@ -232,13 +232,38 @@ fn iteration_matrix_products_equal_the_loop_kernel() {
             let (mut k, mut c) = (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
             internal_tangent(&el, &FluidMaterial { include_viscous: false, ..strong }, &e, &edot, &mut k, &mut c);
             let mut got = Box::new(ElementMatrix::zeros());
-            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, true, &mut got, &mut work);
+            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, IterationTerms::AT_REST, &mut got, &mut work);
             let mut without = Box::new(ElementMatrix::zeros());
-            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, false, &mut without, &mut work);
+            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, IterationTerms::PENALTY, &mut without, &mut work);
             assert!(rel_diff(got.as_slice(), k.as_slice()) < 1e-12, "rule {rule:?} q {q}: strong shear");
             assert!(rel_diff(without.as_slice(), k.as_slice()) > 1e-3, "rule {rule:?} q {q}: shear term too small to test");
         }
     }
+}
+
+/// Without the geometric part the matrix is the material part alone: the same where the
+/// pressure vanishes (p = k(J − 1) + cJ̇ = 0 in the reference state at rest), different
+/// under pressure by the geometric stiffness, which is symmetric.
+#[test]
+fn iteration_matrix_without_geometric_part_differs_by_the_pressure_term() {
+    use super::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
+    let mut work = IterationWorkspace::default();
+    let (el, e0) = curved_element(4);
+    let mat = material(VolumetricRule::Full, 0.0, 2e6, 3e4);
+    let zero = ElementCoordinates::zeros();
+    let run = |e: &ElementCoordinates, edot: &ElementCoordinates, terms, work: &mut IterationWorkspace| {
+        let mut m = Box::new(ElementMatrix::zeros());
+        iteration_matrix(&el, &mat, e, edot, 3.1e-5, 6.2e-3, terms, &mut m, work);
+        m
+    };
+    let (full, material_only) = (run(&e0, &zero, IterationTerms::PENALTY, &mut work), run(&e0, &zero, IterationTerms::MATERIAL, &mut work));
+    assert!(rel_diff(full.as_slice(), material_only.as_slice()) < 1e-14, "no pressure, no geometric stiffness");
+    let mut rng = Lcg(3);
+    let (e, edot) = (e0 * 0.98 + rng.matrix(0.01), rng.matrix(0.2));
+    let (full, material_only) = (run(&e, &edot, IterationTerms::PENALTY, &mut work), run(&e, &edot, IterationTerms::MATERIAL, &mut work));
+    let geometric = &*full - &*material_only;
+    assert!(geometric.norm() > 1e-6 * full.norm(), "compressed: a geometric stiffness");
+    assert!((&geometric - geometric.transpose()).norm() < 1e-12 * geometric.norm(), "symmetric");
 }
 
 #[test]

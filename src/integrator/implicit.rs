@@ -23,7 +23,12 @@
 use super::StepFailure;
 use crate::model::{ForceEvaluation, Model};
 use crate::tank::motion::TankKinematics;
+use crate::element::iteration::IterationTerms;
 use crate::linalg::Factorization;
+
+/// The iteration matrix includes the pressure's geometric stiffness when its estimated size
+/// c_K · `Model::geometric_stiffness_scale` exceeds this share of the mass term c_M.
+pub const GEOMETRIC_STIFFNESS_SHARE: f64 = 0.01;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -130,7 +135,11 @@ fn iteration_matrix(
     let c_m = 1.0 - ga.alpha_m;
     let c_k = (1.0 - ga.alpha_f) * ga.beta * h * h;
     let c_c = (1.0 - ga.alpha_f) * ga.gamma * h;
-    let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c, false);
+    // the geometric stiffness only where it matters against the mass (6e-3 of it with the
+    // default step and mesh: leaving it out saves 5-10 % of a run, the same Newton iterations)
+    let geometric = c_k * model.geometric_stiffness_scale() > GEOMETRIC_STIFFNESS_SHARE * c_m;
+    let terms = IterationTerms { geometric, ..IterationTerms::PENALTY };
+    let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c, terms);
     let start = std::time::Instant::now();
     let lu = Factorization::new(jac, true);
     crate::model::Profile::add(&model.profile.factorization, start);

@@ -12,6 +12,7 @@
 
 use crate::model::Model;
 use crate::tank::motion::TankKinematics;
+use crate::element::iteration::IterationTerms;
 use crate::linalg::Factorization;
 use nalgebra::DMatrix;
 
@@ -47,7 +48,7 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
         // stabilization is exact): the soft vortical modes are held only by the shear
         // stabilization, which the lean dynamic iteration matrix leaves out (fine for
         // dynamics, where M/(βh²) dominates, but singular here)
-        let k = model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, true);
+        let k = model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::AT_REST);
         let Some(lu) = Factorization::new(k, false) else {
             tau *= 0.25;
             continue;

@@ -4,24 +4,29 @@
 //! triangle takes A₂₂ −= L₂₁ L₂₁ᵀ one block column at a time as matrix products
 //! (matrixmultiply's SIMD kernels), so that only the lower half is updated. No pivoting and
 //! half the multiply-adds of the LU (n³/3 against 2n³/3): measured on the default iteration
-//! matrix (288×288) in examples/timing.rs.
+//! matrix (288×288) in examples/timing.rs, 0.75 ms against 1.36 ms for the blocked LU, and
+//! 0.25 ms in single precision (`DenseCholesky::with_precision`).
 //!
 //! Only the lower triangle of the input is read: the caller passes a symmetric matrix (or
 //! decides which symmetric part to factorize, see `integrator::implicit`).
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, RealField};
 
 /// Columns per panel.
 const BLOCK: usize = 32;
 
 /// The factor L of A = L Lᵀ: L in the lower triangle of a column-major n×n array, Lᵀ in
-/// its upper triangle.
+/// its upper triangle, in double or single precision.
 #[derive(Clone, Debug)]
 pub struct DenseCholesky {
     n: usize,
-    l: Vec<f64>,
-    /// The same factor rounded to single precision, when the solves are to use it.
-    l_single: Option<Vec<f32>>,
+    factor: Factor,
+}
+
+#[derive(Clone, Debug)]
+enum Factor {
+    Double(Vec<f64>),
+    Single(Vec<f32>),
 }
 
 impl DenseCholesky {
@@ -31,21 +36,24 @@ impl DenseCholesky {
         Self::with_precision(a, false)
     }
 
-    /// The same; with `single_precision_solves` the solves use the factor rounded to f32 (half
-    /// the memory traffic and twice the SIMD width; see the solve).
-    pub fn with_precision(a: DMatrix<f64>, single_precision_solves: bool) -> Option<Self> {
+    /// The same; with `single_precision` the factorization and the solves run in f32 (the
+    /// products at twice the SIMD width, half the memory traffic). The factor of a matrix of
+    /// condition number κ then solves to a relative error of about κ · 6e-8: enough for a
+    /// Newton iteration matrix, which only approximates the Jacobian (the residual is
+    /// evaluated in double precision), not for an ill-conditioned system.
+    pub fn with_precision(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
         let n = a.nrows();
-        let mut l: Vec<f64> = a.as_slice().to_vec();
-        factorize(n, &mut l)?;
-        // the upper triangle takes Lᵀ, so that both solves walk columns contiguously
-        for j in 0..n {
-            for i in j + 1..n {
-                l[j + i * n] = l[i + j * n];
-            }
-        }
-        let l_single = single_precision_solves.then(|| l.iter().map(|&x| x as f32).collect());
-        Some(DenseCholesky { n, l, l_single })
+        let factor = if single_precision {
+            let mut l: Vec<f32> = a.as_slice().iter().map(|&x| x as f32).collect();
+            factorize(n, &mut l)?;
+            Factor::Single(l)
+        } else {
+            let mut l: Vec<f64> = a.as_slice().to_vec();
+            factorize(n, &mut l)?;
+            Factor::Double(l)
+        };
+        Some(DenseCholesky { n, factor })
     }
 
     /// Dimension.
@@ -53,29 +61,26 @@ impl DenseCholesky {
         self.n
     }
 
-    /// Solves A x = b in place (L y = b, then Lᵀ x = y). With a single-precision factor the
-    /// solution carries a relative error of about cond(A) · 6e-8: a Newton iteration matrix
-    /// only has to approximate the Jacobian, and the residual is evaluated in double precision.
+    /// Solves A x = b in place (L y = b, then Lᵀ x = y; in f32 for a single-precision
+    /// factor, see `with_precision`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        if let Some(l) = &self.l_single {
-            let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
-            triangular_solves(self.n, l, &mut x);
-            for (bi, xi) in b.iter_mut().zip(&x) {
-                *bi = *xi as f64;
+        match &self.factor {
+            Factor::Single(l) => {
+                let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
+                triangular_solves(self.n, l, &mut x);
+                for (bi, xi) in b.iter_mut().zip(&x) {
+                    *bi = *xi as f64;
+                }
             }
-        } else {
-            triangular_solves(self.n, &self.l, b);
+            Factor::Double(l) => triangular_solves(self.n, l, b),
         }
     }
 }
 
 /// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`].
-fn triangular_solves<T>(n: usize, l: &[T], b: &mut [T])
-where
-    T: Copy + PartialEq + std::ops::Mul<Output = T> + std::ops::SubAssign + std::ops::DivAssign + Default,
-{
+fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
     assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
-    let zero = T::default();
+    let zero = T::zero();
     // L y = b, column-oriented
     for j in 0..n {
         let col = &l[j * n..(j + 1) * n];
@@ -100,8 +105,22 @@ where
     }
 }
 
-fn factorize(n: usize, a: &mut [f64]) -> Option<()> {
+/// L in the lower triangle of `a` (column-major n×n), then Lᵀ copied into the upper one so
+/// that both solves walk columns contiguously.
+fn factorize<T: RealField + Copy>(n: usize, a: &mut [T]) -> Option<()> {
+    factorize_lower(n, a)?;
+    for j in 0..n {
+        for i in j + 1..n {
+            a[j + i * n] = a[i + j * n];
+        }
+    }
+    Some(())
+}
+
+fn factorize_lower<T: RealField + Copy>(n: usize, a: &mut [T]) -> Option<()> {
     let at = |i: usize, j: usize| i + j * n;
+    let zero = T::zero();
+    let one = T::one();
     let mut k0 = 0;
     while k0 < n {
         let kb = BLOCK.min(n - k0);
@@ -109,23 +128,23 @@ fn factorize(n: usize, a: &mut [f64]) -> Option<()> {
         // panel: columns k0..k1, rows j..n (the diagonal block and L₂₁ together)
         for j in k0..k1 {
             let d = a[at(j, j)];
-            if !(d > 0.0) || !d.is_finite() {
+            if !(d > zero) || !d.is_finite() {
                 return None;
             }
             let d = d.sqrt();
             a[at(j, j)] = d;
-            let inv = 1.0 / d;
+            let inv = one / d;
             for i in j + 1..n {
                 a[at(i, j)] *= inv;
             }
             for c in j + 1..k1 {
                 let lcj = a[at(c, j)];
-                if lcj != 0.0 {
+                if lcj != zero {
                     let (left, right) = a.split_at_mut(c * n);
                     let src = &left[j * n + c..j * n + n];
                     let dst = &mut right[c..n];
                     for (x, y) in dst.iter_mut().zip(src) {
-                        *x -= y * lcj;
+                        *x -= *y * lcj;
                     }
                 }
             }
@@ -142,7 +161,7 @@ fn factorize(n: usize, a: &mut [f64]) -> Option<()> {
                 let l_block_t = DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], kb, w, n, 1);
                 let start = (cb - k1) * n + cb;
                 let mut c = DMatrixViewMut::from_slice_with_strides_mut(&mut right[start..], m, w, 1, n);
-                c.gemm(-1.0, &l_rows, &l_block_t, 1.0);
+                c.gemm(-one, &l_rows, &l_block_t, one);
                 cb += w;
             }
         }
@@ -169,7 +188,8 @@ mod tests {
             let chol = DenseCholesky::new(a.clone()).expect("positive definite");
             // the factor agrees with nalgebra's
             let reference = a.clone().cholesky().expect("nalgebra: positive definite").l();
-            let l = DMatrix::from_fn(n, n, |i, j| if i >= j { chol.l[i + j * n] } else { 0.0 });
+            let Factor::Double(raw) = &chol.factor else { panic!("double precision expected") };
+            let l = DMatrix::from_fn(n, n, |i, j| if i >= j { raw[i + j * n] } else { 0.0 });
             assert!((&l - &reference).norm() <= 1e-12 * reference.norm(), "n {n}: factor");
             let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
             let b = &a * nalgebra::DVector::from_column_slice(&x);
@@ -210,7 +230,10 @@ mod tests {
             }
         }
         let (c1, c2) = (DenseCholesky::new(a).unwrap(), DenseCholesky::new(garbage).unwrap());
-        let lower = |c: &DenseCholesky| (0..n).flat_map(|j| (j..n).map(move |i| (i, j))).map(|(i, j)| c.l[i + j * n]).collect::<Vec<_>>();
+        let lower = |c: &DenseCholesky| {
+            let Factor::Double(raw) = &c.factor else { panic!("double precision expected") };
+            (0..n).flat_map(|j| (j..n).map(move |i| (i, j))).map(|(i, j)| raw[i + j * n]).collect::<Vec<_>>()
+        };
         assert_eq!(lower(&c1), lower(&c2));
     }
 

@@ -36,10 +36,11 @@ pub enum Factorization {
 }
 
 impl Factorization {
-    /// Factorizes A (see the type); None if A is singular. With `single_precision_solves` a
-    /// Cholesky factor solves in f32 (`DenseCholesky::with_precision`): for the implicit
-    /// steps, whose matrix is well conditioned (c_M M dominates); the static solve's K is not.
-    pub fn new(mut a: DMatrix<f64>, single_precision_solves: bool) -> Option<Self> {
+    /// Factorizes A (see the type); None if A is singular. With `single_precision` a
+    /// Cholesky factorization and its solves run in f32 (`DenseCholesky::with_precision`):
+    /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; 288×288:
+    /// 0.25 ms against 0.75 ms in f64, examples/timing.rs); the static solve's K is not.
+    pub fn new(mut a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         let n = a.nrows();
         assert_eq!(n, a.ncols(), "Factorization: square matrix expected");
         let (mut asym, mut total) = (0.0, 0.0);
@@ -59,7 +60,7 @@ impl Factorization {
                     a[(i, j)] = 0.5 * (a[(i, j)] + a[(j, i)]);
                 }
             }
-            if let Some(c) = DenseCholesky::with_precision(a, single_precision_solves) {
+            if let Some(c) = DenseCholesky::with_precision(a, single_precision) {
                 return Some(Factorization::Cholesky(c));
             }
             return DenseLu::new(full).map(Factorization::Lu);
