@@ -22,9 +22,14 @@
 //!
 //! matrixmultiply packs each operand once per product, so Φ is packed twice per evaluation
 //! instead of twice per element, and the products have 6n_el and 3n_el columns instead of 6
-//! (measured per element on the default mesh: see docs/performance.md). The per-point stress
-//! is `batched::point_stress`, the same as the element kernel's; tested against it and the
-//! point loop in `tests.rs`.
+//! (measured per element on the default mesh: see docs/performance.md).
+//!
+//! Φ's columns are ordered β n_q + q (direction-major), so that each component of F̂ and P̂
+//! is a contiguous run over the points: the per-point algebra (F = F̂ T, cof F, J, the
+//! stresses, P̂) runs on chunks of `LANES` points held in arrays, a form the compiler
+//! vectorizes, with the reductions (volume, energy, min J) after it. The stresses are those of
+//! `batched::point_stress` (which the viscous case still calls point by point); tested
+//! against the point loop in `tests.rs`.
 
 use super::batched::point_stress;
 use super::brick::BrickElement;
@@ -39,23 +44,46 @@ use nalgebra::{DMatrixView, DMatrixViewMut, Matrix3};
 pub struct MeshForceKernel {
     /// Quadrature points per element n_q.
     points: usize,
-    /// Φ: ∂φ_a/∂ξ_β of the unit box at the points, 32 × 3n_q column-major (column 3q + β).
+    /// Φ: ∂φ_a/∂ξ_β of the unit box at the points, 32 × 3n_q column-major (column β n_q + q).
     parent: Vec<f64>,
     /// c_a of each element (32 per element).
     scales: Vec<[f64; SHAPE_FUNCTIONS]>,
+    /// T_q of each element, component-major: maps[(9 el + 3α + β) n_q + q] = T_αβ at q.
+    maps: Vec<f64>,
+    /// Quadrature weights w_q of each element: weights[el n_q + q].
+    weights: Vec<f64>,
 }
+
+/// Points per chunk of the vectorized per-point algebra.
+const LANES: usize = 4;
 
 impl MeshForceKernel {
     /// The kernel of the main quadrature of `elements` (n × n × n points, the order every
     /// element was built with).
     pub fn new(elements: &[BrickElement], quadrature: usize) -> Self {
         let pts = gauss_cube(quadrature);
-        let mut parent = Vec::with_capacity(SHAPE_FUNCTIONS * 3 * pts.len());
-        for (xi, _) in &pts {
+        let nq = pts.len();
+        let mut parent = vec![0.0; SHAPE_FUNCTIONS * 3 * nq];
+        for (q, (xi, _)) in pts.iter().enumerate() {
             let mut values = [0.0; SHAPE_FUNCTIONS];
             let mut grad = ShapeGradients::zeros();
             shape_functions(*xi, [1.0; 3], &mut values, &mut grad);
-            parent.extend_from_slice(grad.as_slice());
+            for beta in 0..3 {
+                let col = beta * nq + q;
+                parent[col * SHAPE_FUNCTIONS..(col + 1) * SHAPE_FUNCTIONS].copy_from_slice(grad.column(beta).as_slice());
+            }
+        }
+        let mut maps = vec![0.0; 9 * nq * elements.len()];
+        let mut weights = vec![0.0; nq * elements.len()];
+        for (el, brick) in elements.iter().enumerate() {
+            for (q, p) in brick.points.iter().enumerate() {
+                weights[el * nq + q] = p.weight;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        maps[(9 * el + 3 * a + b) * nq + q] = p.parent_map[(a, b)];
+                    }
+                }
+            }
         }
         let scales = elements
             .iter()
@@ -69,7 +97,7 @@ impl MeshForceKernel {
                 c
             })
             .collect();
-        MeshForceKernel { points: pts.len(), parent, scales }
+        MeshForceKernel { points: nq, parent, scales, maps, weights }
     }
 
     /// Internal forces of every element (in the order of `elements`) at coordinates `e` and
@@ -98,7 +126,7 @@ impl MeshForceKernel {
                 }
             }
         }
-        // ff[(3q + β) + rows (6 el + i)] = F̂_iβ, column 6 el + 3 + i: the rate
+        // ff[(β n_q + q) + rows (6 el + i)] = F̂_iβ at q, column 6 el + 3 + i: the rate
         let mut ff = vec![0.0; rows * 6 * nel];
         {
             let phi_t = DMatrixView::from_slice_with_strides(&self.parent, rows, s, s, 1);
@@ -106,28 +134,49 @@ impl MeshForceKernel {
             let mut c = DMatrixViewMut::from_slice(&mut ff, rows, 6 * nel);
             c.gemm(1.0, &phi_t, &b, 0.0);
         }
-        // P̂ᵀ stacked: stress[(3q + β) + rows (3 el + i)]; at least six columns (nalgebra hands
-        // only products whose every dimension exceeds 5 to matrixmultiply)
+        // P̂ᵀ stacked: stress[(β n_q + q) + rows (3 el + i)]; at least six columns (nalgebra
+        // hands only products whose every dimension exceeds 5 to matrixmultiply)
         let cols = (3 * nel).max(6);
         let mut stress = vec![0.0; rows * cols];
         let mut out = Vec::with_capacity(nel);
-        for (el, brick) in elements.iter().enumerate() {
-            let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
+        let mut j = vec![0.0; nq];
+        let mut energy_density = vec![0.0; nq];
+        for el in 0..nel {
             let fcols = &ff[rows * 6 * el..rows * 6 * (el + 1)];
-            for (q, p) in brick.points.iter().enumerate() {
-                let f_hat = Matrix3::from_fn(|i, b| fcols[3 * q + b + rows * i]);
-                let fdot_hat = Matrix3::from_fn(|i, b| fcols[3 * q + b + rows * (3 + i)]);
-                let t = &p.parent_map;
-                let st = point_stress(mat, &(f_hat * t), &(fdot_hat * t));
-                volume += p.weight * st.j;
-                min_j = min_j.min(st.j);
-                energy += p.weight * st.energy_density;
-                let p_hat = p.weight * st.piola * t.transpose();
-                for i in 0..3 {
-                    for b in 0..3 {
-                        stress[3 * q + b + rows * (3 * el + i)] = p_hat[(i, b)];
+            let maps = &self.maps[9 * nq * el..9 * nq * (el + 1)];
+            let weights = &self.weights[nq * el..nq * (el + 1)];
+            let scols = &mut stress[rows * 3 * el..rows * 3 * (el + 1)];
+            if mat.include_viscous {
+                // point by point through `point_stress` (the viscous stress is rarely on)
+                for q in 0..nq {
+                    let f_hat = Matrix3::from_fn(|i, b| fcols[b * nq + q + rows * i]);
+                    let fdot_hat = Matrix3::from_fn(|i, b| fcols[b * nq + q + rows * (3 + i)]);
+                    let t = Matrix3::from_fn(|a, b| maps[(3 * a + b) * nq + q]);
+                    let st = point_stress(mat, &(f_hat * t), &(fdot_hat * t));
+                    j[q] = st.j;
+                    energy_density[q] = st.energy_density;
+                    let p_hat = weights[q] * st.piola * t.transpose();
+                    for i in 0..3 {
+                        for b in 0..3 {
+                            scols[b * nq + q + rows * i] = p_hat[(i, b)];
+                        }
                     }
                 }
+            } else {
+                let mut q0 = 0;
+                while q0 + LANES <= nq {
+                    stress_chunk::<LANES>(mat, q0, nq, rows, fcols, maps, weights, scols, &mut j, &mut energy_density);
+                    q0 += LANES;
+                }
+                for q in q0..nq {
+                    stress_chunk::<1>(mat, q, nq, rows, fcols, maps, weights, scols, &mut j, &mut energy_density);
+                }
+            }
+            let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
+            for q in 0..nq {
+                volume += weights[q] * j[q];
+                energy += weights[q] * energy_density[q];
+                min_j = min_j.min(j[q]);
             }
             out.push(ElementForces { force: ElementCoordinates::zeros(), energy, volume, min_jacobian: min_j });
         }
@@ -144,4 +193,119 @@ impl MeshForceKernel {
         }
         out
     }
+}
+
+/// The Full rule's stress (`batched::point_stress` without the viscous term) at the points
+/// q0..q0+L of one element, from the component runs of F̂, F̂̇ (`fcols`) and T (`maps`):
+/// writes P̂ = w P Tᵀ into `scols` and J, the energy density into `j`, `energy_density`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn stress_chunk<const L: usize>(
+    mat: &FluidMaterial,
+    q0: usize,
+    nq: usize,
+    rows: usize,
+    fcols: &[f64],
+    maps: &[f64],
+    weights: &[f64],
+    scols: &mut [f64],
+    j_out: &mut [f64],
+    energy_out: &mut [f64],
+) {
+    let load = |src: &[f64], start: usize| -> [f64; L] {
+        let mut v = [0.0; L];
+        v.copy_from_slice(&src[start..start + L]);
+        v
+    };
+    // F̂_ib, F̂̇_ib, T_ab as [component][lane]
+    let mut fh = [[0.0; L]; 9];
+    let mut fdh = [[0.0; L]; 9];
+    let mut t = [[0.0; L]; 9];
+    for i in 0..3 {
+        for b in 0..3 {
+            fh[3 * i + b] = load(fcols, b * nq + q0 + rows * i);
+            fdh[3 * i + b] = load(fcols, b * nq + q0 + rows * (3 + i));
+            t[3 * i + b] = load(maps, (3 * i + b) * nq + q0);
+        }
+    }
+    let w = load(weights, q0);
+    let (k, c, g) = (mat.bulk_modulus, mat.bulk_viscosity, mat.shear_modulus);
+    let mut f = [[0.0; L]; 9];
+    let mut fd = [[0.0; L]; 9];
+    for i in 0..3 {
+        for a in 0..3 {
+            for l in 0..L {
+                f[3 * i + a][l] = fh[3 * i][l] * t[a][l] + fh[3 * i + 1][l] * t[3 + a][l] + fh[3 * i + 2][l] * t[6 + a][l];
+                fd[3 * i + a][l] = fdh[3 * i][l] * t[a][l] + fdh[3 * i + 1][l] * t[3 + a][l] + fdh[3 * i + 2][l] * t[6 + a][l];
+            }
+        }
+    }
+    let mut piola = [[0.0; L]; 9];
+    let mut jv = [0.0; L];
+    let mut ev = [0.0; L];
+    for l in 0..L {
+        let m = |r: usize, col: usize| f[3 * r + col][l];
+        // cof F = [f2 × f3, f3 × f1, f1 × f2] with the columns f_I of F; by_column[3 col + r]
+        let by_column = [
+            m(1, 1) * m(2, 2) - m(2, 1) * m(1, 2),
+            m(2, 1) * m(0, 2) - m(0, 1) * m(2, 2),
+            m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2),
+            m(1, 2) * m(2, 0) - m(2, 2) * m(1, 0),
+            m(2, 2) * m(0, 0) - m(0, 2) * m(2, 0),
+            m(0, 2) * m(1, 0) - m(1, 2) * m(0, 0),
+            m(1, 0) * m(2, 1) - m(2, 0) * m(1, 1),
+            m(2, 0) * m(0, 1) - m(0, 0) * m(2, 1),
+            m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1),
+        ];
+        // row-major like F: cof[3 r + col]
+        let cof: [f64; 9] = std::array::from_fn(|x| by_column[3 * (x % 3) + x / 3]);
+        let j = m(0, 0) * cof[0] + m(1, 0) * cof[3] + m(2, 0) * cof[6];
+        let mut jdot = 0.0;
+        for r in 0..9 {
+            jdot += cof[r] * fd[r][l];
+        }
+        let p = k * (j - 1.0) + c * jdot;
+        for r in 0..9 {
+            piola[r][l] = p * cof[r];
+        }
+        let mut energy = 0.5 * k * (j - 1.0) * (j - 1.0);
+        if g > 0.0 {
+            // E = ½(FᵀF − I), S = 2G dev E, P += F S, W = G |dev E|²
+            let mut e = [0.0; 9];
+            for a in 0..3 {
+                for b in 0..3 {
+                    e[3 * a + b] = 0.5 * (m(0, a) * m(0, b) + m(1, a) * m(1, b) + m(2, a) * m(2, b) - if a == b { 1.0 } else { 0.0 });
+                }
+            }
+            let tr = (e[0] + e[4] + e[8]) / 3.0;
+            e[0] -= tr;
+            e[4] -= tr;
+            e[8] -= tr;
+            let mut dd = 0.0;
+            for x in e {
+                dd += x * x;
+            }
+            energy += g * dd;
+            for r in 0..3 {
+                for b in 0..3 {
+                    piola[3 * r + b][l] += 2.0 * g * (m(r, 0) * e[b] + m(r, 1) * e[3 + b] + m(r, 2) * e[6 + b]);
+                }
+            }
+        }
+        jv[l] = j;
+        ev[l] = energy;
+    }
+    // P̂ = w P Tᵀ: P̂_ib = w Σ_a P_ia T_ba
+    for i in 0..3 {
+        for b in 0..3 {
+            let mut v = [0.0; L];
+            for l in 0..L {
+                v[l] = w[l] * (piola[3 * i][l] * t[3 * b][l] + piola[3 * i + 1][l] * t[3 * b + 1][l] + piola[3 * i + 2][l] * t[3 * b + 2][l]);
+            }
+            let start = b * nq + q0 + rows * i;
+            scols[start..start + L].copy_from_slice(&v);
+        }
+    }
+    j_out[q0..q0 + L].copy_from_slice(&jv);
+    energy_out[q0..q0 + L].copy_from_slice(&ev);
 }
