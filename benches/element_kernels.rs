@@ -13,11 +13,15 @@
 //!   products over 3 columns each (3 · 2·32·32·3) and their operands (≈ 2 300), ≈ 39 200 flops
 //!   per point of the penalty rule (2×2×2 for Reduced; the mean-dilatation rule falls back to
 //!   the loop kernel, so its figure is not comparable).
+//! - the mesh kernel (`element::batched_mesh`, what `Model::forces` runs for the Full rule):
+//!   the same count per point, for the 6 elements of a 1×3×2-like mesh in one call (label
+//!   `q4-Full-6el`: scripts/benchmark.py divides its time by the 6 elements).
 //! Run: `cargo bench --bench element_kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use tankslosh::config::VolumetricRule;
+use tankslosh::element::batched_mesh::MeshForceKernel;
 use tankslosh::element::brick::{straight_box, BrickElement};
 use tankslosh::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
 use tankslosh::element::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
@@ -81,9 +85,34 @@ fn kernels(c: &mut Criterion) {
     }
 }
 
+/// The mesh kernel on six elements of different sizes (the default mesh has six).
+fn mesh_kernel(c: &mut Criterion) {
+    let sizes = [[1.2, 0.8, 0.6], [1.2, 0.7, 0.6], [1.2, 0.8, 0.5], [1.2, 0.6, 0.7], [1.2, 0.9, 0.6], [1.2, 0.8, 0.8]];
+    let mat = material(VolumetricRule::Full);
+    for quadrature in [4usize] {
+        let elements: Vec<BrickElement> = sizes
+            .iter()
+            .map(|&size| BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], size, &straight_box(size), quadrature, false).expect("element"))
+            .collect();
+        let e: Vec<ElementCoordinates> = sizes
+            .iter()
+            .map(|&size| straight_box(size) + ElementCoordinates::from_fn(|i, a| 0.01 * ((i * 7 + a * 3) % 5) as f64))
+            .collect();
+        let edot: Vec<ElementCoordinates> = sizes.iter().map(|_| ElementCoordinates::from_fn(|i, a| 0.1 * ((i + a) % 3) as f64)).collect();
+        let kernel = MeshForceKernel::new(&elements, quadrature);
+        let points = (quadrature * quadrature * quadrature) as u64;
+        let mut group = c.benchmark_group("internal_force");
+        group.throughput(Throughput::Elements(sizes.len() as u64 * points * 2100));
+        group.bench_function(BenchmarkId::new("mesh", format!("q{quadrature}-Full-{}el", sizes.len())), |b| {
+            b.iter(|| black_box(kernel.internal_forces(&elements, &mat, black_box(&e), black_box(&edot))))
+        });
+        group.finish();
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(2));
-    targets = kernels
+    targets = kernels, mesh_kernel
 }
 criterion_main!(benches);

@@ -39,6 +39,6 @@ fn main() {
         }
     }
     let o = sim.outputs();
-    println!("{tend} s simulated in {:.3}s, steps {} newton {} E(end) - E(0) = {:.3e} J", t.elapsed().as_secs_f64(), o.steps, o.newton_iterations,
+    println!("{tend} s simulated in {:.3}s, steps {} newton {} factorizations {} E(end) - E(0) = {:.3e} J", t.elapsed().as_secs_f64(), o.steps, o.newton_iterations, sim.state().integrator.factorizations,
         o.kinetic_energy + o.potential_energy - (e0));
 }

@@ -356,6 +356,11 @@ def kernel_bench(mode: str) -> Optional[List[Dict[str, Any]]]:
                 thr = json.load(f).get("throughput") or {}
             flops = thr.get("Elements")
         ns = est["median"]["point_estimate"]
+        # the mesh kernel runs several elements per call (label suffix "-<n>el"): per element
+        per_call = re.search(r"-(\d+)el$", label)
+        if per_call:
+            ns /= int(per_call[1])
+            flops = flops / int(per_call[1]) if flops else None
         rows.append({"group": group, "fn": fn, "label": label, "us": ns / 1000.0,
                      "gflops": (flops / ns) if flops else None, "flops": flops,
                      "mtime": os.path.getmtime(path)})
@@ -378,7 +383,12 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
         if not (m1 and m2 and m3):
             raise RuntimeError(f"unexpected output of the timing example:\n{text}")
         m4 = re.search(r"iteration matrix \(matrix products[^)]*\) ([\d.]+) ms", text)
-        runs.append({"iteration_ms": float(m4[1]) if m4 else float("nan"), "dofs": int(m1[1]), "forces_ms": float(m1[2]), "tangent_ms": float(m1[3]), "lu_ms": float(m1[4]),
+        m5 = re.search(r"cholesky \(blocked\) ([\d.]+) ms, in f32 ([\d.]+) ms", text)
+        m6 = re.search(r"initialization \(static solve\) ([\d.]+) s, (\d+) iterations", text)
+        runs.append({"iteration_ms": float(m4[1]) if m4 else float("nan"),
+                     "cholesky_ms": float(m5[1]) if m5 else float("nan"), "cholesky32_ms": float(m5[2]) if m5 else float("nan"),
+                     "init_s": float(m6[1]) if m6 else float("nan"), "init_iterations": int(m6[2]) if m6 else 0,
+                     "dofs": int(m1[1]), "forces_ms": float(m1[2]), "tangent_ms": float(m1[3]), "lu_ms": float(m1[4]),
                      "wall": float(m2[1]), "steps": int(m2[2]), "newton": int(m2[3]), "factorizations": int(m2[4]),
                      "element_forces": float(m3[1]), "contact": float(m3[2]), "tangent": float(m3[3]),
                      "factorization": float(m3[4]), "solves": float(m3[5]), "evals": int(m3[6])})
@@ -526,7 +536,7 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
                   f"(CPU flags: {', '.join(cpu['simd'])}; the clock is /proc/cpuinfo's, turbo ignored). "
                   f"The crate is compiled for the x86-64 baseline (no `target-cpu`), i.e. SSE2 without FMA "
                   f"({pk['sse2_core']:.1f} GFLOP/s per core) for the loop code; the matrix products (batched force, "
-                  f"iteration matrix, LU updates) run in matrixmultiply's kernels, which pick AVX2/FMA at run time. "
+                  f"iteration matrix, Cholesky and LU updates) run in matrixmultiply's kernels, which pick AVX2/FMA at run time. "
                   f"The kernels run on one core. "
                   "Flop counts are the bench's own estimates (see benches/element_kernels.rs).", ""]
         krows = []
@@ -538,8 +548,15 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
         lines += [pc.md_table(["kernel", "variant", "quadrature-rule", "µs / element (median)", "GFLOP/s",
                                "of core peak", "of SSE2 peak"], krows), ""]
         q4 = {(k["group"], k["fn"]): k for k in kernels if k["label"] == "q4-Full"}
+        mesh = next((k for k in kernels if k["group"] == "internal_force" and k["fn"] == "mesh"
+                     and k["label"].startswith("q4-Full")), None)
         if ("internal_force", "fast") in q4 and ("tangent", "fast") in q4:
             f, t = q4[("internal_force", "fast")], q4[("tangent", "fast")]
+            if mesh:
+                lines += [f"Default (quadrature 4, rule 1), the force as `Model::forces` runs it (all elements in "
+                          f"one call, `element::batched_mesh`): {mesh['us']:.1f} µs per element "
+                          f"({g(mesh['gflops'])} GFLOP/s, {100 * mesh['gflops'] / pk['core']:.1f} % of peak); the element "
+                          f"kernel alone (`element::batched`):"]
             lines += [f"Default (quadrature 4, rule 1): internal force {f['us']:.1f} µs ({g(f['gflops'])} GFLOP/s, "
                       f"{100 * f['gflops'] / pk['core']:.1f} % of peak), full tangent (loop kernel, the reference) "
                       f"{t['us']:.0f} µs ({g(t['gflops'])} GFLOP/s, {100 * t['gflops'] / pk['core']:.1f} % of peak) per element."]
@@ -565,8 +582,11 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
                   f"{split['newton']:.0f} Newton iterations ({split['newton'] / split['steps']:.1f} per step), "
                   f"{split['factorizations']:.0f} factorizations, {split['evals']:.0f} force evaluations; "
                   f"median of {split['repeats']} runs. Per call: forces {split['forces_ms']:.3f} ms, iteration matrix "
-                  f"(matrix products: what a Jacobian refresh assembles) {split['iteration_ms']:.3f} ms, blocked LU "
-                  f"{split['lu_ms']:.3f} ms, full tangent (loop kernel, the reference) {split['tangent_ms']:.3f} ms.", "",
+                  f"(matrix products: what a Jacobian refresh assembles) {split['iteration_ms']:.3f} ms, its factorization "
+                  f"(Cholesky of the symmetric part in f32, what the implicit steps use) {split['cholesky32_ms']:.3f} ms "
+                  f"(in f64 {split['cholesky_ms']:.3f} ms, blocked LU {split['lu_ms']:.3f} ms), full tangent (loop kernel, "
+                  f"the reference) {split['tangent_ms']:.3f} ms. The initialization's static solve (not in the split): "
+                  f"{split['init_s']:.3f} s, {split['init_iterations']:.0f} iterations.", "",
                   pc.md_table(["part", "time [s]", "share"], srows), ""]
         per_step = total / split["steps"]
         lines += [f"A typical step costs {1000 * per_step:.2f} ms; the RTF target 0.01 at a 10 ms step needs ≤ 0.1 ms per step.", ""]
