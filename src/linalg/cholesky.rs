@@ -56,6 +56,25 @@ impl DenseCholesky {
         Some(DenseCholesky { n, factor })
     }
 
+    /// The factor of the symmetric part ½(A + Aᵀ), if A is symmetric to within
+    /// ‖A − Aᵀ‖_F ≤ `tolerance` ‖A‖_F and that part is positive definite; None otherwise.
+    /// One pass over A builds the symmetric part's lower triangle directly in the working
+    /// precision (no copy of A, no separate conversion).
+    pub fn of_symmetric_part(a: &DMatrix<f64>, tolerance: f64, single_precision: bool) -> Option<Self> {
+        assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
+        let n = a.nrows();
+        let factor = if single_precision {
+            let mut l = symmetric_part::<f32>(a, tolerance, |x| x as f32)?;
+            factorize(n, &mut l)?;
+            Factor::Single(l)
+        } else {
+            let mut l = symmetric_part::<f64>(a, tolerance, |x| x)?;
+            factorize(n, &mut l)?;
+            Factor::Double(l)
+        };
+        Some(DenseCholesky { n, factor })
+    }
+
     /// Dimension.
     pub fn dimension(&self) -> usize {
         self.n
@@ -75,6 +94,26 @@ impl DenseCholesky {
             Factor::Double(l) => triangular_solves(self.n, l, b),
         }
     }
+}
+
+/// The lower triangle of ½(A + Aᵀ) (column-major n×n, upper triangle zero) converted by
+/// `cast`, or None if ‖A − Aᵀ‖_F > `tolerance` ‖A‖_F.
+fn symmetric_part<T: RealField + Copy>(a: &DMatrix<f64>, tolerance: f64, cast: impl Fn(f64) -> T) -> Option<Vec<T>> {
+    let n = a.nrows();
+    let mut out = vec![T::zero(); n * n];
+    let (mut asym, mut total) = (0.0, 0.0);
+    for j in 0..n {
+        let x = a[(j, j)];
+        total += x * x;
+        out[j + j * n] = cast(x);
+        for i in j + 1..n {
+            let (lower, upper) = (a[(i, j)], a[(j, i)]);
+            total += lower * lower + upper * upper;
+            asym += 2.0 * (lower - upper) * (lower - upper);
+            out[i + j * n] = cast(0.5 * (lower + upper));
+        }
+    }
+    (asym <= tolerance * tolerance * total).then_some(out)
 }
 
 /// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`].

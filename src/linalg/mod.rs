@@ -40,30 +40,10 @@ impl Factorization {
     /// Cholesky factorization and its solves run in f32 (`DenseCholesky::with_precision`):
     /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; 288×288:
     /// 0.25 ms against 0.75 ms in f64, examples/timing.rs); the static solve's K is not.
-    pub fn new(mut a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
-        let n = a.nrows();
-        assert_eq!(n, a.ncols(), "Factorization: square matrix expected");
-        let (mut asym, mut total) = (0.0, 0.0);
-        for j in 0..n {
-            for i in 0..n {
-                let x = a[(i, j)];
-                total += x * x;
-                if i > j {
-                    asym += 2.0 * (x - a[(j, i)]).powi(2);
-                }
-            }
-        }
-        if asym <= SYMMETRY_TOLERANCE * SYMMETRY_TOLERANCE * total {
-            let full = a.clone();
-            for j in 0..n {
-                for i in j + 1..n {
-                    a[(i, j)] = 0.5 * (a[(i, j)] + a[(j, i)]);
-                }
-            }
-            if let Some(c) = DenseCholesky::with_precision(a, single_precision) {
-                return Some(Factorization::Cholesky(c));
-            }
-            return DenseLu::new(full).map(Factorization::Lu);
+    pub fn new(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
+        assert_eq!(a.nrows(), a.ncols(), "Factorization: square matrix expected");
+        if let Some(c) = DenseCholesky::of_symmetric_part(&a, SYMMETRY_TOLERANCE, single_precision) {
+            return Some(Factorization::Cholesky(c));
         }
         DenseLu::new(a).map(Factorization::Lu)
     }
