@@ -13,7 +13,10 @@ fn main() {
     let mut c = SimulationConfig::default();
     c.mesh = MeshParameters { nx: arg(1, 1), ny: arg(2, 2), nz: arg(3, 2) };
     let t = Instant::now();
-    let sim = Simulation::new(c.clone(), 0.0, &TankInput::default()).unwrap();
+    // the lateral paper scene as the FMU sees it through fmpy: y = 0.1 sin(πt), each
+    // communication point's pose reached at the end of the step, moving from the start
+    let init = TankInput { velocity: Some([0.0, 0.1 * std::f64::consts::PI, 0.0]), angular_velocity: Some([0.0; 3]), ..Default::default() };
+    let sim = Simulation::new(c.clone(), 0.0, &init).unwrap();
     println!("initialization (static solve) {:.3} s, {} iterations", t.elapsed().as_secs_f64(), sim.outputs().newton_iterations);
     let t = Instant::now();
     let model = Model::new(&c).unwrap();
