@@ -132,6 +132,24 @@ def test_validate_fmu_reports_no_problems(fmu_path):
     assert problems == [], "fmpy.validate_fmu found problems:\n" + "\n".join(problems)
 
 
+def test_archive_layout(fmu_path):
+    # what importers rely on (FMI 2.0 §2.3 and the notes of real importers): '/' separators, no
+    # leading './', only the Store and Deflate methods, no zip64; the binary stored, so that an
+    # importer unzipping the FMU at every run (fmpy) does not inflate it each time
+    import zipfile
+    with zipfile.ZipFile(fmu_path) as z:
+        infos = {i.filename: i for i in z.infolist()}
+    assert "modelDescription.xml" in infos
+    binary = "binaries/linux64/TankSlosh.so"
+    assert binary in infos
+    for name, info in infos.items():
+        assert "\\" not in name and not name.startswith("./") and not name.startswith("/"), name
+        assert info.compress_type in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED), name
+        assert info.file_size < 2**32 and info.header_offset < 2**32, name
+    assert infos[binary].compress_type == zipfile.ZIP_STORED
+    assert infos["modelDescription.xml"].compress_type == zipfile.ZIP_DEFLATED
+
+
 def test_co_simulation_capabilities(model_description):
     md = model_description
     assert md.fmiVersion == "2.0"

@@ -153,17 +153,17 @@ fn package() -> Result<PathBuf, String> {
 fn write_archive(path: &Path, description: &[u8], library: &[u8], documentation: &[u8]) -> Result<(), String> {
     let file = fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = ZipWriter::new(file);
-    let options = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .large_file(false)
-        .last_modified_time(DateTime::default());
-    let entries: [(String, &[u8], u32); 3] = [
-        ("modelDescription.xml".to_string(), description, 0o644),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), library, 0o755),
-        ("documentation/index.html".to_string(), documentation, 0o644),
+    let options = SimpleFileOptions::default().large_file(false).last_modified_time(DateTime::default());
+    // the binary is stored, not deflated: importers such as fmpy unzip the FMU at every
+    // simulation, and inflating the 1.3 MB library took 9 ms of each run (stored: see the
+    // commit); "stored" and "deflated" are the two methods FMI allows
+    let entries: [(String, &[u8], u32, CompressionMethod); 3] = [
+        ("modelDescription.xml".to_string(), description, 0o644, CompressionMethod::Deflated),
+        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), library, 0o755, CompressionMethod::Stored),
+        ("documentation/index.html".to_string(), documentation, 0o644, CompressionMethod::Deflated),
     ];
-    for (name, bytes, mode) in entries {
-        zip.start_file(name.as_str(), options.unix_permissions(mode))
+    for (name, bytes, mode, method) in entries {
+        zip.start_file(name.as_str(), options.compression_method(method).unix_permissions(mode))
             .map_err(|e| format!("{name}: {e}"))?;
         zip.write_all(bytes).map_err(|e| format!("{name}: {e}"))?;
     }
