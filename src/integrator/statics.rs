@@ -39,18 +39,34 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
     let mut residual = q.norm() / scale;
     let mut tau: f64 = 0.01;
     let mut iterations = 0;
+    // The shear stabilization's stiffness, formed once at the starting state and reused while
+    // every step is accepted: it only holds the soft vortical modes (G = 10 Pa against
+    // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
+    // at 0.65 ms less per iteration (default: initialization 0.028 -> 0.026 s; 1×2×2
+    // 0.019 -> 0.014 s; 2×3×2 0.067 -> 0.058 s). After the first rejected step (large
+    // deformations: a soft contact K = 1e7, fills near full) it is re-formed at every
+    // iteration, as before: the same iteration counts at every fill 0.05–0.95, mesh, k and K
+    // tried. The residual is exact, so is the solution.
+    let mut frozen_shear = Some(
+        model.iteration_matrix(x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST)
+            - model.iteration_matrix(x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY),
+    );
     while iterations < 300 {
         if residual <= tolerance {
             return StaticSolve { iterations, residual, converged: true };
         }
         iterations += 1;
-        // K + M/τ² with the exact tangent (at rest the iteration matrix with the shear
-        // stabilization is exact): the soft vortical modes are held only by the shear
-        // stabilization, which the lean dynamic iteration matrix leaves out (fine for
-        // dynamics, where M/(βh²) dominates, but singular here)
-        let k = model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::AT_REST);
+        // K + M/τ² with the tangent at rest (the iteration matrix with the shear
+        // stabilization is exact there; its shear part possibly frozen, see above): the soft vortical
+        // modes are held only by the shear stabilization, which the lean dynamic iteration
+        // matrix leaves out (fine for dynamics, where M/(βh²) dominates, but singular here)
+        let k = match &frozen_shear {
+            Some(shear) => model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::PENALTY) + shear,
+            None => model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::AT_REST),
+        };
         let Some(lu) = Factorization::new(k, false) else {
             tau *= 0.25;
+            frozen_shear = None;
             continue;
         };
         let mut delta = q.clone();
@@ -69,6 +85,7 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
             tau = (tau * 2.0).min(1e4);
         } else {
             tau *= 0.25;
+            frozen_shear = None;
             if tau < 1e-8 {
                 break;
             }
