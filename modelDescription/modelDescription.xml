@@ -197,7 +197,7 @@
     </ScalarVariable>
     <!-- 29 -->
     <ScalarVariable name="solver.newtonTolerance" valueReference="116" description="Relative tolerance of the Newton iterations (0 &lt; tol &lt; 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="1e-5"/>
+      <Real unit="1" start="3e-5"/>
     </ScalarVariable>
     <!-- 30 -->
     <ScalarVariable name="solver.explicitSafety" valueReference="117" description="Safety factor on the estimated explicit stability limit (0 &lt; s &lt;= 1)" causality="parameter" variability="fixed" initial="exact">

@@ -429,7 +429,7 @@ def write_report(study: Study, meshes, md_path, png_path):
     w("")
     w("Tank R = 1.4 m, L = 12 m, flat heads, frictionless, water; all FMU defaults except the mesh "
       "(and the parameters a study varies): implicit generalized-α (ρ∞ 0.8, maxStep 10 ms, Newton "
-      "tolerance 1e-5), 4 Gauss points per direction, (J − 1) at every quadrature point, k = 1e6 Pa, bulk "
+      "tolerance 3e-5), 4 Gauss points per direction, (J − 1) at every quadrature point, k = 1e6 Pa, bulk "
       "viscosity 1e4 Pa·s, contact K = 1e8 Pa/m^1.5 with 4 points per edge, shear stabilization G = 10 Pa.")
     w("")
     w("- **Free sloshing** (`sloshing.free_sloshing`): the tank moves 2 cm sideways (or along the axis) in half a "

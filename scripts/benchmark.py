@@ -113,10 +113,10 @@ def configs(quick: bool) -> List[Config]:
     for rule in (2, 3):
         out.append(Config(f"(J−1) rule {rule}", {"solver.volumetricRule": rule}))
     # what the default skips or loosens, each switched back on (or tightened) to measure it
-    out.append(Config("Newton tol 1e-6", {"solver.newtonTolerance": 1e-6},
-                      "tighter than the default 1e-5"))
-    out.append(Config("Newton tol 3e-5", {"solver.newtonTolerance": 3e-5},
-                      "looser than the default 1e-5"))
+    out.append(Config("Newton tol 1e-5", {"solver.newtonTolerance": 1e-5},
+                      "tighter than the default 3e-5"))
+    out.append(Config("Newton tol 1e-4", {"solver.newtonTolerance": 1e-4},
+                      "looser than the default 3e-5: the bogie-load sum gets noisy (tests/test_axle_load.py)"))
     out.append(Config("no Jacobian reuse", {"solver.jacobianReuse": False},
                       "iteration matrix formed and factorized at every step"))
     out.append(Config("viscous stress always", {"solver.viscousThreshold": 0.0},

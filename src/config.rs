@@ -180,16 +180,17 @@ pub struct SolverParameters {
     /// Spectral radius at infinite frequency of the generalized-α integrator, 0…1.
     pub rho_infinity: f64,
     /// Tolerance of the implicit integrator's Newton iterations on |residual| / (m g)
-    /// (`solver.newtonTolerance`, default 1e-5; the static solve always uses 1e-10). Every
+    /// (`solver.newtonTolerance`, default 3e-5; the static solve always uses 1e-10). Every
     /// step takes at least one Newton correction (`integrator::implicit::step`).
     /// Measured on the 4 s lateral scene (1×3×2, examples/newton_tolerance.rs) against a run
-    /// at 1e-10: RMS force error 0.017 % at 1e-6, 0.24 % at 1e-5, 0.63 % at 3e-5, for 2004,
-    /// 1616 and 1460 Newton iterations (the scene's discretization error against a converged
-    /// run is 13 %, docs/performance.md). Looser than 1e-5 fails a requirement: at 1e-4 the
-    /// force is noisy by ~4e-4 of the liquid's weight in slow manoeuvres
-    /// (tests/test_axle_load.py: the bogie loads must sum to the weight within 1e-4). Before
-    /// the one correction was required, 1e-5 let the energy of a liquid at rest creep up
-    /// (+0.02 J in 60 s; now −9e-11 J, tests/test_stress.py).
+    /// at 1e-10: RMS force error 0.016 % at 1e-6, 0.16 % at 1e-5, 0.66 % at 3e-5, 1.2 % at
+    /// 1e-4, for 2003, 1628, 1462 and 1256 Newton iterations (the scene's discretization
+    /// error against a converged run is 13 %, docs/performance.md; the centroid moves by
+    /// 1e-4 of its RMS at 3e-5). Looser than 3e-5 fails a requirement: at 1e-4 the force is
+    /// noisy by ~4e-4 of the liquid's weight in slow manoeuvres (tests/test_axle_load.py:
+    /// the bogie loads must sum to the weight within 1e-4). Before the one correction was
+    /// required, 1e-5 already let the energy of a liquid at rest creep up (+0.02 J in 60 s;
+    /// now −1e-10 J over 600 s, scripts/stress.py).
     pub newton_tolerance: f64,
     /// Safety factor applied to the estimated explicit stability limit, (0, 1].
     pub explicit_safety: f64,
@@ -245,7 +246,7 @@ impl Default for SimulationConfig {
                 quadrature: 4,
                 volumetric_rule: VolumetricRule::Full,
                 rho_infinity: 0.8,
-                newton_tolerance: 1.0e-5,
+                newton_tolerance: 3.0e-5,
                 explicit_safety: 0.8,
                 jacobian_reuse: true,
                 viscous_threshold: VISCOUS_DAMPING_THRESHOLD,
