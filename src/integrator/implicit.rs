@@ -10,6 +10,12 @@
 //! Second-order accurate; ρ∞ < 1 damps the penalty's pressure and contact modes while the
 //! slow sloshing modes (ωh ≪ 1) keep their energy to O((ωh)³).
 //!
+//! The iteration matrix is factorized by `linalg::Factorization` (Cholesky of its symmetric
+//! part in single precision; LU if it is not nearly symmetric or not definite) and leaves
+//! out the terms that are small against c_M M (the geometric stiffness below 1 %; the
+//! viscous and shear-stabilization stiffnesses): a Newton matrix only has to approximate the
+//! Jacobian, the residual is exact.
+//!
 //! Jacobian reuse: the factorized iteration matrix is kept across steps of the same h and
 //! refreshed when Newton contracts slowly. Between refreshes, Broyden's "good" secant update
 //! corrects it within a step (in product form, so the factors are never touched): each
@@ -85,23 +91,23 @@ impl JacobianAnchor {
 /// The factorized iteration matrix and its anchor.
 #[derive(Default)]
 pub struct JacobianCache {
-    lu: Option<Factorization>,
-    /// Serializable description of the matrix in `lu` (or of the one to rebuild).
+    factor: Option<Factorization>,
+    /// Serializable description of the matrix in `factor` (or of the one to rebuild).
     pub anchor: Option<JacobianAnchor>,
 }
 
 impl JacobianCache {
     pub fn new() -> Self {
-        JacobianCache { lu: None, anchor: None }
+        JacobianCache { factor: None, anchor: None }
     }
     /// Forgets the matrix and its anchor.
     pub fn clear(&mut self) {
-        self.lu = None;
+        self.factor = None;
         self.anchor = None;
     }
     /// Restores an anchor (after a state restore): the matrix is rebuilt on first use.
     pub fn restore(&mut self, anchor: Option<JacobianAnchor>) {
-        self.lu = None;
+        self.factor = None;
         self.anchor = anchor;
     }
 
@@ -109,7 +115,7 @@ impl JacobianCache {
         let n = model.scalar_dofs();
         let x = DMatrix::from_column_slice(3, n, &anchor.x);
         let v = DMatrix::from_column_slice(3, n, &anchor.v);
-        self.lu = iteration_matrix(model, ga, anchor.h, &x, &v, &anchor.tank());
+        self.factor = iteration_matrix(model, ga, anchor.h, &x, &v, &anchor.tank());
         self.anchor = Some(anchor);
     }
 }
@@ -141,9 +147,9 @@ fn iteration_matrix(
     let terms = IterationTerms { geometric, ..IterationTerms::PENALTY };
     let jac = model.iteration_matrix(x, v, tank, c_m, c_k, c_c, terms);
     let start = std::time::Instant::now();
-    let lu = Factorization::new(jac, true);
+    let factor = Factorization::new(jac, true);
     crate::model::Profile::add(&model.profile.factorization, start);
-    lu
+    factor
 }
 
 /// One generalized-α step from t to t + h. `accel` holds Aₙ on entry and Aₙ₊₁ on exit;
@@ -181,7 +187,7 @@ pub fn step(
     match &cache.anchor {
         // a matrix of another step size is stale (steps a few ulps apart share it)
         Some(a) if (a.h - h).abs() > 1e-9 * h => cache.clear(),
-        Some(a) if cache.lu.is_none() => {
+        Some(a) if cache.factor.is_none() => {
             // rebuild the matrix of a restored state (not counted: the original run formed it)
             let a = a.clone();
             cache.form(model, ga, a);
@@ -215,7 +221,7 @@ pub fn step(
         }
         // refresh the Jacobian when missing, or (once per step) when the iteration contracts
         // slowly (by less than half) or takes long
-        if cache.lu.is_none() || (it > 0 && (norm > 0.5 * last_norm || it >= 6) && !refreshed) {
+        if cache.factor.is_none() || (it > 0 && (norm > 0.5 * last_norm || it >= 6) && !refreshed) {
             cache.form(model, ga, JacobianAnchor::new(h, &x_new, &v_new, tank_end));
             stats.factorizations += 1;
             refreshed = it > 0;
@@ -226,14 +232,14 @@ pub fn step(
             steps.clear();
         }
         last_norm = norm;
-        let Some(lu) = cache.lu.as_ref() else {
+        let Some(factor) = cache.factor.as_ref() else {
             // a singular iteration matrix
             cache.clear();
             return Err(StepFailure::NewtonFailed { time: time_end, iterations: it + 1, residual: norm / scale });
         };
         let mut z = residual;
         let start = std::time::Instant::now();
-        lu.solve_in_place(z.as_mut_slice());
+        factor.solve_in_place(z.as_mut_slice());
         crate::model::Profile::add(&model.profile.solves, start);
         z.neg_mut();
         // Broyden's good method in product form (Kelley 1995, alg. brsol): with the steps
