@@ -1,5 +1,6 @@
-//! Criterion benches of the element kernels: the fast internal force and tangent against the
-//! plain reference kernel, at each quadrature rule and (J − 1) rule.
+//! Criterion benches of the element kernels: the point-by-point internal force and tangent
+//! ("fast") against the plain reference kernel, at each quadrature rule and (J − 1) rule, and
+//! the mesh force kernel.
 //!
 //! Throughput is reported in floating-point operations ("elements" = flops) from the
 //! operation counts below, so criterion's elem/s reads as flop/s:

@@ -48,7 +48,7 @@ fn main() {
     for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::new(ks.clone())); }
     let tc = t.elapsed().as_secs_f64() / 10.0;
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::with_precision(ks.clone(), true)); }
+    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::of_symmetric_part(&ks, tankslosh::linalg::SYMMETRY_TOLERANCE, true)); }
     let tc32 = t.elapsed().as_secs_f64() / 10.0;
     println!("contact samples {}", model.samples.len());
     println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms cholesky (blocked) {:.3} ms, in f32 {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3, tc * 1e3, tc32 * 1e3);

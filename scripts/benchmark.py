@@ -535,7 +535,7 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
                   f"**{pk['core']:.0f} GFLOP/s per core**, {pk['machine']:.0f} GFLOP/s for the {cpu['cores']} cores "
                   f"(CPU flags: {', '.join(cpu['simd'])}; the clock is /proc/cpuinfo's, turbo ignored). "
                   f"The crate is compiled for the x86-64 baseline (no `target-cpu`), i.e. SSE2 without FMA "
-                  f"({pk['sse2_core']:.1f} GFLOP/s per core) for the loop code; the matrix products (batched force, "
+                  f"({pk['sse2_core']:.1f} GFLOP/s per core) for the loop code; the matrix products (mesh force kernel, "
                   f"iteration matrix, Cholesky and LU updates) run in matrixmultiply's kernels, which pick AVX2/FMA at run time. "
                   f"The kernels run on one core. "
                   "Flop counts are the bench's own estimates (see benches/element_kernels.rs).", ""]
@@ -556,7 +556,7 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
                 lines += [f"Default (quadrature 4, rule 1), the force as `Model::forces` runs it (all elements in "
                           f"one call, `element::batched_mesh`): {mesh['us']:.1f} µs per element "
                           f"({g(mesh['gflops'])} GFLOP/s, {100 * mesh['gflops'] / pk['core']:.1f} % of peak); the element "
-                          f"kernel alone (`element::batched`):"]
+                          f"kernel point by point (`fluid::internal_forces`, the 'fast' rows):"]
             lines += [f"Default (quadrature 4, rule 1): internal force {f['us']:.1f} µs ({g(f['gflops'])} GFLOP/s, "
                       f"{100 * f['gflops'] / pk['core']:.1f} % of peak), full tangent (loop kernel, the reference) "
                       f"{t['us']:.0f} µs ({g(t['gflops'])} GFLOP/s, {100 * t['gflops'] / pk['core']:.1f} % of peak) per element."]

@@ -404,16 +404,9 @@ impl Model {
         self.for_each_contact(x, v, tank, |brick, s, c| {
             add_point_tangent(&mut jac, brick, &s.shape, &(c_k * c.stiffness + c_c * c.damping));
         });
-        let n = self.scalar_dofs();
-        let band = self.mass.bandwidth();
-        for b in 0..n {
-            for a in b.saturating_sub(band)..(b + band + 1).min(n) {
-                let m = c_m * self.mass.entry(a, b);
-                if m != 0.0 {
-                    for i in 0..3 {
-                        jac[(3 * a + i, 3 * b + i)] += m;
-                    }
-                }
+        for (a, b, m) in self.mass.nonzeros() {
+            for i in 0..3 {
+                jac[(3 * a + i, 3 * b + i)] += c_m * m;
             }
         }
         Profile::add(&self.profile.tangent, start);

@@ -28,12 +28,11 @@
 //! is a contiguous run over the points: the per-point algebra (F = F̂ T, cof F, J, the
 //! stresses, P̂) runs on chunks of `LANES` points held in arrays, a form the compiler
 //! vectorizes, with the reductions (volume, energy, min J) after it. The stresses are those of
-//! `batched::point_stress` (which the viscous case still calls point by point); tested
-//! against the point loop in `tests.rs`.
+//! `point_stress` (which the viscous case calls point by point), the terms of `fluid`; tested
+//! against the point loop `fluid::internal_forces` in `tests.rs`.
 
-use super::batched::point_stress;
 use super::brick::BrickElement;
-use super::fluid::{ElementForces, FluidMaterial};
+use super::fluid::{cofactor, shear_piola, viscous_piola, ElementForces, FluidMaterial, PointKinematics};
 use super::quadrature::gauss_cube;
 use super::shape::{shape_functions, ShapeGradients};
 use super::{ElementCoordinates, SHAPE_FUNCTIONS};
@@ -56,6 +55,37 @@ pub struct MeshForceKernel {
 
 /// Points per chunk of the vectorized per-point algebra.
 const LANES: usize = 4;
+
+/// The stress of the Full rule at one point.
+pub struct PointStress {
+    /// First Piola stress P: penalty p cof F, viscous, shear stabilization [Pa].
+    pub piola: Matrix3<f64>,
+    /// Stored energy density ½k(J − 1)² + W_shear [J/m³].
+    pub energy_density: f64,
+    /// J = det F.
+    pub j: f64,
+}
+
+/// P at a point from F and Ḟ (the terms of `fluid`, Full rule: every term at the point).
+#[inline]
+pub fn point_stress(mat: &FluidMaterial, f: &Matrix3<f64>, fdot: &Matrix3<f64>) -> PointStress {
+    let (k, c) = (mat.bulk_modulus, mat.bulk_viscosity);
+    let cof = cofactor(f);
+    let j = f.column(0).dot(&cof.column(0));
+    let jdot = cof.component_mul(fdot).sum();
+    let mut piola = (k * (j - 1.0) + c * jdot) * cof;
+    let mut energy_density = 0.5 * k * (j - 1.0).powi(2);
+    if mat.include_viscous {
+        piola += viscous_piola(mat.viscosity, &PointKinematics { f: *f, fdot: *fdot, cof, j, jdot });
+    }
+    if mat.shear_modulus > 0.0 {
+        let (p_shear, w) = shear_piola(mat.shear_modulus, f);
+        piola += p_shear;
+        energy_density += w;
+    }
+    PointStress { piola, energy_density, j }
+}
+
 
 impl MeshForceKernel {
     /// The kernel of the main quadrature of `elements` (n × n × n points, the order every
@@ -195,7 +225,7 @@ impl MeshForceKernel {
     }
 }
 
-/// The Full rule's stress (`batched::point_stress` without the viscous term) at the points
+/// The Full rule's stress (`point_stress` without the viscous term) at the points
 /// q0..q0+L of one element, from the component runs of F̂, F̂̇ (`fcols`) and T (`maps`):
 /// writes P̂ = w P Tᵀ into `scols` and J, the energy density into `j`, `energy_density`.
 #[allow(clippy::too_many_arguments)]

@@ -37,9 +37,6 @@ pub struct BrickElement {
     pub reduced_points: Vec<QuadraturePoint>,
     /// Reference volume V0 = ∫dV0 [m³] by the main quadrature.
     pub volume: f64,
-    /// The main points' ∇_X s side by side, 32 × 3n_q column-major (columns 3q + α): the
-    /// operand of the batched force kernel (`element::batched`).
-    pub stacked_gradients: Vec<f64>,
 }
 
 /// Why an element cannot be built.
@@ -105,8 +102,7 @@ impl BrickElement {
         let reduced_points = if with_reduced { build(2)? } else { Vec::new() };
         // V0 with the force quadrature, so that J̄ = V/V0 is exactly 1 in the reference state
         let volume = points.iter().map(|p| p.weight).sum();
-        let stacked_gradients = points.iter().flat_map(|p| p.gradient.as_slice().iter().copied()).collect();
-        Ok(BrickElement { nodes, size, points, reduced_points, volume, stacked_gradients })
+        Ok(BrickElement { nodes, size, points, reduced_points, volume })
     }
 }
 

@@ -152,23 +152,9 @@ fn penalty_points<'a>(el: &'a BrickElement, rule: VolumetricRule) -> &'a [Quadra
     }
 }
 
-/// The internal generalized force of one element (fast kernel): the Full rule by batched
-/// matrix products (`element::batched`), the others point by point.
+/// The internal generalized force of one element, point by point (every rule; the mesh of a
+/// `Model` with the Full rule uses `batched_mesh`, tested against this).
 pub fn internal_forces(
-    el: &BrickElement,
-    mat: &FluidMaterial,
-    e: &ElementCoordinates,
-    edot: &ElementCoordinates,
-) -> ElementForces {
-    if mat.rule == VolumetricRule::Full && el.points.len() <= 64 {
-        super::batched::internal_forces_full(el, mat, e, edot)
-    } else {
-        internal_forces_loop(el, mat, e, edot)
-    }
-}
-
-/// The internal generalized force of one element, point by point (every rule).
-pub fn internal_forces_loop(
     el: &BrickElement,
     mat: &FluidMaterial,
     e: &ElementCoordinates,

@@ -21,7 +21,6 @@
 //! Compact storage: S = s ⊗ I3 is never formed. An element's coordinates are a 3×32 matrix
 //! ē (column 4k+m is vector m of node k), so r = ē s and F = ē ∇_X s.
 
-pub mod batched;
 pub mod batched_mesh;
 pub mod brick;
 pub mod fluid;

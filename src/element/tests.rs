@@ -267,28 +267,8 @@ fn iteration_matrix_without_geometric_part_differs_by_the_pressure_term() {
 }
 
 #[test]
-fn batched_forces_equal_the_point_loop() {
-    use super::fluid::internal_forces_loop;
-    for q in [2, 3, 4] {
-        let (el, e0) = curved_element(q);
-        let mut rng = Lcg(5 + q as u64);
-        let e = e0 + rng.matrix(0.05);
-        let edot = rng.matrix(0.3);
-        for mat in [material(VolumetricRule::Full, 1e-3, 2e6, 3e4), with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3)] {
-            let fast = super::batched::internal_forces_full(&el, &mat, &e, &edot);
-            let slow = internal_forces_loop(&el, &mat, &e, &edot);
-            assert!(rel_diff(fast.force.as_slice(), slow.force.as_slice()) < 1e-13, "q {q}: force");
-            assert!((fast.energy - slow.energy).abs() <= 1e-13 * slow.energy.abs());
-            assert!((fast.volume - slow.volume).abs() <= 1e-13 * slow.volume);
-            assert!((fast.min_jacobian - slow.min_jacobian).abs() <= 1e-13);
-        }
-    }
-}
-
-#[test]
 fn mesh_kernel_equals_the_point_loop_for_every_element() {
     use super::batched_mesh::MeshForceKernel;
-    use super::fluid::internal_forces_loop;
     for q in [2, 3, 4] {
         // elements of different sizes and curved references, each with its own state
         let mut rng = Lcg(11 + q as u64);
@@ -304,7 +284,7 @@ fn mesh_kernel_equals_the_point_loop_for_every_element() {
             for n in [1, 3] {
                 let fast = kernel.internal_forces(&elements[..n], &mat, &e[..n], &edot[..n]);
                 for k in 0..n {
-                    let slow = internal_forces_loop(&elements[k], &mat, &e[k], &edot[k]);
+                    let slow = internal_forces(&elements[k], &mat, &e[k], &edot[k]);
                     let d = rel_diff(fast[k].force.as_slice(), slow.force.as_slice());
                     assert!(d < 1e-12, "q {q} element {k} of {n}: force differs by {d:e}");
                     assert!((fast[k].energy - slow.energy).abs() <= 1e-12 * slow.energy.abs());

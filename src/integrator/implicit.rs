@@ -31,12 +31,12 @@ use crate::model::{ForceEvaluation, Model};
 use crate::tank::motion::TankKinematics;
 use crate::element::iteration::IterationTerms;
 use crate::linalg::Factorization;
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// The iteration matrix includes the pressure's geometric stiffness when its estimated size
 /// c_K · `Model::geometric_stiffness_scale` exceeds this share of the mass term c_M.
 pub const GEOMETRIC_STIFFNESS_SHARE: f64 = 0.01;
-use nalgebra::{DMatrix, Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
 
 /// Coefficients of generalized-α for a spectral radius ρ∞.
 #[derive(Clone, Copy, Debug)]

@@ -64,13 +64,13 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
             Some(shear) => model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::PENALTY) + shear,
             None => model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::AT_REST),
         };
-        let Some(lu) = Factorization::new(k, false) else {
+        let Some(factor) = Factorization::new(k, false) else {
             tau *= 0.25;
             frozen_shear = None;
             continue;
         };
         let mut delta = q.clone();
-        lu.solve_in_place(delta.as_mut_slice());
+        factor.solve_in_place(delta.as_mut_slice());
         let trial = &*x + delta;
         let eval_trial = model.forces(&trial, &zero, tank);
         let e_trial = energy(&trial, &eval_trial);

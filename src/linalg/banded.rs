@@ -132,6 +132,14 @@ impl SymmetricBandedCholesky {
         DMatrix::from_vec(3, self.n, out)
     }
 
+    /// The nonzero entries (i, j, value), both triangles, row by row.
+    pub fn nonzeros(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.n).flat_map(move |i| {
+            let range = self.row_start[i]..self.row_start[i + 1];
+            self.columns[range.clone()].iter().zip(&self.values[range]).map(move |(&j, &v)| (i, j, v))
+        })
+    }
+
     /// The matrix entry (i, j).
     pub fn entry(&self, i: usize, j: usize) -> f64 {
         let (i, j) = if j <= i { (i, j) } else { (j, i) };
@@ -166,6 +174,11 @@ mod tests {
         let expected = &x * &dense;
         let got = m.multiply_components(&x);
         assert!((got - &expected).norm() <= 1e-14 * expected.norm());
+        let mut from_nonzeros = DMatrix::zeros(n, n);
+        for (i, j, v) in m.nonzeros() {
+            from_nonzeros[(i, j)] += v;
+        }
+        assert_eq!(from_nonzeros, dense);
     }
 
     #[test]

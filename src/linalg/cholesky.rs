@@ -5,7 +5,7 @@
 //! (matrixmultiply's SIMD kernels), so that only the lower half is updated. No pivoting and
 //! half the multiply-adds of the LU (n³/3 against 2n³/3): measured on the default iteration
 //! matrix (288×288) in examples/timing.rs, 0.75 ms against 1.36 ms for the blocked LU, and
-//! 0.25 ms in single precision (`DenseCholesky::with_precision`).
+//! 0.25 ms in single precision (`DenseCholesky::of_symmetric_part`).
 //!
 //! Only the lower triangle of the input is read: the caller passes a symmetric matrix (or
 //! decides which symmetric part to factorize, see `integrator::implicit`).
@@ -30,36 +30,25 @@ enum Factor {
 }
 
 impl DenseCholesky {
-    /// Factorizes the symmetric matrix whose lower triangle `a` holds; None unless it is
-    /// positive definite (a pivot ≤ 0, or not finite).
+    /// Factorizes the symmetric matrix whose lower triangle `a` holds, in double precision;
+    /// None unless it is positive definite (a pivot ≤ 0, or not finite).
     pub fn new(a: DMatrix<f64>) -> Option<Self> {
-        Self::with_precision(a, false)
-    }
-
-    /// The same; with `single_precision` the factorization and the solves run in f32 (the
-    /// products at twice the SIMD width, half the memory traffic). The factor of a matrix of
-    /// condition number κ then solves to a relative error of about κ · 6e-8: enough for a
-    /// Newton iteration matrix, which only approximates the Jacobian (the residual is
-    /// evaluated in double precision), not for an ill-conditioned system.
-    pub fn with_precision(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
         let n = a.nrows();
-        let factor = if single_precision {
-            let mut l: Vec<f32> = a.as_slice().iter().map(|&x| x as f32).collect();
-            factorize(n, &mut l)?;
-            Factor::Single(l)
-        } else {
-            let mut l: Vec<f64> = a.as_slice().to_vec();
-            factorize(n, &mut l)?;
-            Factor::Double(l)
-        };
-        Some(DenseCholesky { n, factor })
+        let mut l: Vec<f64> = a.as_slice().to_vec();
+        factorize(n, &mut l)?;
+        Some(DenseCholesky { n, factor: Factor::Double(l) })
     }
 
     /// The factor of the symmetric part ½(A + Aᵀ), if A is symmetric to within
     /// ‖A − Aᵀ‖_F ≤ `tolerance` ‖A‖_F and that part is positive definite; None otherwise.
     /// One pass over A builds the symmetric part's lower triangle directly in the working
-    /// precision (no copy of A, no separate conversion).
+    /// precision (no copy of A, no separate conversion). With `single_precision` the
+    /// factorization and the solves run in f32 (the products at twice the SIMD width, half the
+    /// memory traffic): the factor of a matrix of condition number κ then solves to a relative
+    /// error of about κ · 6e-8, enough for a Newton iteration matrix, which only approximates
+    /// the Jacobian (the residual is evaluated in double precision), not for an
+    /// ill-conditioned system.
     pub fn of_symmetric_part(a: &DMatrix<f64>, tolerance: f64, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
         let n = a.nrows();
@@ -75,13 +64,8 @@ impl DenseCholesky {
         Some(DenseCholesky { n, factor })
     }
 
-    /// Dimension.
-    pub fn dimension(&self) -> usize {
-        self.n
-    }
-
     /// Solves A x = b in place (L y = b, then Lᵀ x = y; in f32 for a single-precision
-    /// factor, see `with_precision`).
+    /// factor, see `of_symmetric_part`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         match &self.factor {
             Factor::Single(l) => {
@@ -244,7 +228,7 @@ mod tests {
         for n in [7, 64, 288] {
             let a = spd(n);
             let double = DenseCholesky::new(a.clone()).unwrap();
-            let single = DenseCholesky::with_precision(a.clone(), true).unwrap();
+            let single = DenseCholesky::of_symmetric_part(&a, 0.0, true).unwrap();
             let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.9).sin() * 1e4).collect();
             let (mut xd, mut xs) = (b.clone(), b.clone());
             double.solve_in_place(&mut xd);

@@ -32,11 +32,6 @@ impl DenseLu {
         Some(DenseLu { n, lu, pivots })
     }
 
-    /// Dimension.
-    pub fn dimension(&self) -> usize {
-        self.n
-    }
-
     /// Solves A x = b in place.
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let (n, a) = (self.n, &self.lu);

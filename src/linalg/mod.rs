@@ -37,7 +37,7 @@ pub enum Factorization {
 
 impl Factorization {
     /// Factorizes A (see the type); None if A is singular. With `single_precision` a
-    /// Cholesky factorization and its solves run in f32 (`DenseCholesky::with_precision`):
+    /// Cholesky factorization and its solves run in f32 (`DenseCholesky::of_symmetric_part`):
     /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; 288×288:
     /// 0.25 ms against 0.75 ms in f64, examples/timing.rs); the static solve's K is not.
     pub fn new(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {

@@ -111,7 +111,7 @@ impl ContactLaw {
         let at = tank.rotation_t;
         let rel = r - tank.position;
         let u = at * rel;
-        shape.penetrations_with(&u, with_tangent, walls);
+        shape.penetrations(&u, with_tangent, walls);
         if walls.is_empty() {
             return;
         }

@@ -43,14 +43,10 @@ pub struct Penetration {
 
 impl TankShape {
     /// The walls that the point u (tank frame) penetrates: at most two (the cylinder and a
-    /// flat end, at the corner of a flat-ended tank).
-    pub fn penetrations(&self, u: &Vector3<f64>, out: &mut Vec<Penetration>) {
-        self.penetrations_with(u, true, out);
-    }
-
-    /// The same; the cylinder's Hessian only `with_hessian` (a force needs depth and normal
-    /// alone; the flat ends and heads always carry theirs).
-    pub fn penetrations_with(&self, u: &Vector3<f64>, with_hessian: bool, out: &mut Vec<Penetration>) {
+    /// flat end, at the corner of a flat-ended tank). The cylinder's Hessian only
+    /// `with_hessian` (a force needs depth and normal alone; the flat ends and heads always
+    /// carry theirs).
+    pub fn penetrations(&self, u: &Vector3<f64>, with_hessian: bool, out: &mut Vec<Penetration>) {
         out.clear();
         let rho = (u.y * u.y + u.z * u.z).sqrt();
         let beyond = u.x.abs() - self.half_length;
@@ -138,7 +134,7 @@ mod tests {
 
     fn single(s: &TankShape, u: Vector3<f64>) -> Option<Penetration> {
         let mut v = Vec::new();
-        s.penetrations(&u, &mut v);
+        s.penetrations(&u, true, &mut v);
         v.first().copied()
     }
 
@@ -183,7 +179,7 @@ mod tests {
     #[test]
     fn flat_corner_touches_two_walls() {
         let mut v = Vec::new();
-        shape(0.0).penetrations(&Vector3::new(-6.01, 0.0, -1.45), &mut v);
+        shape(0.0).penetrations(&Vector3::new(-6.01, 0.0, -1.45), true, &mut v);
         assert_eq!(v.len(), 2);
     }
 }
