@@ -31,6 +31,13 @@ What it measures (every number in the generated doc comes from the run that wrot
 3. The time split of a 4 s lateral run from ``cargo run --release --example timing -- 1 3 2``
    (Model::profile: element forces, contact, tangent, factorization, solves).
 
+4. Where the wall time of the default lateral run through fmpy goes: the FMI calls that
+   fmpy.simulate_fmu makes are timed one by one (fmpy.fmi2.FMU2Slave's methods wrapped), so
+   the run splits into fmpy's own work (model description, input interpolation, recording),
+   the initialization (fmi2ExitInitializationMode: the hydrostatic static solve), the steps
+   (fmi2DoStep) and the output reads (fmi2GetReal/GetInteger): the fixed cost of a run and
+   the cost per simulated second, hence the floor the RTF target meets on a 4 s scene.
+
 ``--quick`` runs a reduced sweep (fewer configurations, a cheaper reference) to validate the
 script; the doc says which one ran. Use a quiet machine for numbers that matter: the load
 average at start and end is recorded.
@@ -397,6 +404,52 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
     return med
 
 
+FMI_CALLS = ("instantiate", "setupExperiment", "enterInitializationMode", "exitInitializationMode", "doStep",
+             "getReal", "getInteger", "getBoolean", "setReal", "setInteger", "setBoolean", "terminate", "freeInstance")
+
+
+def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
+    """Runs the default lateral scene through fmpy.simulate_fmu with every FMI call of
+    fmpy.fmi2.FMU2Slave timed; returns the parts of the median run [s]: ``total``, one entry per
+    call kind, and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work)."""
+    import fmpy.fmi2 as fmi2
+
+    sums: Dict[str, float] = {}
+    originals = {name: getattr(fmi2.FMU2Slave, name) for name in FMI_CALLS if hasattr(fmi2.FMU2Slave, name)}
+
+    def timed(name, fn):
+        def call(self, *args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return fn(self, *args, **kwargs)
+            finally:
+                sums[name] = sums.get(name, 0.0) + time.perf_counter() - start
+        return call
+
+    runs = []
+    sc = scenes.scene("lateral")
+    params = {"motion.velocityInputs": True}
+    try:
+        for name, fn in originals.items():
+            setattr(fmi2.FMU2Slave, name, timed(name, fn))
+        for _ in range(max(repeats, 5)):
+            sums.clear()
+            start = time.perf_counter()
+            scenes.run_scene(fmu, sc, parameters=params, output=SCENE_OUT)
+            total = time.perf_counter() - start
+            runs.append({"total": total, **sums})
+    finally:
+        for name, fn in originals.items():
+            setattr(fmi2.FMU2Slave, name, fn)
+    runs.sort(key=lambda r: r["total"])
+    med = dict(runs[len(runs) // 2])
+    med["fmpy"] = med["total"] - sum(v for k, v in med.items() if k != "total")
+    med["repeats"] = len(runs)
+    med["simulated"] = sc.stop_time
+    med["steps"] = int(round(sc.stop_time / sc.step))
+    return med
+
+
 # ------------------------------------------------------------------------------------------
 # Report
 # ------------------------------------------------------------------------------------------
@@ -452,7 +505,42 @@ def plot(points: List[Point], path: str, title: str) -> None:
     plt.close(fig)
 
 
-def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elapsed) -> str:
+def fmpy_split_lines(f: Dict[str, Any]) -> List[str]:
+    """The report's paragraph and table on where the wall time of the run through fmpy goes."""
+    sim, total = f["simulated"], f["total"]
+    reads = sum(f.get(k, 0.0) for k in ("getReal", "getInteger", "getBoolean"))
+    writes = sum(f.get(k, 0.0) for k in ("setReal", "setInteger", "setBoolean"))
+    init = sum(f.get(k, 0.0) for k in ("instantiate", "setupExperiment", "enterInitializationMode",
+                                        "exitInitializationMode"))
+    steps, fmpy_own = f.get("doStep", 0.0), f["fmpy"]
+    rest = total - steps - reads - writes - init - fmpy_own
+    rows = [["fmpy's own work (model description, input interpolation and writes — fmpy calls fmi2SetReal "
+             "through ctypes directly —, recording)", fmpy_own],
+            ["instantiate, start values, initialization (fmi2ExitInitializationMode: the hydrostatic static solve)",
+             init + writes],
+            [f"{f['steps']} × fmi2DoStep", steps],
+            ["output reads (fmi2GetReal/GetInteger/GetBoolean)", reads],
+            ["terminate, free", max(rest, 0.0)]]
+    fixed = fmpy_own + init + reads + writes + max(rest, 0.0)
+    budget = TARGET_RTF * sim
+    out = ["### Where the wall time of this run goes", "",
+           f"The default lateral run through `fmpy.simulate_fmu` with every FMI call timed (fmpy's `FMU2Slave` "
+           f"methods wrapped; median of {f['repeats']} runs, total {total:.3f} s):", "",
+           pc.md_table(["part", "time [s]", "share", "RTF of the part"],
+                       [[k, f"{v:.4f}", f"{100 * v / total:.1f} %", f"{v / sim:.4f}"] for k, v in rows]), "",
+           f"Everything but the steps — fmpy's own work, the initialization and the calls that move inputs and "
+           f"outputs — takes {fixed:.3f} s, i.e. RTF {fixed / sim:.4f} on this {sim:g} s scene, against the "
+           f"{budget:.3f} s that RTF {TARGET_RTF} allows in total"
+           + (f": {100 * fixed / budget:.0f} % of the budget is spent before the liquid is stepped at all, "
+              f"and {1e3 * max(budget - fixed, 0.0) / f['steps']:.3f} ms per step would remain for "
+              f"{f['steps']} steps (they take {1e3 * steps / f['steps']:.3f} ms)." if fixed < budget else
+              f": with steps of zero cost this scene would still run at RTF {fixed / sim:.4f}, above the target.")
+           + f" The steps alone run at RTF {steps / sim:.4f} (the cost of each further simulated second; "
+           f"a long run approaches it).", ""]
+    return out
+
+
+def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, elapsed) -> str:
     g = pc.fmt_g
     lines = ["# Performance of TankSlosh (generated)", "",
              "Generated by `scripts/benchmark.py`; do not edit by hand (the `## Stability` section is written by "
@@ -482,6 +570,8 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, elaps
                   f"{verdict} the target (a factor {dflt.rtf / TARGET_RTF:.0f} {'above' if dflt.rtf > TARGET_RTF else 'below'} it)."
                   + (" It is far from 100× faster than real time; about "
                      f"{dflt.rtf / TARGET_RTF:.0f}× of speed-up is still missing." if dflt.rtf > TARGET_RTF else ""), ""]
+    if fsplit:
+        lines += fmpy_split_lines(fsplit)
     # sweep table
     lines += ["## Work–precision sweep", "",
               "One factor at a time around the default. Cases: " +
@@ -634,8 +724,9 @@ def main(argv=None):
     explicit = explicit_probe(unzip, args.repeats, args.quick)
     kernels = kernel_bench(args.bench)
     split = timing_split(args.timing, args.repeats)
+    fsplit = fmpy_split(unzip, args.repeats) if "lateral" in cases else None
     machine["load_end"] = pc.loadavg()
-    text = report(args, machine, points, refs, ref_cfg, explicit, kernels, split, time.time() - started)
+    text = report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, time.time() - started)
     pre, sections = pc.split_sections(text)
     # rewrite everything but keep an existing Stability section (scripts/stress.py)
     keep = []
