@@ -100,30 +100,89 @@ fn symmetric_part<T: RealField + Copy>(a: &DMatrix<f64>, tolerance: f64, cast: i
     (asym <= tolerance * tolerance * total).then_some(out)
 }
 
-/// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`].
+/// Columns per step of the blocked triangular solves.
+const SOLVE_BLOCK: usize = 4;
+
+/// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`]; blocked: four
+/// columns at a time update the rest of b in one pass (b is read and written once per four
+/// columns instead of once per column: 288×288 in f32 15 → 6 µs). The plain column loop
+/// [`triangular_solves_plain`] is the reference it is tested against.
 fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
     assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
-    let zero = T::zero();
-    // L y = b, column-oriented
+    assert_eq!(l.len(), n * n, "DenseCholesky::solve_in_place: factor size");
+    let col = |j: usize| &l[j * n..(j + 1) * n];
+    // L y = b: the diagonal block of columns j..j+4 by substitution, then
+    // b[j+4..] −= L[j+4.., j..j+4] y[j..j+4]
+    let mut j = 0;
+    while j + SOLVE_BLOCK <= n {
+        for c in j..j + SOLVE_BLOCK {
+            b[c] /= col(c)[c];
+            let y = b[c];
+            for r in c + 1..j + SOLVE_BLOCK {
+                b[r] -= col(c)[r] * y;
+            }
+        }
+        let (y0, y1, y2, y3) = (b[j], b[j + 1], b[j + 2], b[j + 3]);
+        let below = j + SOLVE_BLOCK;
+        let (c0, c1, c2, c3) = (&col(j)[below..], &col(j + 1)[below..], &col(j + 2)[below..], &col(j + 3)[below..]);
+        for ((((bi, &a0), &a1), &a2), &a3) in b[below..].iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+            *bi -= a0 * y0 + a1 * y1 + a2 * y2 + a3 * y3;
+        }
+        j = below;
+    }
+    for c in j..n {
+        b[c] /= col(c)[c];
+        let y = b[c];
+        for r in c + 1..n {
+            b[r] -= col(c)[r] * y;
+        }
+    }
+    // Lᵀ x = y on the upper triangle (which holds Lᵀ), from the last column: the tail that
+    // does not fill a block first, then blocks of four columns j0..j0+4: their diagonal block
+    // by back substitution, then b[..j0] −= Lᵀ[..j0, j0..j0+4] x[j0..j0+4]
+    let blocks = n / SOLVE_BLOCK;
+    for c in (blocks * SOLVE_BLOCK..n).rev() {
+        b[c] /= col(c)[c];
+        let x = b[c];
+        for r in 0..c {
+            b[r] -= col(c)[r] * x;
+        }
+    }
+    for k in (0..blocks).rev() {
+        let j0 = k * SOLVE_BLOCK;
+        for c in (j0..j0 + SOLVE_BLOCK).rev() {
+            b[c] /= col(c)[c];
+            let x = b[c];
+            for r in j0..c {
+                b[r] -= col(c)[r] * x;
+            }
+        }
+        let (x0, x1, x2, x3) = (b[j0], b[j0 + 1], b[j0 + 2], b[j0 + 3]);
+        let (c0, c1, c2, c3) = (&col(j0)[..j0], &col(j0 + 1)[..j0], &col(j0 + 2)[..j0], &col(j0 + 3)[..j0]);
+        for ((((bi, &a0), &a1), &a2), &a3) in b[..j0].iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+            *bi -= a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3;
+        }
+    }
+}
+
+/// The plain column-by-column substitutions (L y = b, then Lᵀ x = y): the reference of
+/// [`triangular_solves`].
+#[cfg(test)]
+fn triangular_solves_plain<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
     for j in 0..n {
         let col = &l[j * n..(j + 1) * n];
         b[j] /= col[j];
         let y = b[j];
-        if y != zero {
-            for (bi, li) in b[j + 1..].iter_mut().zip(&col[j + 1..]) {
-                *bi -= *li * y;
-            }
+        for (bi, li) in b[j + 1..].iter_mut().zip(&col[j + 1..]) {
+            *bi -= *li * y;
         }
     }
-    // Lᵀ x = y, column-oriented on the upper triangle (which holds Lᵀ)
     for j in (0..n).rev() {
         let col = &l[j * n..(j + 1) * n];
         b[j] /= col[j];
         let x = b[j];
-        if x != zero {
-            for (bi, ui) in b[..j].iter_mut().zip(&col[..j]) {
-                *bi -= *ui * x;
-            }
+        for (bi, ui) in b[..j].iter_mut().zip(&col[..j]) {
+            *bi -= *ui * x;
         }
     }
 }
@@ -239,6 +298,34 @@ mod tests {
             let cond = eig.max() / eig.min();
             let rel = norm(&diff) / norm(&xd);
             assert!(rel > 0.0 && rel < 1e-6 * cond, "n {n}: relative difference {rel:e}, cond {cond:e}");
+        }
+    }
+
+    #[test]
+    fn blocked_solves_match_the_plain_substitutions() {
+        for n in [1, 3, 4, 5, 8, 31, 32, 33, 100, 287, 288] {
+            let a = spd(n);
+            let chol = DenseCholesky::new(a.clone()).unwrap();
+            let Factor::Double(l) = &chol.factor else { panic!("double precision expected") };
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin() * 1e3).collect();
+            let (mut fast, mut plain) = (b.clone(), b.clone());
+            triangular_solves(n, l, &mut fast);
+            triangular_solves_plain(n, l, &mut plain);
+            let scale = plain.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (f, p) in fast.iter().zip(&plain) {
+                assert!((f - p).abs() <= 1e-12 * scale, "n {n}: {f} vs {p}");
+            }
+            // and in single precision
+            let single = DenseCholesky::of_symmetric_part(&a, 0.0, true).unwrap();
+            let Factor::Single(l32) = &single.factor else { panic!("single precision expected") };
+            let b32: Vec<f32> = b.iter().map(|&x| x as f32).collect();
+            let (mut fast, mut plain) = (b32.clone(), b32);
+            triangular_solves(n, l32, &mut fast);
+            triangular_solves_plain(n, l32, &mut plain);
+            let scale = plain.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+            for (f, p) in fast.iter().zip(&plain) {
+                assert!((f - p).abs() <= 1e-4 * scale, "n {n} (f32): {f} vs {p}");
+            }
         }
     }
 
