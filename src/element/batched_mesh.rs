@@ -37,6 +37,7 @@ use super::quadrature::gauss_cube;
 use super::shape::{shape_functions, ShapeGradients};
 use super::{ElementCoordinates, SHAPE_FUNCTIONS};
 use nalgebra::{DMatrixView, DMatrixViewMut, Matrix3};
+use std::cell::RefCell;
 
 /// The constant data of the mesh kernel.
 #[derive(Clone, Debug)]
@@ -51,6 +52,41 @@ pub struct MeshForceKernel {
     maps: Vec<f64>,
     /// Quadrature weights w_q of each element: weights[el n_q + q].
     weights: Vec<f64>,
+    /// The products' operands and results, kept between calls (every entry is written before
+    /// it is read, so they are never zeroed again: 96 KB less to allocate and clear per
+    /// evaluation on the default mesh).
+    work: RefCell<MeshWork>,
+}
+
+/// Buffers of [`MeshForceKernel::internal_forces`].
+#[derive(Clone, Debug, Default)]
+struct MeshWork {
+    coords: Vec<f64>,
+    ff: Vec<f64>,
+    stress: Vec<f64>,
+    qt: Vec<f64>,
+    j: Vec<f64>,
+    energy_density: Vec<f64>,
+}
+
+impl MeshWork {
+    /// Every buffer at least its size for `nel` elements of `nq` points (new entries zero).
+    fn fit(&mut self, nel: usize, nq: usize, cols: usize) {
+        let (s, rows) = (SHAPE_FUNCTIONS, 3 * nq);
+        for (buffer, len) in [
+            (&mut self.coords, s * 6 * nel),
+            (&mut self.ff, rows * 6 * nel),
+            (&mut self.stress, rows * cols),
+            (&mut self.qt, s * cols),
+            (&mut self.j, nq),
+            (&mut self.energy_density, nq),
+        ] {
+            if buffer.len() != len {
+                buffer.clear();
+                buffer.resize(len, 0.0);
+            }
+        }
+    }
 }
 
 /// Points per chunk of the vectorized per-point algebra.
@@ -127,7 +163,7 @@ impl MeshForceKernel {
                 c
             })
             .collect();
-        MeshForceKernel { points: nq, parent, scales, maps, weights }
+        MeshForceKernel { points: nq, parent, scales, maps, weights, work: RefCell::new(MeshWork::default()) }
     }
 
     /// Internal forces of every element (in the order of `elements`) at coordinates `e` and
@@ -145,8 +181,13 @@ impl MeshForceKernel {
         let s = SHAPE_FUNCTIONS;
         assert!(e.len() == nel && edot.len() == nel, "one coordinate matrix per element");
         assert!(elements.iter().all(|el| el.points.len() == nq), "every element on the kernel's quadrature");
+        // at least six columns of P̂ᵀ (nalgebra hands only products whose every dimension
+        // exceeds 5 to matrixmultiply); the padding columns stay zero
+        let cols = (3 * nel).max(6);
+        let mut work = self.work.borrow_mut();
+        work.fit(nel, nq, cols);
+        let MeshWork { coords, ff, stress, qt, j, energy_density } = &mut *work;
         // [diag(c) ēᵀ, diag(c) ė̄ᵀ] per element: 32 × 6 n_el
-        let mut coords = vec![0.0; s * 6 * nel];
         for (el, block) in coords.chunks_exact_mut(6 * s).enumerate() {
             let c = &self.scales[el];
             for a in 0..s {
@@ -157,20 +198,14 @@ impl MeshForceKernel {
             }
         }
         // ff[(β n_q + q) + rows (6 el + i)] = F̂_iβ at q, column 6 el + 3 + i: the rate
-        let mut ff = vec![0.0; rows * 6 * nel];
         {
             let phi_t = DMatrixView::from_slice_with_strides(&self.parent, rows, s, s, 1);
-            let b = DMatrixView::from_slice(&coords, s, 6 * nel);
-            let mut c = DMatrixViewMut::from_slice(&mut ff, rows, 6 * nel);
+            let b = DMatrixView::from_slice(coords, s, 6 * nel);
+            let mut c = DMatrixViewMut::from_slice(ff, rows, 6 * nel);
             c.gemm(1.0, &phi_t, &b, 0.0);
         }
-        // P̂ᵀ stacked: stress[(β n_q + q) + rows (3 el + i)]; at least six columns (nalgebra
-        // hands only products whose every dimension exceeds 5 to matrixmultiply)
-        let cols = (3 * nel).max(6);
-        let mut stress = vec![0.0; rows * cols];
+        // P̂ᵀ stacked: stress[(β n_q + q) + rows (3 el + i)]
         let mut out = Vec::with_capacity(nel);
-        let mut j = vec![0.0; nq];
-        let mut energy_density = vec![0.0; nq];
         for el in 0..nel {
             let fcols = &ff[rows * 6 * el..rows * 6 * (el + 1)];
             let maps = &self.maps[9 * nq * el..9 * nq * (el + 1)];
@@ -195,11 +230,11 @@ impl MeshForceKernel {
             } else {
                 let mut q0 = 0;
                 while q0 + LANES <= nq {
-                    stress_chunk::<LANES>(mat, q0, nq, rows, fcols, maps, weights, scols, &mut j, &mut energy_density);
+                    stress_chunk::<LANES>(mat, q0, nq, rows, fcols, maps, weights, scols, j, energy_density);
                     q0 += LANES;
                 }
                 for q in q0..nq {
-                    stress_chunk::<1>(mat, q, nq, rows, fcols, maps, weights, scols, &mut j, &mut energy_density);
+                    stress_chunk::<1>(mat, q, nq, rows, fcols, maps, weights, scols, j, energy_density);
                 }
             }
             let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
@@ -210,11 +245,10 @@ impl MeshForceKernel {
             }
             out.push(ElementForces { force: ElementCoordinates::zeros(), energy, volume, min_jacobian: min_j });
         }
-        let mut qt = vec![0.0; s * cols];
         {
             let phi = DMatrixView::from_slice(&self.parent, s, rows);
-            let sv = DMatrixView::from_slice(&stress, rows, cols);
-            let mut c = DMatrixViewMut::from_slice(&mut qt, s, cols);
+            let sv = DMatrixView::from_slice(stress, rows, cols);
+            let mut c = DMatrixViewMut::from_slice(qt, s, cols);
             c.gemm(1.0, &phi, &sv, 0.0);
         }
         for (el, f) in out.iter_mut().enumerate() {
