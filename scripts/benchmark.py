@@ -535,8 +535,8 @@ def fmpy_split_lines(f: Dict[str, Any]) -> List[str]:
               f"and {1e3 * max(budget - fixed, 0.0) / f['steps']:.3f} ms per step would remain for "
               f"{f['steps']} steps (they take {1e3 * steps / f['steps']:.3f} ms)." if fixed < budget else
               f": with steps of zero cost this scene would still run at RTF {fixed / sim:.4f}, above the target.")
-           + f" The steps alone run at RTF {steps / sim:.4f} (the cost of each further simulated second; "
-           f"a long run approaches it).", ""]
+           + f" The steps alone run at RTF {steps / sim:.4f}: the cost of each further simulated second, "
+           f"which a long run approaches.", ""]
     return out
 
 
