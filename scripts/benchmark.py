@@ -432,7 +432,7 @@ def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
     try:
         for name, fn in originals.items():
             setattr(fmi2.FMU2Slave, name, timed(name, fn))
-        for _ in range(max(repeats, 5)):
+        for _ in range(max(repeats, 9)):
             sums.clear()
             start = time.perf_counter()
             scenes.run_scene(fmu, sc, parameters=params, output=SCENE_OUT)

@@ -16,7 +16,7 @@ def test_split_parts_add_up_and_wrappers_are_removed(fmu_path):
     after = {name: getattr(fmi2.FMU2Slave, name) for name in before}
     assert after == before, "fmpy_split left FMU2Slave's methods wrapped"
 
-    assert split["steps"] == 400 and split["simulated"] == 4.0 and split["repeats"] >= 5
+    assert split["steps"] == 400 and split["simulated"] == 4.0 and split["repeats"] >= 9
     # the calls a co-simulation run through fmpy.simulate_fmu makes, each one timed
     for name in ("instantiate", "exitInitializationMode", "doStep", "getReal", "terminate", "freeInstance"):
         assert split.get(name, 0.0) > 0.0, name
