@@ -304,7 +304,13 @@ impl Model {
             // scattered once
             let mut q_el = -f.force;
             for s in &self.samples[self.element_samples[e].clone()] {
-                let (r, rdot) = sample_point(&ex[e], &ev[e], s);
+                // a point inside the tank carries no contact: its velocity and the contact
+                // law are skipped (exactly the points for which point_contacts finds no wall)
+                let r = sample_position(&ex[e], s);
+                if !self.shape.penetrates(&(frame.rotation_t * (r - frame.position))) {
+                    continue;
+                }
+                let rdot = sample_position(&ev[e], s);
                 self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, false, &mut walls, &mut contacts);
                 for c in &contacts {
                     eval.max_penetration = eval.max_penetration.max(c.depth);
@@ -444,6 +450,16 @@ impl Model {
 
 /// Position and velocity of a sample point from its element's coordinates (only the shape
 /// functions that do not vanish there).
+/// Σ_a s_a e_a over the sample's support: its position from positions, its velocity from
+/// velocities.
+fn sample_position(e: &ElementCoordinates, s: &ContactSample) -> Vector3<f64> {
+    let mut r = Vector3::zeros();
+    for &a in &s.support {
+        r += s.shape[a as usize] * e.fixed_view::<3, 1>(0, a as usize);
+    }
+    r
+}
+
 fn sample_point(ex: &ElementCoordinates, ev: &ElementCoordinates, s: &ContactSample) -> (Vector3<f64>, Vector3<f64>) {
     let (mut r, mut rdot) = (Vector3::zeros(), Vector3::zeros());
     for &a in &s.support {
