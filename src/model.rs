@@ -354,7 +354,11 @@ impl Model {
         for (e, brick) in self.elements.iter().enumerate() {
             let (ex, ev) = (self.gather(e, x), self.gather(e, v));
             for s in &self.samples[self.element_samples[e].clone()] {
-                let (r, rdot) = sample_point(&ex, &ev, s);
+                let r = sample_position(&ex, s);
+                if !self.shape.penetrates(&(frame.rotation_t * (r - frame.position))) {
+                    continue;
+                }
+                let rdot = sample_position(&ev, s);
                 self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, true, &mut walls, &mut contacts);
                 for c in &contacts {
                     f(brick, s, c);
@@ -448,26 +452,14 @@ impl Model {
     }
 }
 
-/// Position and velocity of a sample point from its element's coordinates (only the shape
-/// functions that do not vanish there).
-/// Σ_a s_a e_a over the sample's support: its position from positions, its velocity from
-/// velocities.
+/// Σ_a s_a e_a over a sample point's support (the shape functions that do not vanish
+/// there): its position from the element's positions, its velocity from its velocities.
 fn sample_position(e: &ElementCoordinates, s: &ContactSample) -> Vector3<f64> {
     let mut r = Vector3::zeros();
     for &a in &s.support {
         r += s.shape[a as usize] * e.fixed_view::<3, 1>(0, a as usize);
     }
     r
-}
-
-fn sample_point(ex: &ElementCoordinates, ev: &ElementCoordinates, s: &ContactSample) -> (Vector3<f64>, Vector3<f64>) {
-    let (mut r, mut rdot) = (Vector3::zeros(), Vector3::zeros());
-    for &a in &s.support {
-        let w = s.shape[a as usize];
-        r += w * ex.fixed_view::<3, 1>(0, a as usize);
-        rdot += w * ev.fixed_view::<3, 1>(0, a as usize);
-    }
-    (r, rdot)
 }
 
 /// Adds an element's 96×96 matrix (DOF order 3a + i) to a global one.
