@@ -105,7 +105,7 @@ const SOLVE_BLOCK: usize = 4;
 
 /// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`]; blocked: four
 /// columns at a time update the rest of b in one pass (b is read and written once per four
-/// columns instead of once per column: 288×288 in f32 15 → 6 µs). The plain column loop
+/// columns instead of once per column: 288×288 in f32 15 → 8 µs). The plain column loop
 /// [`triangular_solves_plain`] is the reference it is tested against.
 fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
     assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
