@@ -23,7 +23,17 @@ pub struct SymmetricBandedCholesky {
     row_start: Vec<usize>,
     columns: Vec<usize>,
     values: Vec<f64>,
+    /// The same nonzeros in 4×4 blocks (a node's four scalar DOFs couple with all four of
+    /// every node it shares an element with), block row by block row: block row I holds the
+    /// blocks `block_values[block_start[I]..block_start[I + 1]]` (row-major, zeros included) in
+    /// the block columns `block_columns[..]`. Empty unless n is a multiple of 4.
+    block_start: Vec<usize>,
+    block_columns: Vec<usize>,
+    block_values: Vec<[f64; BLOCK * BLOCK]>,
 }
+
+/// Rows and columns per block of the blocked product.
+const BLOCK: usize = 4;
 
 impl SymmetricBandedCholesky {
     /// Assembles (summing duplicates) from (row, column, value) entries of the full symmetric
@@ -49,7 +59,45 @@ impl SymmetricBandedCholesky {
             }
             row_start.push(columns.len());
         }
-        let mut chol = SymmetricBandedCholesky { n, bandwidth, factor: matrix.clone(), matrix, row_start, columns, values };
+        let (mut block_start, mut block_columns, mut block_values) = (Vec::new(), Vec::new(), Vec::new());
+        if n % BLOCK == 0 {
+            block_start.push(0);
+            for bi in 0..n / BLOCK {
+                let mut blocks: Vec<(usize, [f64; BLOCK * BLOCK])> = Vec::new();
+                for r in 0..BLOCK {
+                    let i = BLOCK * bi + r;
+                    for k in row_start[i]..row_start[i + 1] {
+                        let bj = columns[k] / BLOCK;
+                        let slot = match blocks.iter().position(|(c, _)| *c == bj) {
+                            Some(slot) => slot,
+                            None => {
+                                blocks.push((bj, [0.0; BLOCK * BLOCK]));
+                                blocks.len() - 1
+                            }
+                        };
+                        blocks[slot].1[BLOCK * r + columns[k] % BLOCK] = values[k];
+                    }
+                }
+                blocks.sort_by_key(|(c, _)| *c);
+                for (c, v) in blocks {
+                    block_columns.push(c);
+                    block_values.push(v);
+                }
+                block_start.push(block_columns.len());
+            }
+        }
+        let mut chol = SymmetricBandedCholesky {
+            n,
+            bandwidth,
+            factor: matrix.clone(),
+            matrix,
+            row_start,
+            columns,
+            values,
+            block_start,
+            block_columns,
+            block_values,
+        };
         chol.factorize().then_some(chol)
     }
 
@@ -111,9 +159,44 @@ impl SymmetricBandedCholesky {
     }
 
     /// X Aᵀ (= (A Xᵀ)ᵀ, A symmetric) for a 3×n matrix X whose columns are the 3 components of
-    /// one DOF: the mass times the state in the solver's layout, without transposing it. Row
-    /// by row over the nonzero entries only (a gather of contiguous 3-vectors).
+    /// one DOF: the mass times the state in the solver's layout, without transposing it. By
+    /// 4×4 blocks when n allows (one column index per 16 entries, the 4 columns of X a block
+    /// needs contiguous: 96 DOFs 4.7 → 2.7 µs), else row by row over the nonzero entries
+    /// ([`Self::multiply_components_by_rows`], the reference). Both add each row's terms in the
+    /// same order (increasing column), so they give the same numbers.
     pub fn multiply_components(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        if self.block_start.is_empty() {
+            return self.multiply_components_by_rows(x);
+        }
+        assert_eq!(x.ncols(), self.n, "multiply_components: X must be 3×n");
+        assert_eq!(x.nrows(), 3, "multiply_components: X must be 3×n");
+        const W: usize = 3 * BLOCK;
+        let xs = x.as_slice();
+        let mut out = vec![0.0; 3 * self.n];
+        for (bi, o) in out.chunks_exact_mut(W).enumerate() {
+            let mut acc = [[0.0; 3]; BLOCK];
+            for k in self.block_start[bi]..self.block_start[bi + 1] {
+                let xb: &[f64; W] = xs[W * self.block_columns[k]..][..W].try_into().expect("a block of X");
+                let v = &self.block_values[k];
+                for (r, acc_r) in acc.iter_mut().enumerate() {
+                    for c in 0..BLOCK {
+                        let w = v[BLOCK * r + c];
+                        acc_r[0] += w * xb[3 * c];
+                        acc_r[1] += w * xb[3 * c + 1];
+                        acc_r[2] += w * xb[3 * c + 2];
+                    }
+                }
+            }
+            for (r, acc_r) in acc.iter().enumerate() {
+                o[3 * r..3 * r + 3].copy_from_slice(acc_r);
+            }
+        }
+        DMatrix::from_vec(3, self.n, out)
+    }
+
+    /// [`Self::multiply_components`] row by row over the nonzero entries only (a gather of
+    /// contiguous 3-vectors).
+    pub fn multiply_components_by_rows(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
         assert_eq!(x.ncols(), self.n, "multiply_components: X must be 3×n");
         assert_eq!(x.nrows(), 3, "multiply_components: X must be 3×n");
         let xs = x.as_slice();
@@ -150,6 +233,37 @@ impl SymmetricBandedCholesky {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn blocked_product_gives_the_numbers_of_the_row_product() {
+        // a node-structured pattern like the mass matrix's (4 DOFs a node, nodes coupled in
+        // groups) with exact zeros inside some blocks; n = 42 has no block layout
+        for n in [40, 42, 96] {
+            let mut entries = Vec::new();
+            for i in 0..n {
+                entries.push((i, i, 5.0 + i as f64 * 0.01));
+                for j in 0..i {
+                    let (ni, nj) = (i / 4, j / 4);
+                    if ni - nj <= 2 && (i + j) % 5 != 0 {
+                        let v = 0.2 / (1 + i - j) as f64 * if (i * j) % 3 == 0 { -1.0 } else { 1.0 };
+                        entries.push((i, j, v));
+                        entries.push((j, i, v));
+                    }
+                }
+            }
+            let m = SymmetricBandedCholesky::from_entries(n, &entries).expect("positive definite");
+            assert_eq!(m.block_start.is_empty(), n % 4 != 0);
+            let x = DMatrix::from_fn(3, n, |c, a| ((3 * a + c) as f64 * 0.37).sin() * 1e3);
+            let (blocked, rows) = (m.multiply_components(&x), m.multiply_components_by_rows(&x));
+            assert_eq!(blocked, rows, "n {n}");
+            let mut dense = DMatrix::zeros(n, n);
+            for &(i, j, v) in &entries {
+                dense[(i, j)] += v;
+            }
+            let expected = &x * &dense;
+            assert!((&rows - &expected).norm() <= 1e-13 * expected.norm(), "n {n}");
+        }
+    }
 
     #[test]
     fn multiply_components_is_the_transposed_product() {
