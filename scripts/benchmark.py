@@ -410,8 +410,9 @@ FMI_CALLS = ("instantiate", "setupExperiment", "enterInitializationMode", "exitI
 
 def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
     """Runs the default lateral scene through fmpy.simulate_fmu with every FMI call of
-    fmpy.fmi2.FMU2Slave timed; returns the parts of the median run [s]: ``total``, one entry per
-    call kind, and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work)."""
+    fmpy.fmi2.FMU2Slave timed; returns the parts of a run [s]: ``total``, one entry per
+    call kind, and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work), of the
+    fastest of the runs; ``median_total`` is the median of their totals."""
     import fmpy.fmi2 as fmi2
 
     sums: Dict[str, float] = {}
@@ -441,13 +442,15 @@ def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
     finally:
         for name, fn in originals.items():
             setattr(fmi2.FMU2Slave, name, fn)
-    runs.sort(key=lambda r: r["total"])
-    med = dict(runs[len(runs) // 2])
-    med["fmpy"] = med["total"] - sum(v for k, v in med.items() if k != "total")
-    med["repeats"] = len(runs)
-    med["simulated"] = sc.stop_time
-    med["steps"] = int(round(sc.stop_time / sc.step))
-    return med
+    # the fastest run: the one the host disturbed least (bursts of noise on a shared machine
+    # slow every part of a run alike); its fixed costs are a lower bound of every run's
+    best = dict(min(runs, key=lambda r: r["total"]))
+    best["fmpy"] = best["total"] - sum(v for k, v in best.items() if k != "total")
+    best["repeats"] = len(runs)
+    best["median_total"] = statistics.median(r["total"] for r in runs)
+    best["simulated"] = sc.stop_time
+    best["steps"] = int(round(sc.stop_time / sc.step))
+    return best
 
 
 # ------------------------------------------------------------------------------------------
@@ -525,7 +528,8 @@ def fmpy_split_lines(f: Dict[str, Any]) -> List[str]:
     budget = TARGET_RTF * sim
     out = ["### Where the wall time of this run goes", "",
            f"The default lateral run through `fmpy.simulate_fmu` with every FMI call timed (fmpy's `FMU2Slave` "
-           f"methods wrapped; median of {f['repeats']} runs, total {total:.3f} s):", "",
+           f"methods wrapped; the fastest of {f['repeats']} runs, total {total:.3f} s, median {f['median_total']:.3f} s: "
+           f"the run the shared host disturbed least, so its fixed costs are a lower bound):", "",
            pc.md_table(["part", "time [s]", "share", "RTF of the part"],
                        [[k, f"{v:.4f}", f"{100 * v / total:.1f} %", f"{v / sim:.4f}"] for k, v in rows]), "",
            f"Everything but the steps — fmpy's own work, the initialization and the calls that move inputs and "
