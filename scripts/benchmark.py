@@ -29,14 +29,16 @@ What it measures (every number in the generated doc comes from the run that wrot
    GFLOP/s (the bench's own flop counts), against the machine's peak (assumption stated).
 
 3. The time split of a 4 s lateral run from ``cargo run --release --example timing -- 1 3 2``
-   (Model::profile: element forces, contact, tangent, factorization, solves).
+   (Model::profile: element forces, contact, tangent, factorization, solves), from the
+   fastest of at least five runs (the one the shared host disturbed least).
 
 4. Where the wall time of the default lateral run through fmpy goes: the FMI calls that
    fmpy.simulate_fmu makes are timed one by one (fmpy.fmi2.FMU2Slave's methods wrapped), so
    the run splits into fmpy's own work (model description, input interpolation, recording),
    the initialization (fmi2ExitInitializationMode: the hydrostatic static solve), the steps
    (fmi2DoStep) and the output reads (fmi2GetReal/GetInteger): the fixed cost of a run and
-   the cost per simulated second, hence the floor the RTF target meets on a 4 s scene.
+   the cost per simulated second, hence the floor the RTF target meets on a 4 s scene
+   (from the fastest of nine runs: its fixed costs are a lower bound).
 
 ``--quick`` runs a reduced sweep (fewer configurations, a cheaper reference) to validate the
 script; the doc says which one ran. Use a quiet machine for numbers that matter: the load
@@ -381,7 +383,7 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     exe = os.path.join(target_dir(), "release", "examples", "timing")
     runs = []
-    for _ in range(repeats):
+    for _ in range(max(repeats, 5)):
         text = subprocess.run([exe, *map(str, DEFAULT_MESH)], capture_output=True, text=True, check=True).stdout
         m1 = re.search(r"dofs (\d+) forces ([\d.]+) ms tangent ([\d.]+) ms lu \(nalgebra\) [\d.]+ ms lu \(blocked\) ([\d.]+) ms", text)
         m2 = re.search(r"4 s lateral: ([\d.]+) s wall, steps (\d+) newton (\d+) factorizations (\d+)", text)
@@ -399,9 +401,11 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
                      "wall": float(m2[1]), "steps": int(m2[2]), "newton": int(m2[3]), "factorizations": int(m2[4]),
                      "element_forces": float(m3[1]), "contact": float(m3[2]), "tangent": float(m3[3]),
                      "factorization": float(m3[4]), "solves": float(m3[5]), "evals": int(m3[6])})
-    med = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
-    med["repeats"] = len(runs)
-    return med
+    # the fastest run, the one the shared host disturbed least (its parts belong together;
+    # per-part medians would mix runs)
+    best = dict(min(runs, key=lambda r: r["wall"]))
+    best["repeats"] = len(runs)
+    return best
 
 
 FMI_CALLS = ("instantiate", "setupExperiment", "enterInitializationMode", "exitInitializationMode", "doStep",
@@ -675,7 +679,7 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fspli
                   f"solve of the initialization excluded from the wall time and the counters): {total:.3f} s wall (RTF {total / 4:.3f}), {split['steps']:.0f} steps, "
                   f"{split['newton']:.0f} Newton iterations ({split['newton'] / split['steps']:.1f} per step), "
                   f"{split['factorizations']:.0f} factorizations, {split['evals']:.0f} force evaluations; "
-                  f"median of {split['repeats']} runs. Per call: forces {split['forces_ms']:.3f} ms, iteration matrix "
+                  f"the fastest of {split['repeats']} runs. Per call: forces {split['forces_ms']:.3f} ms, iteration matrix "
                   f"(matrix products: what a Jacobian refresh assembles) {split['iteration_ms']:.3f} ms, its factorization "
                   f"(Cholesky of the symmetric part in f32, what the implicit steps use) {split['cholesky32_ms']:.3f} ms "
                   f"(in f64 {split['cholesky_ms']:.3f} ms, blocked LU {split['lu_ms']:.3f} ms), full tangent (loop kernel, "
