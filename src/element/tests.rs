@@ -267,6 +267,34 @@ fn iteration_matrix_without_geometric_part_differs_by_the_pressure_term() {
 }
 
 #[test]
+fn mesh_kernel_forgets_a_non_finite_evaluation() {
+    // the kernel keeps its buffers between calls: a NaN state (a diverging Newton iterate,
+    // rejected by the integrator) must not leak into the next evaluation
+    use super::batched_mesh::MeshForceKernel;
+    let mut rng = Lcg(5);
+    let sizes = [[1.2, 0.8, 0.6], [0.5, 1.7, 0.9]];
+    let refs: Vec<ElementCoordinates> = sizes.iter().map(|&sz| straight_box(sz) + rng.matrix(0.04)).collect();
+    let elements: Vec<BrickElement> =
+        sizes.iter().zip(&refs).map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, 4, false).expect("valid")).collect();
+    let e: Vec<ElementCoordinates> = refs.iter().map(|e0| e0 + rng.matrix(0.05)).collect();
+    let edot: Vec<ElementCoordinates> = refs.iter().map(|_| rng.matrix(0.3)).collect();
+    let mat = with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3);
+    for n in [1, 2] {
+        let fresh = MeshForceKernel::new(&elements, 4).internal_forces(&elements[..n], &mat, &e[..n], &edot[..n]);
+        let kernel = MeshForceKernel::new(&elements, 4);
+        let mut poisoned = e.clone();
+        poisoned[0][(1, 3)] = f64::NAN;
+        let bad = kernel.internal_forces(&elements[..n], &mat, &poisoned[..n], &edot[..n]);
+        assert!(bad[0].force.iter().any(|x| x.is_nan()), "the NaN shows in its own evaluation");
+        let again = kernel.internal_forces(&elements[..n], &mat, &e[..n], &edot[..n]);
+        for (a, b) in again.iter().zip(&fresh) {
+            assert_eq!(a.force, b.force, "n {n}");
+            assert_eq!((a.energy, a.volume, a.min_jacobian), (b.energy, b.volume, b.min_jacobian));
+        }
+    }
+}
+
+#[test]
 fn mesh_kernel_equals_the_point_loop_for_every_element() {
     use super::batched_mesh::MeshForceKernel;
     for q in [2, 3, 4] {
