@@ -77,8 +77,8 @@ impl TankShape {
 
     /// Whether the point u (tank frame) penetrates any wall: exactly when [`Self::penetrations`]
     /// returns some, at the cost of the tests alone (no normal, no closest point), so that a
-    /// force evaluation can skip the points inside the tank (about half of the boundary
-    /// points in sloshing: those near the free surface).
+    /// force evaluation can skip the points inside the tank (those near the free surface:
+    /// 48 of the default mesh's 352 boundary points at rest, up to 158 in the lateral scene).
     pub fn penetrates(&self, u: &Vector3<f64>) -> bool {
         let rho2 = u.y * u.y + u.z * u.z;
         let beyond = u.x.abs() - self.half_length;
