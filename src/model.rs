@@ -304,14 +304,9 @@ impl Model {
             // scattered once
             let mut q_el = -f.force;
             for s in &self.samples[self.element_samples[e].clone()] {
-                // a point inside the tank carries no contact: its velocity and the contact
-                // law are skipped (exactly the points for which point_contacts finds no wall)
                 let r = sample_position(&ex[e], s);
-                if !self.shape.penetrates(&(frame.rotation_t * (r - frame.position))) {
-                    continue;
-                }
-                let rdot = sample_position(&ev[e], s);
-                self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, false, &mut walls, &mut contacts);
+                let rdot = || sample_position(&ev[e], s);
+                self.law.point_contacts(&self.shape, &frame, s.area, &r, rdot, false, &mut walls, &mut contacts);
                 for c in &contacts {
                     eval.max_penetration = eval.max_penetration.max(c.depth);
                     eval.contact_energy += c.energy;
@@ -355,11 +350,8 @@ impl Model {
             let (ex, ev) = (self.gather(e, x), self.gather(e, v));
             for s in &self.samples[self.element_samples[e].clone()] {
                 let r = sample_position(&ex, s);
-                if !self.shape.penetrates(&(frame.rotation_t * (r - frame.position))) {
-                    continue;
-                }
-                let rdot = sample_position(&ev, s);
-                self.law.point_contacts(&self.shape, &frame, s.area, &r, &rdot, true, &mut walls, &mut contacts);
+                let rdot = || sample_position(&ev, s);
+                self.law.point_contacts(&self.shape, &frame, s.area, &r, rdot, true, &mut walls, &mut contacts);
                 for c in &contacts {
                     f(brick, s, c);
                 }

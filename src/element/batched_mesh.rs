@@ -70,7 +70,8 @@ struct MeshWork {
 }
 
 impl MeshWork {
-    /// Every buffer at least its size for `nel` elements of `nq` points (new entries zero).
+    /// Every buffer sized for `nel` elements of `nq` points and `cols` stress columns (zeroed
+    /// only when its size changes).
     fn fit(&mut self, nel: usize, nq: usize, cols: usize) {
         let (s, rows) = (SHAPE_FUNCTIONS, 3 * nq);
         for (buffer, len) in [

@@ -93,8 +93,11 @@ impl ContactLaw {
         (p, p_depth, p_rate)
     }
 
-    /// Contacts of a sample point of tributary area `area` at r (velocity ṙ) with the walls
-    /// of the tank in `frame`; the tangents are computed when `with_tangent`.
+    /// Contacts of a sample point of tributary area `area` at r with the walls of the tank in
+    /// `frame`; its velocity ṙ comes from `rdot`, called only for a point that penetrates a
+    /// wall (the points inside the tank, near the free surface, skip it: up to 158 of the
+    /// default mesh's 352 in the lateral scene); the tangents are computed when
+    /// `with_tangent`.
     #[allow(clippy::too_many_arguments)]
     pub fn point_contacts(
         &self,
@@ -102,7 +105,7 @@ impl ContactLaw {
         tank: &WallFrame,
         area: f64,
         r: &Vector3<f64>,
-        rdot: &Vector3<f64>,
+        rdot: impl FnOnce() -> Vector3<f64>,
         with_tangent: bool,
         walls: &mut Vec<Penetration>,
         out: &mut Vec<PointContact>,
@@ -116,7 +119,7 @@ impl ContactLaw {
             return;
         }
         let adot_t = tank.rotation_rate_t;
-        let udot = at * (rdot - tank.velocity) + adot_t * rel;
+        let udot = at * (rdot() - tank.velocity) + adot_t * rel;
         for wall in walls.iter() {
             let nu = wall.normal;
             let rate = nu.dot(&udot);
@@ -180,7 +183,7 @@ mod tests {
 
     fn total_force(law: &ContactLaw, shape: &TankShape, r: &Vector3<f64>, v: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
         let (mut walls, mut out) = (Vec::new(), Vec::new());
-        law.point_contacts(shape, &WallFrame::new(&kinematics()), 0.7, r, v, true, &mut walls, &mut out);
+        law.point_contacts(shape, &WallFrame::new(&kinematics()), 0.7, r, || *v, true, &mut walls, &mut out);
         out.iter().fold((Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros()), |acc, c| {
             (acc.0 + c.force, acc.1 + c.stiffness, acc.2 + c.damping)
         })
@@ -218,18 +221,38 @@ mod tests {
 
     /// The elastic contact force is minus the gradient of the contact energy.
     #[test]
+    fn velocity_is_asked_for_only_at_penetrating_points() {
+        let law = ContactLaw { stiffness: 1e8, damping: 3e5, hunt_crossley: 0.4, friction: 0.0, slip_speed: 0.05 };
+        let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: 0.5 };
+        let tank = kinematics();
+        let (mut walls, mut out) = (Vec::new(), Vec::new());
+        for (local, penetrating) in [
+            (Vector3::new(1.0, 0.3, -1.0), false),
+            (Vector3::new(6.3, 0.0, -0.5), false),
+            (Vector3::new(1.0, 0.9, -1.12), true),
+            (Vector3::new(6.3, 0.7, -1.15), true),
+        ] {
+            let r = tank.position + tank.rotation * local;
+            let mut asked = false;
+            law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, &r, || { asked = true; tank.velocity }, false, &mut walls, &mut out);
+            assert_eq!(asked, penetrating, "{local:?}");
+            assert_eq!(out.is_empty(), !penetrating, "{local:?}");
+        }
+    }
+
+    #[test]
     fn elastic_force_is_gradient_of_contact_energy() {
         let law = ContactLaw { stiffness: 1e8, damping: 0.0, hunt_crossley: 0.0, friction: 0.0, slip_speed: 1e-3 };
         let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: 0.5 };
         let tank = TankKinematics::at_rest(&[0.0, 0.0, 0.0, 0.1, 0.0, 0.0]);
         let energy = |r: &Vector3<f64>| {
             let (mut w, mut out) = (Vec::new(), Vec::new());
-            law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, r, &Vector3::zeros(), false, &mut w, &mut out);
+            law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, r, Vector3::zeros, false, &mut w, &mut out);
             out.iter().map(|c| c.energy).sum::<f64>()
         };
         let r = tank.rotation * Vector3::new(6.2, 0.6, -1.2);
         let (mut w, mut out) = (Vec::new(), Vec::new());
-        law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, &r, &Vector3::zeros(), false, &mut w, &mut out);
+        law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, &r, Vector3::zeros, false, &mut w, &mut out);
         let h = 1e-7;
         for j in 0..3 {
             let mut p = r;

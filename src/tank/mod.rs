@@ -75,22 +75,6 @@ impl TankShape {
         }
     }
 
-    /// Whether the point u (tank frame) penetrates any wall: exactly when [`Self::penetrations`]
-    /// returns some, at the cost of the tests alone (no normal, no closest point), so that a
-    /// force evaluation can skip the points inside the tank (those near the free surface:
-    /// 48 of the default mesh's 352 boundary points at rest, up to 158 in the lateral scene).
-    pub fn penetrates(&self, u: &Vector3<f64>) -> bool {
-        let rho2 = u.y * u.y + u.z * u.z;
-        let beyond = u.x.abs() - self.half_length;
-        if self.head_depth <= 0.0 || beyond <= 0.0 {
-            // rho > R, as penetrations tests it (√ is monotone and exact at perfect squares,
-            // so the comparison of squares could differ only within an ulp: use the same test)
-            rho2.sqrt() > self.radius || (self.head_depth <= 0.0 && beyond > 0.0)
-        } else {
-            (beyond / self.head_depth).powi(2) + (rho2.sqrt() / self.radius).powi(2) > 1.0
-        }
-    }
-
     /// Closest point on the head ellipse (a along x, R radial) in the meridian plane.
     fn head_penetration(&self, u: &Vector3<f64>, xp: f64, rho: f64) -> Option<Penetration> {
         let (a, r) = (self.head_depth, self.radius);
@@ -190,33 +174,6 @@ mod tests {
         assert!((a.depth - b.depth).abs() < 1e-7 && (a.normal - b.normal).norm() < 1e-6);
         assert!(single(&s, Vector3::new(6.4, 0.0, -0.5)).is_none(), "inside the head");
         assert!(single(&s, Vector3::new(0.0, 0.3, -1.3)).is_none(), "inside the cylinder");
-    }
-
-    #[test]
-    fn penetrates_exactly_when_penetrations_are_found() {
-        let mut walls = Vec::new();
-        let mut state = 0x2545f4914f6cdd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for a in [0.0, 0.13, 0.5] {
-            let s = shape(a);
-            let mut hits = 0;
-            for _ in 0..20000 {
-                // points around the wall, many within a few mm of it, some exactly on it
-                let u = Vector3::new((next() - 0.5) * 2.0 * (6.0 + a + 0.1), (next() - 0.5) * 3.0, (next() - 0.5) * 3.0);
-                let on_wall = Vector3::new(u.x, 1.4 * u.y / u.yz().norm(), 1.4 * u.z / u.yz().norm());
-                for p in [u, on_wall, on_wall * (1.0 + 1e-12), Vector3::new(6.0 + a, 0.0, 0.0)] {
-                    s.penetrations(&p, false, &mut walls);
-                    assert_eq!(s.penetrates(&p), !walls.is_empty(), "a {a}: {p:?}");
-                    hits += walls.len().min(1);
-                }
-            }
-            assert!(hits > 5000, "a {a}: the sample should hit the walls often ({hits})");
-        }
     }
 
     #[test]
