@@ -32,7 +32,8 @@ use tankslosh::element::{ElementCoordinates, ElementMatrix};
 fn element(quadrature: usize) -> (BrickElement, ElementCoordinates, ElementCoordinates) {
     let size = [1.2, 0.8, 0.6];
     let e0 = straight_box(size);
-    let el = BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], size, &e0, quadrature, true).expect("element");
+    let el =
+        BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], size, &e0, quadrature, true).expect("element");
     let e = e0 + ElementCoordinates::from_fn(|i, a| 0.01 * ((i * 7 + a * 3) % 5) as f64);
     let edot = ElementCoordinates::from_fn(|i, a| 0.1 * ((i + a) % 3) as f64);
     (el, e, edot)
@@ -53,7 +54,8 @@ fn kernels(c: &mut Criterion) {
     for quadrature in [2usize, 3, 4] {
         let (el, e, edot) = element(quadrature);
         let points = (quadrature * quadrature * quadrature) as u64;
-        for rule in [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation] {
+        for rule in [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation]
+        {
             let mat = material(rule);
             let label = format!("q{quadrature}-{rule:?}");
             let mut group = c.benchmark_group("internal_force");
@@ -70,7 +72,9 @@ fn kernels(c: &mut Criterion) {
             let mut k = Box::new(ElementMatrix::zeros());
             let mut d = Box::new(ElementMatrix::zeros());
             group.bench_function(BenchmarkId::new("fast", &label), |b| {
-                b.iter(|| internal_tangent(&el, &mat, black_box(&e), black_box(&edot), &mut k, &mut d))
+                b.iter(|| {
+                    internal_tangent(&el, &mat, black_box(&e), black_box(&edot), &mut k, &mut d)
+                })
             });
             group.finish();
             let mut group = c.benchmark_group("iteration_matrix");
@@ -79,7 +83,19 @@ fn kernels(c: &mut Criterion) {
             group.throughput(Throughput::Elements(penalty_points * 39_200));
             let mut work = IterationWorkspace::default();
             group.bench_function(BenchmarkId::new("products", &label), |b| {
-                b.iter(|| iteration_matrix(&el, &mat, black_box(&e), black_box(&edot), 2.7e-5, 5.4e-3, IterationTerms::PENALTY, &mut k, &mut work))
+                b.iter(|| {
+                    iteration_matrix(
+                        &el,
+                        &mat,
+                        black_box(&e),
+                        black_box(&edot),
+                        2.7e-5,
+                        5.4e-3,
+                        IterationTerms::PENALTY,
+                        &mut k,
+                        &mut work,
+                    )
+                })
             });
             group.finish();
         }
@@ -88,25 +104,57 @@ fn kernels(c: &mut Criterion) {
 
 /// The mesh kernel on six elements of different sizes (the default mesh has six).
 fn mesh_kernel(c: &mut Criterion) {
-    let sizes = [[1.2, 0.8, 0.6], [1.2, 0.7, 0.6], [1.2, 0.8, 0.5], [1.2, 0.6, 0.7], [1.2, 0.9, 0.6], [1.2, 0.8, 0.8]];
+    let sizes = [
+        [1.2, 0.8, 0.6],
+        [1.2, 0.7, 0.6],
+        [1.2, 0.8, 0.5],
+        [1.2, 0.6, 0.7],
+        [1.2, 0.9, 0.6],
+        [1.2, 0.8, 0.8],
+    ];
     let mat = material(VolumetricRule::Full);
     for quadrature in [4usize] {
         let elements: Vec<BrickElement> = sizes
             .iter()
-            .map(|&size| BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], size, &straight_box(size), quadrature, false).expect("element"))
+            .map(|&size| {
+                BrickElement::new(
+                    [0, 1, 2, 3, 4, 5, 6, 7],
+                    size,
+                    &straight_box(size),
+                    quadrature,
+                    false,
+                )
+                .expect("element")
+            })
             .collect();
         let e: Vec<ElementCoordinates> = sizes
             .iter()
-            .map(|&size| straight_box(size) + ElementCoordinates::from_fn(|i, a| 0.01 * ((i * 7 + a * 3) % 5) as f64))
+            .map(|&size| {
+                straight_box(size)
+                    + ElementCoordinates::from_fn(|i, a| 0.01 * ((i * 7 + a * 3) % 5) as f64)
+            })
             .collect();
-        let edot: Vec<ElementCoordinates> = sizes.iter().map(|_| ElementCoordinates::from_fn(|i, a| 0.1 * ((i + a) % 3) as f64)).collect();
+        let edot: Vec<ElementCoordinates> = sizes
+            .iter()
+            .map(|_| ElementCoordinates::from_fn(|i, a| 0.1 * ((i + a) % 3) as f64))
+            .collect();
         let kernel = MeshForceKernel::new(&elements, quadrature);
         let points = (quadrature * quadrature * quadrature) as u64;
         let mut group = c.benchmark_group("internal_force");
         group.throughput(Throughput::Elements(sizes.len() as u64 * points * 2100));
-        group.bench_function(BenchmarkId::new("mesh", format!("q{quadrature}-Full-{}el", sizes.len())), |b| {
-            b.iter(|| black_box(kernel.internal_forces(&elements, &mat, black_box(&e), black_box(&edot))))
-        });
+        group.bench_function(
+            BenchmarkId::new("mesh", format!("q{quadrature}-Full-{}el", sizes.len())),
+            |b| {
+                b.iter(|| {
+                    black_box(kernel.internal_forces(
+                        &elements,
+                        &mat,
+                        black_box(&e),
+                        black_box(&edot),
+                    ))
+                })
+            },
+        );
         group.finish();
     }
 }

@@ -1,23 +1,33 @@
 //! Per-call costs (force evaluation, tangent, LU) and the time split of a 4 s lateral run
 //! from `Model::profile`. `cargo run --release --example timing -- NX NY NZ`.
 
+use nalgebra::DMatrix;
 use std::time::Instant;
 use tankslosh::config::*;
+use tankslosh::element::iteration::IterationTerms;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::TankKinematics;
 use tankslosh::*;
-use nalgebra::DMatrix;
-use tankslosh::element::iteration::IterationTerms;
-fn arg<T: std::str::FromStr>(i: usize, d: T) -> T { std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d) }
+fn arg<T: std::str::FromStr>(i: usize, d: T) -> T {
+    std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d)
+}
 fn main() {
     let mut c = SimulationConfig::default();
     c.mesh = MeshParameters { nx: arg(1, 1), ny: arg(2, 2), nz: arg(3, 2) };
     let t = Instant::now();
     // the lateral paper scene as the FMU sees it through fmpy: y = 0.1 sin(πt), each
     // communication point's pose reached at the end of the step, moving from the start
-    let init = TankInput { velocity: Some([0.0, 0.1 * std::f64::consts::PI, 0.0]), angular_velocity: Some([0.0; 3]), ..Default::default() };
+    let init = TankInput {
+        velocity: Some([0.0, 0.1 * std::f64::consts::PI, 0.0]),
+        angular_velocity: Some([0.0; 3]),
+        ..Default::default()
+    };
     let sim = Simulation::new(c.clone(), 0.0, &init).unwrap();
-    println!("initialization (static solve) {:.3} s, {} iterations", t.elapsed().as_secs_f64(), sim.outputs().newton_iterations);
+    println!(
+        "initialization (static solve) {:.3} s, {} iterations",
+        t.elapsed().as_secs_f64(),
+        sim.outputs().newton_iterations
+    );
     let t = Instant::now();
     let model = Model::new(&c).unwrap();
     println!("model construction {:.3} s", t.elapsed().as_secs_f64());
@@ -25,30 +35,73 @@ fn main() {
     let tank = TankKinematics::at_rest(&[0.0; 6]);
     let t = Instant::now();
     let n = 200;
-    for _ in 0..n { std::hint::black_box(model.forces(x, v, &tank)); }
+    for _ in 0..n {
+        std::hint::black_box(model.forces(x, v, &tank));
+    }
     let tf = t.elapsed().as_secs_f64() / n as f64;
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(model.tangent(x, v, &tank)); }
+    for _ in 0..10 {
+        std::hint::black_box(model.tangent(x, v, &tank));
+    }
     let tt = t.elapsed().as_secs_f64() / 10.0;
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 0.9, 2.7e-5, 5.4e-3, IterationTerms::MATERIAL)); }
-    println!("iteration matrix (matrix products, as a Jacobian refresh forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
+    for _ in 0..10 {
+        std::hint::black_box(model.iteration_matrix(
+            x,
+            v,
+            &tank,
+            0.9,
+            2.7e-5,
+            5.4e-3,
+            IterationTerms::MATERIAL,
+        ));
+    }
+    println!(
+        "iteration matrix (matrix products, as a Jacobian refresh forms it) {:.3} ms",
+        t.elapsed().as_secs_f64() / 10.0 * 1e3
+    );
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(model.iteration_matrix(x, v, &tank, 1e4, 1.0, 0.0, IterationTerms::AT_REST)); }
-    println!("iteration matrix with the shear stiffness (as the static solve forms it) {:.3} ms", t.elapsed().as_secs_f64() / 10.0 * 1e3);
+    for _ in 0..10 {
+        std::hint::black_box(model.iteration_matrix(
+            x,
+            v,
+            &tank,
+            1e4,
+            1.0,
+            0.0,
+            IterationTerms::AT_REST,
+        ));
+    }
+    println!(
+        "iteration matrix with the shear stiffness (as the static solve forms it) {:.3} ms",
+        t.elapsed().as_secs_f64() / 10.0 * 1e3
+    );
     let (k, _) = model.tangent(x, v, &tank);
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(k.clone().lu()); }
+    for _ in 0..10 {
+        std::hint::black_box(k.clone().lu());
+    }
     let tl = t.elapsed().as_secs_f64() / 10.0;
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseLu::new(k.clone())); }
+    for _ in 0..10 {
+        std::hint::black_box(tankslosh::linalg::DenseLu::new(k.clone()));
+    }
     let tb = t.elapsed().as_secs_f64() / 10.0;
-    let ks = 0.5 * (&k + k.transpose()) + DMatrix::<f64>::identity(k.nrows(), k.nrows()) * 1e3 * k.diagonal().abs().max();
+    let ks = 0.5 * (&k + k.transpose())
+        + DMatrix::<f64>::identity(k.nrows(), k.nrows()) * 1e3 * k.diagonal().abs().max();
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::new(ks.clone())); }
+    for _ in 0..10 {
+        std::hint::black_box(tankslosh::linalg::DenseCholesky::new(ks.clone()));
+    }
     let tc = t.elapsed().as_secs_f64() / 10.0;
     let t = Instant::now();
-    for _ in 0..10 { std::hint::black_box(tankslosh::linalg::DenseCholesky::of_symmetric_part(&ks, tankslosh::linalg::SYMMETRY_TOLERANCE, true)); }
+    for _ in 0..10 {
+        std::hint::black_box(tankslosh::linalg::DenseCholesky::of_symmetric_part(
+            &ks,
+            tankslosh::linalg::SYMMETRY_TOLERANCE,
+            true,
+        ));
+    }
     let tc32 = t.elapsed().as_secs_f64() / 10.0;
     println!("contact samples {}", model.samples.len());
     println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms cholesky (blocked) {:.3} ms, in f32 {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3, tc * 1e3, tc32 * 1e3);
@@ -72,7 +125,10 @@ fn main() {
     let o = sim.outputs();
     let st = sim.state();
     let wall = t.elapsed().as_secs_f64();
-    println!("4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}", wall, o.steps, o.newton_iterations, st.integrator.factorizations);
+    println!(
+        "4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}",
+        wall, o.steps, o.newton_iterations, st.integrator.factorizations
+    );
     let p = &sim.model().profile;
     println!("split of the run (static solve excluded): element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, solves {:.3} s, force evaluations {}",
         p.element_forces.get(), p.contact.get(), p.tangent.get(), p.factorization.get(), p.solves.get(), p.force_evaluations.get());

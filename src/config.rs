@@ -275,7 +275,12 @@ impl fmt::Display for ParameterError {
 
 impl std::error::Error for ParameterError {}
 
-fn check(name: &'static str, value: f64, ok: bool, allowed: impl Into<String>) -> Result<(), ParameterError> {
+fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: impl Into<String>,
+) -> Result<(), ParameterError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
@@ -328,7 +333,12 @@ impl SimulationConfig {
         let q = &self.liquid;
         check("liquid.density", q.density, q.density > 0.0, "liquid.density > 0 [kg/m3]")?;
         check("liquid.viscosity", q.viscosity, q.viscosity >= 0.0, "liquid.viscosity ≥ 0 [Pa.s]")?;
-        check("liquid.bulkModulus", q.bulk_modulus, q.bulk_modulus > 0.0, "liquid.bulkModulus > 0 [Pa]")?;
+        check(
+            "liquid.bulkModulus",
+            q.bulk_modulus,
+            q.bulk_modulus > 0.0,
+            "liquid.bulkModulus > 0 [Pa]",
+        )?;
         check(
             "liquid.shearStabilization",
             q.shear_stabilization,
@@ -342,7 +352,12 @@ impl SimulationConfig {
             "liquid.bulkViscosity ≥ 0 [Pa.s]",
         )?;
         let c = &self.contact;
-        check("contact.stiffness", c.stiffness, c.stiffness > 0.0, "contact.stiffness > 0 [Pa/m1.5]")?;
+        check(
+            "contact.stiffness",
+            c.stiffness,
+            c.stiffness > 0.0,
+            "contact.stiffness > 0 [Pa/m1.5]",
+        )?;
         check("contact.damping", c.damping, c.damping >= 0.0, "contact.damping ≥ 0 [Pa.s2/m2]")?;
         check(
             "contact.huntCrossley",

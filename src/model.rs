@@ -11,10 +11,12 @@
 //! with the constant scalar mass matrix M̄ (M = M̄ ⊗ I3, method.md §2), factorized once.
 
 use crate::config::{SimulationConfig, VolumetricRule};
-use crate::element::brick::{mass_integrals, BrickElement};
 use crate::element::batched_mesh::MeshForceKernel;
+use crate::element::brick::{mass_integrals, BrickElement};
 use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
-use crate::element::iteration::{iteration_matrix as element_iteration_matrix, IterationTerms, IterationWorkspace};
+use crate::element::iteration::{
+    iteration_matrix as element_iteration_matrix, IterationTerms, IterationWorkspace,
+};
 use crate::element::quadrature::gauss_legendre_01;
 use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
 use crate::linalg::SymmetricBandedCholesky;
@@ -128,8 +130,19 @@ impl Model {
         let mut mass_entries = Vec::new();
         for (e, el) in mesh.elements.iter().enumerate() {
             let reference = mesh.element_reference(e);
-            let brick = BrickElement::new(el.nodes, el.size, &reference, config.solver.quadrature, with_reduced)
-                .map_err(|d| ModelError(format!("element {e} has det J0 = {} at {:?}", d.det_j0, d.natural_coordinates)))?;
+            let brick = BrickElement::new(
+                el.nodes,
+                el.size,
+                &reference,
+                config.solver.quadrature,
+                with_reduced,
+            )
+            .map_err(|d| {
+                ModelError(format!(
+                    "element {e} has det J0 = {} at {:?}",
+                    d.det_j0, d.natural_coordinates
+                ))
+            })?;
             let (m_el, first) = mass_integrals(&reference, el.size, rho);
             for a in 0..SHAPE_FUNCTIONS {
                 let ga = global_scalar(&brick, a);
@@ -263,7 +276,12 @@ impl Model {
     }
 
     /// Evaluates every force at state (X, Ẋ) with the tank at `tank`.
-    pub fn forces(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> ForceEvaluation {
+    pub fn forces(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+    ) -> ForceEvaluation {
         let n = self.scalar_dofs();
         let mut total = DMatrix::zeros(3, n);
         for (a, m) in self.first_moment.iter().enumerate() {
@@ -286,11 +304,15 @@ impl Model {
         let mut walls: Vec<Penetration> = Vec::with_capacity(2);
         let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
         let start = Instant::now();
-        let ex: Vec<ElementCoordinates> = (0..self.elements.len()).map(|e| self.gather(e, x)).collect();
-        let ev: Vec<ElementCoordinates> = (0..self.elements.len()).map(|e| self.gather(e, v)).collect();
+        let ex: Vec<ElementCoordinates> =
+            (0..self.elements.len()).map(|e| self.gather(e, x)).collect();
+        let ev: Vec<ElementCoordinates> =
+            (0..self.elements.len()).map(|e| self.gather(e, v)).collect();
         let internal = match &self.force_kernel {
             Some(kernel) => kernel.internal_forces(&self.elements, &self.material, &ex, &ev),
-            None => (0..self.elements.len()).map(|e| internal_forces(&self.elements[e], &self.material, &ex[e], &ev[e])).collect(),
+            None => (0..self.elements.len())
+                .map(|e| internal_forces(&self.elements[e], &self.material, &ex[e], &ev[e]))
+                .collect(),
         };
         Profile::add(&self.profile.element_forces, start);
         for f in &internal {
@@ -306,7 +328,16 @@ impl Model {
             for s in &self.samples[self.element_samples[e].clone()] {
                 let r = sample_position(&ex[e], s);
                 let rdot = || sample_position(&ev[e], s);
-                self.law.point_contacts(&self.shape, &frame, s.area, &r, rdot, false, &mut walls, &mut contacts);
+                self.law.point_contacts(
+                    &self.shape,
+                    &frame,
+                    s.area,
+                    &r,
+                    rdot,
+                    false,
+                    &mut walls,
+                    &mut contacts,
+                );
                 for c in &contacts {
                     eval.max_penetration = eval.max_penetration.max(c.depth);
                     eval.contact_energy += c.energy;
@@ -351,7 +382,16 @@ impl Model {
             for s in &self.samples[self.element_samples[e].clone()] {
                 let r = sample_position(&ex, s);
                 let rdot = || sample_position(&ev, s);
-                self.law.point_contacts(&self.shape, &frame, s.area, &r, rdot, true, &mut walls, &mut contacts);
+                self.law.point_contacts(
+                    &self.shape,
+                    &frame,
+                    s.area,
+                    &r,
+                    rdot,
+                    true,
+                    &mut walls,
+                    &mut contacts,
+                );
                 for c in &contacts {
                     f(brick, s, c);
                 }
@@ -361,7 +401,12 @@ impl Model {
 
     /// The tangent of −Q: stiffness K = −∂Q/∂X and damping C = −∂Q/∂Ẋ, dense 3n×3n in the
     /// DOF order 3a + i.
-    pub fn tangent(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> (DMatrix<f64>, DMatrix<f64>) {
+    pub fn tangent(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
         self.tangent_with(&self.material, x, v, tank)
     }
 
@@ -369,7 +414,12 @@ impl Model {
     /// negligible against the penalty (the shear stabilization G ≈ 10⁻⁵ k and the water
     /// viscosity μ ≈ 10⁻⁷ c) but cost most of its assembly (96 directional derivatives per
     /// point each). Newton then converges as fast to the same solution (the residual is exact).
-    pub fn iteration_tangent(&self, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> (DMatrix<f64>, DMatrix<f64>) {
+    pub fn iteration_tangent(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+    ) -> (DMatrix<f64>, DMatrix<f64>) {
         let lean = FluidMaterial { shear_modulus: 0.0, include_viscous: false, ..self.material };
         self.tangent_with(&lean, x, v, tank)
     }
@@ -400,7 +450,17 @@ impl Model {
         for (e, brick) in self.elements.iter().enumerate() {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
-            element_iteration_matrix(brick, &self.material, &ex, &ev, c_k, c_c, terms, &mut el_matrix, &mut work);
+            element_iteration_matrix(
+                brick,
+                &self.material,
+                &ex,
+                &ev,
+                c_k,
+                c_c,
+                terms,
+                &mut el_matrix,
+                &mut work,
+            );
             add_element_matrix(&mut jac, brick, &el_matrix);
         }
         self.for_each_contact(x, v, tank, |brick, s, c| {
@@ -470,7 +530,12 @@ fn add_element_matrix(m: &mut DMatrix<f64>, brick: &BrickElement, el: &ElementMa
 }
 
 /// Adds −s sᵀ ⊗ T of a point force's derivative T to a tangent of −Q.
-fn add_point_tangent(m: &mut DMatrix<f64>, brick: &BrickElement, shape: &[f64; SHAPE_FUNCTIONS], t: &Matrix3<f64>) {
+fn add_point_tangent(
+    m: &mut DMatrix<f64>,
+    brick: &BrickElement,
+    shape: &[f64; SHAPE_FUNCTIONS],
+    t: &Matrix3<f64>,
+) {
     for a in 0..SHAPE_FUNCTIONS {
         if shape[a] == 0.0 {
             continue;
@@ -538,7 +603,8 @@ fn contact_samples(mesh: &LiquidMesh, per_edge: usize) -> Vec<ContactSample> {
                 let ts: Vector3<f64> = j0.column(s_axis) * el.size[s_axis];
                 let tt: Vector3<f64> = j0.column(t_axis) * el.size[t_axis];
                 let area = ts.cross(&tt).norm() * ws * wt;
-                let support = (0..SHAPE_FUNCTIONS as u8).filter(|&a| vals[a as usize] != 0.0).collect();
+                let support =
+                    (0..SHAPE_FUNCTIONS as u8).filter(|&a| vals[a as usize] != 0.0).collect();
                 samples.push(ContactSample { element: face.element, shape: vals, support, area });
             }
         }

@@ -180,7 +180,11 @@ impl Simulation {
     /// Validates the configuration, meshes the liquid, finds the hydrostatic equilibrium
     /// relative to the tank at its initial pose, and starts the liquid moving rigidly with
     /// the tank's initial velocity, at `start_time`.
-    pub fn new(config: SimulationConfig, start_time: f64, initial: &TankInput) -> Result<Self, SimError> {
+    pub fn new(
+        config: SimulationConfig,
+        start_time: f64,
+        initial: &TankInput,
+    ) -> Result<Self, SimError> {
         config.validate()?;
         if let Some((name, value)) = initial.first_non_finite() {
             return Err(SimError::Input { name, value });
@@ -188,19 +192,27 @@ impl Simulation {
         let model = Model::new(&config).map_err(|e| SimError::Model(e.0))?;
         let tracker = MotionTracker::new(start_time, initial);
         let moving = tracker.current();
-        let at_rest = TankKinematics { velocity: Vector3::zeros(), angular_velocity: Vector3::zeros(), ..moving.clone() };
+        let at_rest = TankKinematics {
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            ..moving.clone()
+        };
         // The liquid at rest in a rolled tank is the unrolled one turned back about the axis
         // (the section is circular): world = R + R_z(yaw) R_y(pitch) X_tank.
         let level = rotation_from_angles(&[0.0, initial.angles[1], initial.angles[2]]);
         let mut x = place(&model.reference_state(), &level, &at_rest.position);
         let solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10);
         if !solve.converged {
-            return Err(SimError::StaticSolveFailed { iterations: solve.iterations, residual: solve.residual });
+            return Err(SimError::StaticSolveFailed {
+                iterations: solve.iterations,
+                residual: solve.residual,
+            });
         }
         let v = rigid_velocity(&x, &moving);
         let eval = model.forces(&x, &v, &moving);
         let a = model.accelerations(&eval.total);
-        let memory = IntegratorMemory { newton_iterations: solve.iterations as u64, ..Default::default() };
+        let memory =
+            IntegratorMemory { newton_iterations: solve.iterations as u64, ..Default::default() };
         let mut sim = Simulation {
             q: eval.total.clone(),
             config,
@@ -264,7 +276,8 @@ impl Simulation {
         if !(span > TIME_TOLERANCE * self.time.abs().max(1.0)) {
             return Err(SimError::TimeNotAhead { now: self.time, requested: t });
         }
-        let saved = (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone(), self.memory.clone());
+        let saved =
+            (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone(), self.memory.clone());
         let momentum_start = self.model.momentum(&self.v);
         let t_start = self.time;
         let segment = self.tracker.segment_to(t);
@@ -290,7 +303,9 @@ impl Simulation {
                     StepFailure::NewtonFailed { time, iterations, residual } => {
                         SimError::NewtonFailed { time, iterations, residual }
                     }
-                    StepFailure::TooManySteps { time, steps } => SimError::TooManySteps { time, steps },
+                    StepFailure::TooManySteps { time, steps } => {
+                        SimError::TooManySteps { time, steps }
+                    }
                 })
             }
         }
@@ -330,7 +345,8 @@ impl Simulation {
         for i in 1..=n {
             let ti = if i == n { t_end } else { t0 + h * i as f64 };
             let tank = segment.kinematics_at(ti);
-            let eval = explicit::step(&self.model, &mut self.x, &mut self.v, &mut self.a, h, &tank, ti)?;
+            let eval =
+                explicit::step(&self.model, &mut self.x, &mut self.v, &mut self.a, h, &tank, ti)?;
             self.memory.steps += 1;
             last = Some(eval);
         }
@@ -346,12 +362,14 @@ impl Simulation {
     ) -> Result<(ForceEvaluation, f64), StepFailure> {
         let ga = GeneralizedAlpha::new(self.config.solver.rho_infinity);
         let t0 = self.time;
-        let h_max = self.config.solver.max_step * if self.settled_at_rest(segment) { REST_STEP_FACTOR } else { 1.0 };
+        let h_max = self.config.solver.max_step
+            * if self.settled_at_rest(segment) { REST_STEP_FACTOR } else { 1.0 };
         // the matrix of the saved state (after a restore, the cache holds only its anchor)
         if self.cache.anchor != self.memory.jacobian_anchor {
             self.cache.restore(self.memory.jacobian_anchor.clone());
         }
-        let (eval, h) = self.implicit_steps(segment, &ga, t0, t_end, h_max, h_max * MIN_STEP_FRACTION)?;
+        let (eval, h) =
+            self.implicit_steps(segment, &ga, t0, t_end, h_max, h_max * MIN_STEP_FRACTION)?;
         self.memory.jacobian_anchor = self.cache.anchor.clone();
         Ok((eval, h))
     }
@@ -393,14 +411,25 @@ impl Simulation {
         while done < n {
             let ti = if done + 1 == n { t_end } else { base + h * (done + 1) as f64 };
             let tank = segment.kinematics_at(ti);
-            let (a0, a1) = (segment.channel_accelerations_at(t), segment.channel_accelerations_at(ti));
+            let (a0, a1) =
+                (segment.channel_accelerations_at(t), segment.channel_accelerations_at(ti));
             let accel_change = Vector3::new(a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]);
             if !reuse {
                 self.cache.clear();
             }
             match implicit::step(
-                &self.model, ga, &mut self.cache, &mut self.x, &mut self.v, &mut self.a, &mut self.q, ti - t, &tank,
-                ti, tol, &accel_change,
+                &self.model,
+                ga,
+                &mut self.cache,
+                &mut self.x,
+                &mut self.v,
+                &mut self.a,
+                &mut self.q,
+                ti - t,
+                &tank,
+                ti,
+                tol,
+                &accel_change,
             ) {
                 Ok((eval, stats)) => {
                     self.memory.steps += 1;
@@ -428,7 +457,13 @@ impl Simulation {
 
     /// Fills the outputs; `force_mean` is the step's mean force on the tank (before any step:
     /// the instantaneous one).
-    fn update_outputs(&mut self, eval: &ForceEvaluation, tank: &TankKinematics, h: f64, force_mean: Vector3<f64>) {
+    fn update_outputs(
+        &mut self,
+        eval: &ForceEvaluation,
+        tank: &TankKinematics,
+        h: f64,
+        force_mean: Vector3<f64>,
+    ) {
         let at: Matrix3<f64> = tank.rotation.transpose();
         let centroid = self.model.centroid(&self.x);
         let ke = self.model.kinetic_energy(&self.v);
@@ -486,10 +521,15 @@ impl Simulation {
             ("forces", &state.forces),
         ] {
             if v.len() != len {
-                return Err(SimError::StateMismatch(format!("{name} has {} numbers, the mesh needs {len}", v.len())));
+                return Err(SimError::StateMismatch(format!(
+                    "{name} has {} numbers, the mesh needs {len}",
+                    v.len()
+                )));
             }
             if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
-                return Err(SimError::StateMismatch(format!("{name} holds the non-finite value {bad}")));
+                return Err(SimError::StateMismatch(format!(
+                    "{name} holds the non-finite value {bad}"
+                )));
             }
         }
         if !state.time.is_finite() {

@@ -5,8 +5,8 @@
 
 use nalgebra::DMatrix;
 use tankslosh::config::{MeshParameters, SimulationConfig, VolumetricRule};
-use tankslosh::mesh::exact_liquid_volume;
 use tankslosh::element::iteration::IterationTerms;
+use tankslosh::mesh::exact_liquid_volume;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::{TankInput, TankKinematics};
 use tankslosh::{SimError, Simulation};
@@ -21,7 +21,10 @@ fn gravity_force(sim: &Simulation) -> f64 {
 /// sideways into the wall and stretched 0.3 %, with node velocities: a state with contact,
 /// pressure and strain rates on.
 fn deformed_moving_state(model: &Model) -> (TankKinematics, DMatrix<f64>, DMatrix<f64>) {
-    let tank = TankKinematics::from_channels(&[0.1, -0.05, 0.02, 0.03, 0.02, -0.04], &[0.2, 0.1, 0.0, 0.05, -0.02, 0.1]);
+    let tank = TankKinematics::from_channels(
+        &[0.1, -0.05, 0.02, 0.03, 0.02, -0.04],
+        &[0.2, 0.1, 0.0, 0.05, -0.02, 0.1],
+    );
     let n = model.scalar_dofs();
     let mut x = model.reference_state();
     for a in 0..n {
@@ -59,15 +62,19 @@ fn assembled_tangent_matches_finite_differences() {
         let mut xm = x.clone();
         xp[(i, a)] += h;
         xm[(i, a)] -= h;
-        let col = -(model.forces(&xp, &v, &tank).total - model.forces(&xm, &v, &tank).total) / (2.0 * h);
+        let col =
+            -(model.forces(&xp, &v, &tank).total - model.forces(&xm, &v, &tank).total) / (2.0 * h);
         let exact = k.column(j);
-        worst_k = worst_k.max((DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - exact).norm() / k.norm());
+        worst_k = worst_k
+            .max((DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - exact).norm() / k.norm());
         let mut vp = v.clone();
         let mut vm = v.clone();
         vp[(i, a)] += 1e-5;
         vm[(i, a)] -= 1e-5;
         let col = -(model.forces(&x, &vp, &tank).total - model.forces(&x, &vm, &tank).total) / 2e-5;
-        worst_c = worst_c.max((DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - c.column(j)).norm() / c.norm());
+        worst_c = worst_c.max(
+            (DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - c.column(j)).norm() / c.norm(),
+        );
     }
     assert!(worst_k < 1e-6, "stiffness: worst column error {worst_k:e} of |K|");
     assert!(worst_c < 1e-6, "damping: worst column error {worst_c:e} of |C|");
@@ -136,7 +143,10 @@ fn liquid_mass_of_the_default_tank_is_exact() {
         let model = Model::new(&config).expect("model");
         let exact = config.liquid.density * exact_liquid_volume(&config.tank, config.fill_height);
         let err = (model.total_mass - exact) / exact;
-        eprintln!("head depth {head}: mass {:.2} kg, exact {exact:.2} kg, error {err:+.3e}", model.total_mass);
+        eprintln!(
+            "head depth {head}: mass {:.2} kg, exact {exact:.2} kg, error {err:+.3e}",
+            model.total_mass
+        );
         assert!(err.abs() < 5e-3, "head depth {head}: mass error {err:e}");
     }
 }
@@ -145,7 +155,8 @@ fn liquid_mass_of_the_default_tank_is_exact() {
 /// moment about the axis (frictionless normals pass through it), no drift, no settling.
 #[test]
 fn tank_at_rest_shows_no_settling_transient() {
-    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default()).expect("simulation");
+    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default())
+        .expect("simulation");
     let mg = gravity_force(&sim);
     let r = sim.config().tank.radius;
     let c0 = sim.outputs().centroid_world;
@@ -156,13 +167,24 @@ fn tank_at_rest_shows_no_settling_transient() {
         sim.advance_to(step as f64 * 0.01).expect("advance");
         let o = sim.outputs();
         worst_speed = worst_speed.max(o.max_relative_speed);
-        assert!(((-o.force_world[2]) - mg).abs() / mg < 2e-3, "t {}: Fz {}", o.time, o.force_world[2]);
+        assert!(
+            ((-o.force_world[2]) - mg).abs() / mg < 2e-3,
+            "t {}: Fz {}",
+            o.time,
+            o.force_world[2]
+        );
         assert!(o.force_world[0].abs() < 1e-3 * mg && o.force_world[1].abs() < 1e-3 * mg);
-        assert!(o.moment_tank[0].abs() < 1e-3 * mg * r, "moment about the axis {}", o.moment_tank[0]);
+        assert!(
+            o.moment_tank[0].abs() < 1e-3 * mg * r,
+            "moment about the axis {}",
+            o.moment_tank[0]
+        );
     }
     let c = sim.outputs().centroid_world;
     let drift = ((c[0] - c0[0]).powi(2) + (c[1] - c0[1]).powi(2) + (c[2] - c0[2]).powi(2)).sqrt();
-    eprintln!("at rest 10 s: centroid drift {drift:.3e} m, largest node speed {worst_speed:.3e} m/s");
+    eprintln!(
+        "at rest 10 s: centroid drift {drift:.3e} m, largest node speed {worst_speed:.3e} m/s"
+    );
     assert!(drift < 1e-3, "centroid drift {drift} m");
     assert!(worst_speed < 1e-3, "largest relative node speed {worst_speed} m/s");
 }
@@ -173,7 +195,8 @@ fn tank_at_rest_shows_no_settling_transient() {
 /// maxStep again.
 #[test]
 fn settled_liquid_at_rest_takes_long_steps() {
-    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default()).expect("simulation");
+    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default())
+        .expect("simulation");
     let c0 = sim.outputs().centroid_world;
     let e0 = sim.outputs().kinetic_energy + sim.outputs().potential_energy;
     for k in 1..=300 {
@@ -192,7 +215,11 @@ fn settled_liquid_at_rest_takes_long_steps() {
     let before = o.steps;
     for k in 1..=10 {
         let t = 30.0 + k as f64 * 0.1;
-        sim.set_input(&TankInput { position: [0.0, 0.05 * (t - 30.0).powi(2), 0.0], ..Default::default() }).unwrap();
+        sim.set_input(&TankInput {
+            position: [0.0, 0.05 * (t - 30.0).powi(2), 0.0],
+            ..Default::default()
+        })
+        .unwrap();
         sim.advance_to(t).expect("advance");
     }
     assert_eq!(sim.outputs().steps - before, 100, "moving tank: ten steps of 0.01 s per 0.1 s");
@@ -202,7 +229,8 @@ fn settled_liquid_at_rest_takes_long_steps() {
 /// sloshing periods, the force on the tank is m(g − a) (the liquid pushes back).
 #[test]
 fn steady_lateral_acceleration_gives_the_momentum_balance_force() {
-    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default()).expect("simulation");
+    let mut sim = Simulation::new(SimulationConfig::default(), 0.0, &TankInput::default())
+        .expect("simulation");
     let m = sim.outputs().mass;
     let g = sim.config().gravity;
     let a_max = 0.1 * g;
@@ -322,7 +350,10 @@ fn geometric_stiffness_is_left_out_only_where_negligible() {
     use tankslosh::integrator::implicit::{GeneralizedAlpha, GEOMETRIC_STIFFNESS_SHARE};
     let model = Model::new(&SimulationConfig::default()).unwrap();
     let ga = GeneralizedAlpha::new(0.8);
-    let share = |h: f64| (1.0 - ga.alpha_f) * ga.beta * h * h * model.geometric_stiffness_scale() / (1.0 - ga.alpha_m);
+    let share = |h: f64| {
+        (1.0 - ga.alpha_f) * ga.beta * h * h * model.geometric_stiffness_scale()
+            / (1.0 - ga.alpha_m)
+    };
     assert!(share(0.01) < GEOMETRIC_STIFFNESS_SHARE, "10 ms: {}", share(0.01));
     assert!(share(0.04) > GEOMETRIC_STIFFNESS_SHARE, "40 ms: {}", share(0.04));
 }

@@ -12,15 +12,14 @@ use tankslosh::fmi::guard::with_instance;
 use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
 use tankslosh::fmi::state_machine::FmiFunction;
 use tankslosh::fmi::types::{
-    Component, FmuStatePointer, Status, FMI2_CO_SIMULATION, FMI2_FALSE,
-    FMI2_MODEL_EXCHANGE, FMI2_TRUE,
+    Component, FmuStatePointer, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_MODEL_EXCHANGE,
+    FMI2_TRUE,
 };
 use tankslosh::fmi::variables::{Causality, VariableType, VARIABLES};
 use tankslosh::fmi::GUID;
 
 mod common;
 use common::*;
-
 
 // ------------------------------------------------------------------------------------------
 // Without the core: platform, instantiation, NULL handling, logger
@@ -36,7 +35,8 @@ fn types_platform_and_version() {
 
 #[test]
 fn instantiate_refuses_wrong_guid_type_and_name() {
-    let (c, log) = Fmu::try_new("tank", "{00000000-0000-0000-0000-000000000000}", FMI2_CO_SIMULATION);
+    let (c, log) =
+        Fmu::try_new("tank", "{00000000-0000-0000-0000-000000000000}", FMI2_CO_SIMULATION);
     assert!(c.is_null());
     if recording_logger().is_some() {
         let records = log.lock().unwrap();
@@ -50,15 +50,19 @@ fn instantiate_refuses_wrong_guid_type_and_name() {
     }
     let (c, log) = Fmu::try_new("tank", GUID, FMI2_MODEL_EXCHANGE);
     assert!(c.is_null());
-    assert!(recording_logger().is_none() || log.lock().unwrap()[0].message.contains("co-simulation"));
+    assert!(
+        recording_logger().is_none() || log.lock().unwrap()[0].message.contains("co-simulation")
+    );
     let (c, _) = Fmu::try_new("", GUID, FMI2_CO_SIMULATION);
     assert!(c.is_null(), "empty instance name");
     // NULL name, NULL GUID, NULL callbacks: NULL, no crash.
     let guid = CString::new(GUID).unwrap();
-    let c = unsafe { fmi2Instantiate(null(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 0) };
+    let c =
+        unsafe { fmi2Instantiate(null(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 0) };
     assert!(c.is_null());
     let name = CString::new("x").unwrap();
-    let c = unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, null(), null(), null(), 0, 0) };
+    let c =
+        unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, null(), null(), null(), 0, 0) };
     assert!(c.is_null());
 }
 
@@ -66,7 +70,9 @@ fn instantiate_refuses_wrong_guid_type_and_name() {
 fn instantiate_without_callbacks_works() {
     let name = CString::new("quiet").unwrap();
     let guid = CString::new(GUID).unwrap();
-    let c = unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 1) };
+    let c = unsafe {
+        fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), 0, 1)
+    };
     assert!(!c.is_null());
     // Errors with no logger are returned silently.
     assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.1, 0) }, Status::Error);
@@ -123,11 +129,17 @@ fn logger_escapes_hash_and_returns_environment() {
     let fmu = Fmu::new("hash#name");
     let category = CString::new("no#such").unwrap();
     let categories = [category.as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, categories.as_ptr()) }, Status::Error);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, categories.as_ptr()) },
+        Status::Error
+    );
     assert!(fmu.logged("no##such"), "{:?}", fmu.messages());
     let known = CString::new("logEvents").unwrap();
     let categories = [known.as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, categories.as_ptr()) }, Status::Ok);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 1, categories.as_ptr()) },
+        Status::Ok
+    );
     assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_FALSE, 0, null()) }, Status::Ok);
     // NULL category array with a nonzero count
     assert_eq!(unsafe { fmi2SetDebugLogging(fmu.c, FMI2_TRUE, 2, null()) }, Status::Error);
@@ -141,7 +153,11 @@ fn logger_escapes_hash_and_returns_environment() {
 fn do_step_before_initialization_is_an_illegal_call() {
     let fmu = Fmu::new("early");
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Error);
-    assert!(fmu.logged("fmi2DoStep: Illegal call sequence in state instantiated"), "{:?}", fmu.messages());
+    assert!(
+        fmu.logged("fmi2DoStep: Illegal call sequence in state instantiated"),
+        "{:?}",
+        fmu.messages()
+    );
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Error);
     assert!(fmu.logged("fmi2DoStep: Illegal call sequence in state initializationMode"));
@@ -163,10 +179,15 @@ fn state_machine_refuses_out_of_order_calls() {
         assert_eq!(fmu.setup(0.0, Some(4.0)), Status::Ok);
         assert_eq!(fmu.enter(), Status::Ok);
         assert_eq!(fmu.enter(), Status::Error, "enter twice");
-        assert!(fmu.logged("fmi2EnterInitializationMode: Illegal call sequence in state initializationMode"));
+        assert!(fmu.logged(
+            "fmi2EnterInitializationMode: Illegal call sequence in state initializationMode"
+        ));
         assert_eq!(fmu.setup(0.0, Some(4.0)), Status::Error, "setup in initialization mode");
         let v = vr("force.x");
-        assert_eq!(fmi2GetDirectionalDerivative(fmu.c, &v, 1, &v, 1, &real, &mut real), Status::Error);
+        assert_eq!(
+            fmi2GetDirectionalDerivative(fmu.c, &v, 1, &v, 1, &real, &mut real),
+            Status::Error
+        );
         assert!(fmu.logged("not supported"));
         assert_eq!(fmi2GetRealOutputDerivatives(fmu.c, &v, 1, &1, &mut real), Status::Error);
         assert_eq!(fmi2GetStringStatus(fmu.c, 1, &mut string), Status::Error);
@@ -194,13 +215,25 @@ fn unknown_value_references_and_wrong_types_are_refused() {
     assert!(fmu.logged("unknown value reference 9999"));
     assert_eq!(fmu.set_integer("tank.x", 3), Status::Error, "tank.x is a Real");
     assert!(fmu.logged("tank.x of type Real"));
-    assert_eq!(unsafe { fmi2SetReal(fmu.c, &vr("mesh.nx"), 1, &value) }, Status::Error, "mesh.nx is an Integer");
+    assert_eq!(
+        unsafe { fmi2SetReal(fmu.c, &vr("mesh.nx"), 1, &value) },
+        Status::Error,
+        "mesh.nx is an Integer"
+    );
     assert_eq!(fmu.set_real("force.x", 1.0), Status::Error, "outputs cannot be set");
     assert!(fmu.logged("force.x is an output"));
     let s = CString::new("x").unwrap();
-    assert_eq!(unsafe { fmi2SetString(fmu.c, &1, 1, &s.as_ptr()) }, Status::Error, "tank.x is not a String");
+    assert_eq!(
+        unsafe { fmi2SetString(fmu.c, &1, 1, &s.as_ptr()) },
+        Status::Error,
+        "tank.x is not a String"
+    );
     assert!(fmu.logged("tank.x of type Real"));
-    assert_eq!(unsafe { fmi2SetString(fmu.c, &9999, 1, &s.as_ptr()) }, Status::Error, "unknown String reference");
+    assert_eq!(
+        unsafe { fmi2SetString(fmu.c, &9999, 1, &s.as_ptr()) },
+        Status::Error,
+        "unknown String reference"
+    );
     assert!(fmu.logged("unknown value reference 9999"));
     let mut out: *const c_char = null();
     assert_eq!(unsafe { fmi2GetString(fmu.c, &9999, 1, &mut out) }, Status::Error);
@@ -226,18 +259,28 @@ fn inputs_and_parameters_are_stored_before_initialization() {
     assert_eq!(fmu.real("fill.height"), 1.2);
     assert_eq!(fmu.integer("mesh.nx"), 3);
     let mut b = 0;
-    assert_eq!(unsafe { fmi2GetBoolean(fmu.c, &vr("motion.velocityInputs"), 1, &mut b) }, Status::Ok);
+    assert_eq!(
+        unsafe { fmi2GetBoolean(fmu.c, &vr("motion.velocityInputs"), 1, &mut b) },
+        Status::Ok
+    );
     assert_eq!(b, FMI2_TRUE);
     // start values
     assert_eq!(fmu.real("tank.radius"), 1.4);
     assert_eq!(fmu.real("liquid.viscosity"), 9.3e-4);
-    assert_eq!(fmu.integer("solver.method"), tankslosh::SimulationConfig::default().solver.method.code());
+    assert_eq!(
+        fmu.integer("solver.method"),
+        tankslosh::SimulationConfig::default().solver.method.code()
+    );
     // fmi2Reset restores start values and zero inputs
     assert_eq!(unsafe { fmi2Reset(fmu.c) }, Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.real("tank.y"), 0.0);
     assert_eq!(fmu.real("fill.height"), 1.4);
-    assert_eq!(fmu.integer("mesh.nx"), tankslosh::SimulationConfig::default().mesh.nx as i32, "the start value");
+    assert_eq!(
+        fmu.integer("mesh.nx"),
+        tankslosh::SimulationConfig::default().mesh.nx as i32,
+        "the start value"
+    );
 }
 
 #[test]
@@ -252,7 +295,11 @@ fn non_finite_values_are_refused_by_set_real_and_again_at_initialization() {
     assert_eq!(fmu.real("tank.y"), 0.5, "the previous value is kept");
     // a master that ignored the status is refused again
     assert_eq!(fmu.exit(), Status::Error);
-    assert!(fmu.logged("fmi2ExitInitializationMode: tank.y was set to NaN"), "{:?}", fmu.messages());
+    assert!(
+        fmu.logged("fmi2ExitInitializationMode: tank.y was set to NaN"),
+        "{:?}",
+        fmu.messages()
+    );
     // an array call sets the finite elements and refuses the others
     let refs = [vr("tank.x"), vr("tank.z")];
     let values = [0.1, f64::NEG_INFINITY];
@@ -267,7 +314,11 @@ fn invalid_parameters_are_reported_at_exit_initialization_with_their_range() {
     assert_eq!(fmu.set_real("fill.height", 5.0), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Error);
-    assert!(fmu.logged("fill.height = 5 is not allowed: 0 < fill.height < 2.8"), "{:?}", fmu.messages());
+    assert!(
+        fmu.logged("fill.height = 5 is not allowed: 0 < fill.height < 2.8"),
+        "{:?}",
+        fmu.messages()
+    );
     // still in initialization mode: the parameter can be corrected
     assert_eq!(fmu.set_real("fill.height", 1.0), Status::Ok);
     assert_eq!(fmu.set_integer("solver.method", 7), Status::Ok);
@@ -290,8 +341,15 @@ fn input_derivatives_only_for_pose_inputs() {
         assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &1, &0.3), Status::Ok);
         assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &2, &-0.1), Status::Ok);
         assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &3, &0.0), Status::Error, "order 3");
-        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &vx, 1, &1, &0.0), Status::Error, "velocity input");
-        assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &vr("fill.height"), 1, &1, &0.0), Status::Error);
+        assert_eq!(
+            fmi2SetRealInputDerivatives(fmu.c, &vx, 1, &1, &0.0),
+            Status::Error,
+            "velocity input"
+        );
+        assert_eq!(
+            fmi2SetRealInputDerivatives(fmu.c, &vr("fill.height"), 1, &1, &0.0),
+            Status::Error
+        );
         assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, &1, &f64::NAN), Status::Error);
         assert_eq!(fmi2SetRealInputDerivatives(fmu.c, &y, 1, null(), &0.0), Status::Error);
     }
@@ -303,7 +361,8 @@ fn input_derivatives_only_for_pose_inputs() {
 fn panic_becomes_fatal_and_instance_refuses_further_calls() {
     let fmu = Fmu::new("doomed");
     let other = Fmu::new("bystander");
-    let status = unsafe { with_instance(fmu.c, FmiFunction::SetReal, |_| panic!("injected failure")) };
+    let status =
+        unsafe { with_instance(fmu.c, FmiFunction::SetReal, |_| panic!("injected failure")) };
     assert_eq!(status, Status::Fatal);
     assert!(fmu.logged("injected failure"), "{:?}", fmu.messages());
     if recording_logger().is_some() {
@@ -331,7 +390,12 @@ fn uninitialized_state_round_trips_into_a_fresh_instance() {
     let bytes = source.serialize_state();
     assert_eq!(&bytes[..8], b"TSLOSHST");
     let fresh = Fmu::new("fresh");
-    assert_eq!(fresh.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fresh.messages());
+    assert_eq!(
+        fresh.restore_serialized(&bytes),
+        (Status::Ok, Status::Ok),
+        "{:?}",
+        fresh.messages()
+    );
     // restored: initialization mode, values
     assert_eq!(fresh.real("fill.height"), 1.1);
     assert_eq!(fresh.real("tank.y"), 0.05);
@@ -361,7 +425,11 @@ fn get_fmu_state_reuses_and_set_fmu_state_restores_in_place() {
     assert_eq!(fmu.real("tank.x"), 2.0);
     assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, Status::Ok);
     assert!(state.is_null());
-    assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, Status::Ok, "freeing NULL is a no-op");
+    assert_eq!(
+        unsafe { fmi2FreeFMUstate(fmu.c, &mut state) },
+        Status::Ok,
+        "freeing NULL is a no-op"
+    );
     assert_eq!(unsafe { fmi2SetFMUstate(fmu.c, null_mut()) }, Status::Error);
 }
 
@@ -394,7 +462,10 @@ fn serialized_state_header_rejections() {
     let mut state: FmuStatePointer = null_mut();
     assert_eq!(unsafe { fmi2GetFMUstate(fmu.c, &mut state) }, Status::Ok);
     let mut small = vec![0u8; 10];
-    assert_eq!(unsafe { fmi2SerializeFMUstate(fmu.c, state, small.as_mut_ptr().cast(), 10) }, Status::Error);
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(fmu.c, state, small.as_mut_ptr().cast(), 10) },
+        Status::Error
+    );
     assert_eq!(unsafe { fmi2FreeFMUstate(fmu.c, &mut state) }, Status::Ok);
     // a valid state is still accepted after all that
     assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok));
@@ -487,16 +558,29 @@ proptest! {
 #[test]
 fn outputs_are_valid_right_after_exit_initialization() {
     let fmu = Fmu::initialized("outputs", Some(4.0));
-    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.variable_type == VariableType::Real) {
+    for v in VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.variable_type == VariableType::Real)
+    {
         let x = fmu.real(v.name);
         assert!(x.is_finite(), "{} = {x}", v.name);
     }
     let mass = fmu.real("liquid.mass");
     let config = tankslosh::SimulationConfig::default();
-    let full = std::f64::consts::PI * config.tank.radius.powi(2) * config.tank.cylinder_length * config.liquid.density;
-    assert!((mass - 0.5 * full).abs() < 0.02 * full, "half-full tank: mass {mass} vs {}", 0.5 * full);
+    let full = std::f64::consts::PI
+        * config.tank.radius.powi(2)
+        * config.tank.cylinder_length
+        * config.liquid.density;
+    assert!(
+        (mass - 0.5 * full).abs() < 0.02 * full,
+        "half-full tank: mass {mass} vs {}",
+        0.5 * full
+    );
     let fz = fmu.real("force.z");
-    assert!((fz + mass * config.gravity).abs() < 0.02 * mass * config.gravity, "at rest the liquid weighs on the tank: {fz}");
+    assert!(
+        (fz + mass * config.gravity).abs() < 0.02 * mass * config.gravity,
+        "at rest the liquid weighs on the tank: {fz}"
+    );
     let mut status = -1;
     assert_eq!(unsafe { fmi2GetStatus(fmu.c, 0, &mut status) }, Status::Ok);
     assert_eq!(status, Status::Ok.code());
@@ -587,7 +671,12 @@ fn state_round_trip_is_bit_identical() {
     assert_eq!(run_lateral(&fmu, 0.1, 10.0 * h, h, 10), continued, "same instance");
 
     let fresh = Fmu::new("fresh");
-    assert_eq!(fresh.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fresh.messages());
+    assert_eq!(
+        fresh.restore_serialized(&bytes),
+        (Status::Ok, Status::Ok),
+        "{:?}",
+        fresh.messages()
+    );
     assert_eq!(run_lateral(&fresh, 0.1, 10.0 * h, h, 10), continued, "fresh instance");
 }
 
@@ -628,7 +717,12 @@ fn state_saved_at_the_stop_time_continues_in_a_fresh_instance() {
     let bytes = first.serialize_state();
     assert_eq!(first.do_step(0.05, h), Status::Error, "past the first run's stopTime");
     let second = Fmu::new("second-leg");
-    assert_eq!(second.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", second.messages());
+    assert_eq!(
+        second.restore_serialized(&bytes),
+        (Status::Ok, Status::Ok),
+        "{:?}",
+        second.messages()
+    );
     run_lateral(&second, 0.1, 0.05, h, 5);
     let mut last = f64::NAN;
     assert_eq!(unsafe { fmi2GetRealStatus(second.c, 2, &mut last) }, Status::Ok);
@@ -656,7 +750,11 @@ fn vtu_files(dir: &std::path::Path) -> Vec<String> {
 #[test]
 fn output_directory_is_a_string_parameter() {
     let fmu = Fmu::new("strings");
-    assert_eq!(fmu.set_string("output.directory", "before init"), Status::Ok, "settable when instantiated");
+    assert_eq!(
+        fmu.set_string("output.directory", "before init"),
+        Status::Ok,
+        "settable when instantiated"
+    );
     assert_eq!(fmu.setup(0.0, None), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok, "fmi2GetString is allowed from initialization mode on");
     assert_eq!(fmu.string("output.directory"), "before init");
@@ -666,10 +764,16 @@ fn output_directory_is_a_string_parameter() {
     let refs = [vr("output.directory"), vr("output.directory")];
     let mut out = [null::<c_char>(); 2];
     assert_eq!(unsafe { fmi2GetString(fmu.c, refs.as_ptr(), 2, out.as_mut_ptr()) }, Status::Ok);
-    assert_eq!((c_text(out[0]), c_text(out[1])), ("some/dir ü".to_string(), "some/dir ü".to_string()));
+    assert_eq!(
+        (c_text(out[0]), c_text(out[1])),
+        ("some/dir ü".to_string(), "some/dir ü".to_string())
+    );
     // a NULL string is refused, the value kept
     let strings: [*const c_char; 1] = [null()];
-    assert_eq!(unsafe { fmi2SetString(fmu.c, &vr("output.directory"), 1, strings.as_ptr()) }, Status::Error);
+    assert_eq!(
+        unsafe { fmi2SetString(fmu.c, &vr("output.directory"), 1, strings.as_ptr()) },
+        Status::Error
+    );
     assert!(fmu.logged("value[0]"));
     assert_eq!(fmu.string("output.directory"), "some/dir ü");
     // a String reference through the other getters is a type error
@@ -709,7 +813,9 @@ fn output_interval_and_points_are_checked_at_initialization() {
 fn vtk_snapshots_are_written_every_interval() {
     let dir = scratch_dir("series");
     let fmu = Fmu::new("vtk");
-    for (name, value) in [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1), ("output.pointsPerEdge", 3)] {
+    for (name, value) in
+        [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1), ("output.pointsPerEdge", 3)]
+    {
         assert_eq!(fmu.set_integer(name, value), Status::Ok);
     }
     assert_eq!(fmu.set_string("output.directory", dir.to_str().unwrap()), Status::Ok);
@@ -726,13 +832,19 @@ fn vtk_snapshots_are_written_every_interval() {
     assert!(dir.join("liquid_000003.vtu").is_file());
     let snapshot = std::fs::read_to_string(dir.join("liquid_000003.vtu")).unwrap();
     assert!(snapshot.contains("NumberOfPoints=\"27\" NumberOfCells=\"8\""));
-    assert!(snapshot.contains("Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">0.09"), "time of the 4th snapshot");
+    assert!(
+        snapshot.contains("Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">0.09"),
+        "time of the 4th snapshot"
+    );
     // rewind to 0.04: the collection keeps 0 and 0.03
     assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok));
     let pvd = std::fs::read_to_string(dir.join("liquid.pvd")).unwrap();
     assert_eq!(pvd.matches("<DataSet").count(), 2, "{pvd}");
     run_lateral(&fmu, 0.1, 0.04, 0.01, 2);
-    assert_eq!(std::fs::read_to_string(dir.join("liquid.pvd")).unwrap().matches("<DataSet").count(), 3);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("liquid.pvd")).unwrap().matches("<DataSet").count(),
+        3
+    );
     drop(fmu);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -746,13 +858,17 @@ fn vtk_output_errors_warn_once_and_never_fail_a_step() {
     for (name, value) in [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1)] {
         assert_eq!(fmu.set_integer(name, value), Status::Ok);
     }
-    assert_eq!(fmu.set_string("output.directory", blocker.join("sub").to_str().unwrap()), Status::Ok);
+    assert_eq!(
+        fmu.set_string("output.directory", blocker.join("sub").to_str().unwrap()),
+        Status::Ok
+    );
     assert_eq!(fmu.set_real("output.interval", 0.01), Status::Ok);
     assert_eq!(fmu.setup(0.0, None), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok, "an output error does not fail initialization");
     run_lateral(&fmu, 0.1, 0.0, 0.01, 3);
-    let warnings = fmu.messages().iter().filter(|m| m.contains("cannot write the VTK output")).count();
+    let warnings =
+        fmu.messages().iter().filter(|m| m.contains("cannot write the VTK output")).count();
     if recording_logger().is_some() {
         assert_eq!(warnings, 1, "{:?}", fmu.messages());
     }

@@ -16,7 +16,10 @@ use std::ffi::{c_char, c_int, c_void, CString};
 use std::ptr::{null, null_mut};
 use std::time::Instant;
 use tankslosh::fmi::exports::*;
-use tankslosh::fmi::types::{CallbackFunctions, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE};
+use tankslosh::fmi::types::{
+    CallbackFunctions, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION, FMI2_FALSE,
+    FMI2_TRUE,
+};
 use tankslosh::fmi::variables::by_name;
 use tankslosh::fmi::GUID;
 
@@ -27,12 +30,27 @@ const TOLERANCE_BYTES: i64 = 2 << 20;
 
 /// Counts logger calls (the environment is an AtomicUsize); see tests/fmi_api.rs for why a
 /// six-argument definition receives the one variadic argument on these targets.
-unsafe extern "C" fn count_log(env: *mut c_void, _: *const c_char, _: c_int, _: *const c_char, _: *const c_char, _: *const c_char) {
+unsafe extern "C" fn count_log(
+    env: *mut c_void,
+    _: *const c_char,
+    _: c_int,
+    _: *const c_char,
+    _: *const c_char,
+    _: *const c_char,
+) {
     // SAFETY: env is the test's counter, alive for the whole test.
-    unsafe { &*(env as *const std::sync::atomic::AtomicUsize) }.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    unsafe { &*(env as *const std::sync::atomic::AtomicUsize) }
+        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
 }
 
-type SixArgumentLogger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+type SixArgumentLogger = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const c_char,
+);
 
 fn resident_bytes() -> i64 {
     let statm = std::fs::read_to_string("/proc/self/statm").expect("/proc/self/statm");
@@ -47,12 +65,13 @@ fn vr(name: &str) -> u32 {
 
 /// One whole life of an instance.
 fn cycle(n: usize, log_calls: &std::sync::atomic::AtomicUsize) {
-    let logger = if cfg!(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))) {
-        // SAFETY: see count_log.
-        Some(unsafe { std::mem::transmute::<SixArgumentLogger, LoggerFunction>(count_log) })
-    } else {
-        None
-    };
+    let logger =
+        if cfg!(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))) {
+            // SAFETY: see count_log.
+            Some(unsafe { std::mem::transmute::<SixArgumentLogger, LoggerFunction>(count_log) })
+        } else {
+            None
+        };
     let callbacks = CallbackFunctions {
         logger,
         allocate_memory: None,
@@ -63,7 +82,15 @@ fn cycle(n: usize, log_calls: &std::sync::atomic::AtomicUsize) {
     let name = CString::new(format!("cycle{n}")).unwrap();
     let guid = CString::new(GUID).unwrap();
     unsafe {
-        let c = fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), &callbacks, FMI2_FALSE, FMI2_FALSE);
+        let c = fmi2Instantiate(
+            name.as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        );
         assert!(!c.is_null());
         for m in ["mesh.nx", "mesh.ny", "mesh.nz"] {
             assert_eq!(fmi2SetInteger(c, &vr(m), 1, &1), Status::Ok);
@@ -107,7 +134,10 @@ fn cycle(n: usize, log_calls: &std::sync::atomic::AtomicUsize) {
         // a corrupted state is refused (error path)
         bytes[size / 2] ^= 0x10;
         let mut bad: FmuStatePointer = null_mut();
-        assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), size, &mut bad), Status::Error);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), size, &mut bad),
+            Status::Error
+        );
         assert_eq!(fmi2FreeFMUstate(c, &mut state), Status::Ok);
         fmi2FreeInstance(c);
     }
@@ -140,6 +170,12 @@ fn thousand_instantiate_run_free_cycles_do_not_grow_resident_memory() {
         growth / 1024,
         log_calls.load(std::sync::atomic::Ordering::Relaxed),
     );
-    assert!(log_calls.load(std::sync::atomic::Ordering::Relaxed) >= CYCLES, "the logger was called");
-    assert!(growth <= TOLERANCE_BYTES, "resident memory grew by {growth} bytes over {CYCLES} cycles");
+    assert!(
+        log_calls.load(std::sync::atomic::Ordering::Relaxed) >= CYCLES,
+        "the logger was called"
+    );
+    assert!(
+        growth <= TOLERANCE_BYTES,
+        "resident memory grew by {growth} bytes over {CYCLES} cycles"
+    );
 }

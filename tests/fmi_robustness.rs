@@ -23,16 +23,16 @@ use tankslosh::fmi::exports::*;
 use tankslosh::fmi::guard::with_instance;
 use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
 use tankslosh::fmi::state_machine::FmiFunction;
-use tankslosh::fmi::types::{
-    FmuStatePointer, Status, FMI2_FALSE, FMI2_TRUE,
-};
+use tankslosh::fmi::types::{FmuStatePointer, Status, FMI2_FALSE, FMI2_TRUE};
 use tankslosh::fmi::variables::{Causality, Variable, VariableType, VARIABLES};
 
 mod common;
 use common::*;
 
 fn real_variables(causality: Causality) -> impl Iterator<Item = &'static Variable> {
-    VARIABLES.iter().filter(move |v| v.causality == causality && v.variable_type == VariableType::Real)
+    VARIABLES
+        .iter()
+        .filter(move |v| v.causality == causality && v.variable_type == VariableType::Real)
 }
 
 fn parameters() -> impl Iterator<Item = &'static Variable> {
@@ -60,9 +60,17 @@ fn every_non_finite_real_input_and_parameter_is_refused_twice() {
             };
             assert_eq!(fmu.set_real(v.name, bad), Status::Error, "{} = {bad}", v.name);
             fmu.assert_logged(&[&format!("{} = {bad} is not finite", v.name)]);
-            assert_eq!(fmu.real(v.name).to_bits(), before.to_bits(), "{}: the previous value is kept", v.name);
+            assert_eq!(
+                fmu.real(v.name).to_bits(),
+                before.to_bits(),
+                "{}: the previous value is kept",
+                v.name
+            );
             assert_eq!(fmu.exit(), Status::Error, "{} = {bad} ignored by the master", v.name);
-            fmu.assert_logged(&["fmi2ExitInitializationMode", &format!("{} was set to {bad}", v.name)]);
+            fmu.assert_logged(&[
+                "fmi2ExitInitializationMode",
+                &format!("{} was set to {bad}", v.name),
+            ]);
             // a second exit is still refused (the refusal is remembered, not consumed)
             assert_eq!(fmu.exit(), Status::Error);
             checked += 1;
@@ -97,7 +105,12 @@ fn every_non_finite_input_blocks_the_next_do_step_until_replaced() {
         assert_eq!(fmu.set_real(v.name, f64::NAN), Status::Error);
         fmu.assert_logged(&[&format!("{} is a fixed parameter", v.name)]);
     }
-    assert_eq!(fmu.do_step(t, h), Status::Ok, "a refused parameter does not block: {:?}", fmu.messages());
+    assert_eq!(
+        fmu.do_step(t, h),
+        Status::Ok,
+        "a refused parameter does not block: {:?}",
+        fmu.messages()
+    );
 }
 
 /// Out-of-range parameters: fmi2ExitInitializationMode returns fmi2Error with the variable,
@@ -156,7 +169,11 @@ fn out_of_range_parameters_are_refused_at_exit_with_the_allowed_range() {
             R(x) => (fmu.set_real(name, *x), format!("{name} = {x} is not allowed")),
             I(i) => (fmu.set_integer(name, *i), format!("{name} = {i} is not allowed")),
         };
-        assert_eq!(status, Status::Ok, "{name}: out-of-range values are stored, checked at initialization");
+        assert_eq!(
+            status,
+            Status::Ok,
+            "{name}: out-of-range values are stored, checked at initialization"
+        );
         assert_eq!(fmu.enter(), Status::Ok);
         assert_eq!(fmu.exit(), Status::Error, "{name}");
         fmu.assert_logged(&["fmi2ExitInitializationMode", &shown, range]);
@@ -242,7 +259,11 @@ fn every_parameter_is_fixed_after_initialization() {
     assert_eq!(fmu.set_integer("mesh.nx", 2), Status::Error);
     assert_eq!(unsafe { fmi2Terminate(fmu.c) }, Status::Ok);
     assert_eq!(fmu.set_real("fill.height", 1.0), Status::Error);
-    assert_eq!(fmu.set_real("tank.y", 0.0), Status::Error, "nothing is settable after fmi2Terminate");
+    assert_eq!(
+        fmu.set_real("tank.y", 0.0),
+        Status::Error,
+        "nothing is settable after fmi2Terminate"
+    );
 }
 
 /// Unknown value references and wrong types, for every setter and getter, single and within
@@ -269,17 +290,27 @@ fn unknown_references_and_wrong_types_for_every_type() {
         }
         for bad in unknown.iter().copied().chain([real_vr, int_vr, string_vr]) {
             let mut b = 0;
-            assert_eq!(fmi2SetBoolean(fmu.c, &bad, 1, &FMI2_TRUE), Status::Error, "Boolean vr {bad}");
+            assert_eq!(
+                fmi2SetBoolean(fmu.c, &bad, 1, &FMI2_TRUE),
+                Status::Error,
+                "Boolean vr {bad}"
+            );
             assert_eq!(fmi2GetBoolean(fmu.c, &bad, 1, &mut b), Status::Error, "Boolean vr {bad}");
         }
         let text = CString::new("x").unwrap();
         for bad in unknown.iter().copied().chain([real_vr, int_vr, bool_vr]) {
             let mut p: *const c_char = null();
-            assert_eq!(fmi2SetString(fmu.c, &bad, 1, &text.as_ptr()), Status::Error, "String vr {bad}");
+            assert_eq!(
+                fmi2SetString(fmu.c, &bad, 1, &text.as_ptr()),
+                Status::Error,
+                "String vr {bad}"
+            );
             assert_eq!(fmi2GetString(fmu.c, &bad, 1, &mut p), Status::Error, "String vr {bad}");
         }
         fmu.assert_logged(&["unknown value reference 4294967295"]);
-        fmu.assert_logged(&["value reference 301 is motion.velocityInputs of type Boolean, not Integer"]);
+        fmu.assert_logged(&[
+            "value reference 301 is motion.velocityInputs of type Boolean, not Integer",
+        ]);
         // in an array, the good elements are set and the worst status returned
         let refs = [vr("tank.x"), 4242, vr("tank.z")];
         let values = [0.125, 1.0, -0.25];
@@ -302,7 +333,8 @@ fn null_arrays_with_nonzero_counts_are_refused_by_every_function() {
     let fmu = Fmu::small("nulls");
     assert_eq!(fmu.enter(), Status::Ok);
     let e = Status::Error;
-    let (r, i, b, s) = (vr("tank.y"), vr("mesh.nx"), vr("motion.velocityInputs"), vr("output.directory"));
+    let (r, i, b, s) =
+        (vr("tank.y"), vr("mesh.nx"), vr("motion.velocityInputs"), vr("output.directory"));
     let (mut x, mut n, mut p) = (0.0f64, 0 as c_int, null::<c_char>());
     let text = CString::new("dir").unwrap();
     unsafe {
@@ -354,7 +386,10 @@ fn null_arrays_with_nonzero_counts_are_refused_by_every_function() {
         assert_eq!(fmi2DeSerializeFMUstate(fmu.c, null(), 100, &mut other), e);
         assert!(other.is_null());
         let bytes = fmu.serialize_state();
-        assert_eq!(fmi2DeSerializeFMUstate(fmu.c, bytes.as_ptr().cast(), bytes.len(), null_mut()), e);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(fmu.c, bytes.as_ptr().cast(), bytes.len(), null_mut()),
+            e
+        );
         fmu.free_state(state);
         // the value is unchanged by all the refused calls
         assert_eq!(fmu.real("tank.y"), 0.0);
@@ -440,7 +475,10 @@ fn calls_before_initialization_are_refused_with_a_message() {
     let mut x = 0.0;
     unsafe {
         assert_eq!(fmu.do_step(0.0, 0.01), Status::Error);
-        fmu.assert_logged(&["fmi2DoStep: Illegal call sequence in state instantiated", "call fmi2EnterInitializationMode"]);
+        fmu.assert_logged(&[
+            "fmi2DoStep: Illegal call sequence in state instantiated",
+            "call fmi2EnterInitializationMode",
+        ]);
         assert_eq!(fmi2GetRealStatus(fmu.c, 2, &mut x), Status::Error);
         assert_eq!(fmi2Terminate(fmu.c), Status::Error);
         assert_eq!(fmu.get_real("force.x").0, Status::Error);
@@ -595,8 +633,21 @@ impl RandomMaster {
     /// Performs one call; returns its status.
     fn perform(&mut self, call: &Call) -> Status {
         let c = self.fmu.c;
-        let strings = [CString::new("").unwrap(), CString::new("/proc/tankslosh-forbidden/out").unwrap(), CString::new("/proc/tankslosh ü #1/x").unwrap()];
-        let categories = ["logEvents", "logCalls", "logStatusError", "logStatusWarning", "logAll", "", "no#such", "logStatusFatal"];
+        let strings = [
+            CString::new("").unwrap(),
+            CString::new("/proc/tankslosh-forbidden/out").unwrap(),
+            CString::new("/proc/tankslosh ü #1/x").unwrap(),
+        ];
+        let categories = [
+            "logEvents",
+            "logCalls",
+            "logStatusError",
+            "logStatusWarning",
+            "logAll",
+            "",
+            "no#such",
+            "logStatusFatal",
+        ];
         unsafe {
             match call {
                 Call::SetupExperiment { tolerance, start, stop } => fmi2SetupExperiment(
@@ -621,8 +672,12 @@ impl RandomMaster {
                     let v = if *null_values { null() } else { values.as_ptr() };
                     fmi2SetReal(c, refs.as_ptr(), n, v)
                 }
-                Call::SetInteger { refs, values } => fmi2SetInteger(c, refs.as_ptr(), refs.len().min(values.len()), values.as_ptr()),
-                Call::SetBoolean { refs, values } => fmi2SetBoolean(c, refs.as_ptr(), refs.len().min(values.len()), values.as_ptr()),
+                Call::SetInteger { refs, values } => {
+                    fmi2SetInteger(c, refs.as_ptr(), refs.len().min(values.len()), values.as_ptr())
+                }
+                Call::SetBoolean { refs, values } => {
+                    fmi2SetBoolean(c, refs.as_ptr(), refs.len().min(values.len()), values.as_ptr())
+                }
                 Call::SetString { refs, text } => {
                     let p: Vec<*const c_char> = refs
                         .iter()
@@ -635,7 +690,10 @@ impl RandomMaster {
                     let p = if *null_values { null_mut() } else { out.as_mut_ptr() };
                     let s = fmi2GetReal(c, refs.as_ptr(), refs.len(), p);
                     if s == Status::Ok {
-                        assert!(out.iter().all(|x| x.is_finite()), "fmi2GetReal returned non-finite values with fmi2OK: {out:?}");
+                        assert!(
+                            out.iter().all(|x| x.is_finite()),
+                            "fmi2GetReal returned non-finite values with fmi2OK: {out:?}"
+                        );
                     }
                     s
                 }
@@ -655,7 +713,9 @@ impl RandomMaster {
                     }
                     s
                 }
-                Call::SetInputDerivatives { vr, order, value } => fmi2SetRealInputDerivatives(c, vr, 1, order, value),
+                Call::SetInputDerivatives { vr, order, value } => {
+                    fmi2SetRealInputDerivatives(c, vr, 1, order, value)
+                }
                 Call::DoStep { t, h } => {
                     let now = self.fmu_time();
                     let t = match t {
@@ -675,7 +735,12 @@ impl RandomMaster {
                         return s;
                     }
                     let mut bytes = vec![0u8; size];
-                    let s = fmi2SerializeFMUstate(c, self.states[*slot], bytes.as_mut_ptr().cast(), size);
+                    let s = fmi2SerializeFMUstate(
+                        c,
+                        self.states[*slot],
+                        bytes.as_mut_ptr().cast(),
+                        size,
+                    );
                     if s == Status::Ok {
                         self.bytes = Some(bytes);
                     }
@@ -690,7 +755,12 @@ impl RandomMaster {
                     if let Some(cut) = cut {
                         bytes.truncate(cut % (bytes.len() + 1));
                     }
-                    fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), bytes.len(), &mut self.states[*slot])
+                    fmi2DeSerializeFMUstate(
+                        c,
+                        bytes.as_ptr().cast(),
+                        bytes.len(),
+                        &mut self.states[*slot],
+                    )
                 }
                 Call::GetStatus { function, kind } => {
                     let (mut i, mut x, mut p) = (0 as c_int, 0.0, null::<c_char>());
@@ -800,12 +870,24 @@ fn divergence_is_discarded_and_the_master_can_restore_and_retry() {
     // on the iteration matrix's factorization; either way the step is discarded with its cause
     let causes = ["Newton iteration failed", "the liquid state became non-finite"];
     assert!(
-        causes.iter().any(|c| fmu.logged_all(&["fmi2DoStep", "discarded", c, "the last good state is kept"])),
+        causes.iter().any(|c| fmu.logged_all(&[
+            "fmi2DoStep",
+            "discarded",
+            c,
+            "the last good state is kept"
+        ])),
         "no discard message with a cause in {:#?}",
         fmu.messages()
     );
-    assert!(fmu.log.lock().unwrap().iter().any(|r| r.status == Status::Discard.code()), "logged as fmi2Discard");
-    assert_eq!(fmu.last_successful_time(), t1, "fmi2LastSuccessfulTime is the start of the failed step");
+    assert!(
+        fmu.log.lock().unwrap().iter().any(|r| r.status == Status::Discard.code()),
+        "logged as fmi2Discard"
+    );
+    assert_eq!(
+        fmu.last_successful_time(),
+        t1,
+        "fmi2LastSuccessfulTime is the start of the failed step"
+    );
     let mut terminated = FMI2_TRUE;
     assert_eq!(unsafe { fmi2GetBooleanStatus(fmu.c, 3, &mut terminated) }, Status::Ok);
     assert_eq!(terminated, FMI2_FALSE, "a discard is no wish to stop: fmpy retries");
@@ -816,7 +898,10 @@ fn divergence_is_discarded_and_the_master_can_restore_and_retry() {
     }
     // stepFailed: no further step until a state is restored
     assert_eq!(fmu.do_step(t1, h), Status::Error);
-    fmu.assert_logged(&["Illegal call sequence in state stepFailed", "restore a state with fmi2SetFMUstate"]);
+    fmu.assert_logged(&[
+        "Illegal call sequence in state stepFailed",
+        "restore a state with fmi2SetFMUstate",
+    ]);
 
     // restore the saved state (here the same time) and retry the span with smaller steps
     // and a moderate input
@@ -859,7 +944,11 @@ fn a_discarded_instance_restores_from_serialized_bytes_and_resets() {
         assert!(fmu.real(v.name).is_finite(), "{} after a non-finite failure", v.name);
     }
     assert_eq!(fmu.restore_serialized(&bytes), (Status::Ok, Status::Ok), "{:?}", fmu.messages());
-    assert_eq!(run_lateral(&fmu, 0.05, 2.0 * h, h, 2), continued, "bit-identical after the restore");
+    assert_eq!(
+        run_lateral(&fmu, 0.05, 2.0 * h, h, 2),
+        continued,
+        "bit-identical after the restore"
+    );
     // diverge again; terminate is allowed in stepFailed, reset brings it back
     assert_eq!(fmu.set_real("tank.y", JUMP), Status::Ok);
     assert_eq!(fmu.do_step(4.0 * h, h), Status::Discard);
@@ -882,10 +971,14 @@ fn after_a_panic_the_instance_refuses_every_function_but_free() {
     let other = Fmu::initialized_small("bystander", None);
     let expected = run_lateral(&Fmu::initialized_small("alone", None), 0.05, 0.0, 0.01, 2);
     run_lateral(&doomed, 0.05, 0.0, 0.01, 1);
-    let status = unsafe { with_instance(doomed.c, FmiFunction::DoStep, |_| panic!("injected failure")) };
+    let status =
+        unsafe { with_instance(doomed.c, FmiFunction::DoStep, |_| panic!("injected failure")) };
     assert_eq!(status, Status::Fatal);
     doomed.assert_logged(&["fmi2DoStep: internal error (panic: injected failure)"]);
-    assert!(recording_logger().is_none() || doomed.log.lock().unwrap().iter().any(|r| r.status == Status::Fatal.code()));
+    assert!(
+        recording_logger().is_none()
+            || doomed.log.lock().unwrap().iter().any(|r| r.status == Status::Fatal.code())
+    );
     let c = doomed.c;
     let (mut x, mut i, mut p) = (0.0f64, 0 as c_int, null::<c_char>());
     let mut state: FmuStatePointer = null_mut();
@@ -932,10 +1025,17 @@ fn after_a_panic_the_instance_refuses_every_function_but_free() {
         assert_eq!(fmi2GetBooleanStatus(c, 3, &mut i), e);
         assert_eq!(fmi2GetStringStatus(c, 1, &mut p), e);
     }
-    let refusals = doomed.messages().iter().filter(|m| m.contains("Illegal call sequence in state fatal")).count();
+    let refusals = doomed
+        .messages()
+        .iter()
+        .filter(|m| m.contains("Illegal call sequence in state fatal"))
+        .count();
     assert!(recording_logger().is_none() || refusals == 30, "each refusal is logged: {refusals}");
     // the bystander continues as if nothing happened
-    run_lateral(&other, 0.05, 0.0, 0.01, 2).iter().zip(&expected).for_each(|(a, b)| assert_eq!(a, b));
+    run_lateral(&other, 0.05, 0.0, 0.01, 2)
+        .iter()
+        .zip(&expected)
+        .for_each(|(a, b)| assert_eq!(a, b));
     // drop: fmi2FreeInstance in the fatal state
 }
 
@@ -975,7 +1075,9 @@ fn wrong_length_arrays_in_a_running_state_are_refused_not_fatal() {
             continue;
         }
         let without_first = match inner.find(',') {
-            Some(comma) => format!("{}[{}{}", &payload[..at], &inner[comma + 1..], &payload[at + len..]),
+            Some(comma) => {
+                format!("{}[{}{}", &payload[..at], &inner[comma + 1..], &payload[at + len..])
+            }
             None => format!("{}[{}", &payload[..at], &payload[at + len..]),
         };
         let emptied = format!("{}[{}", &payload[..at], &payload[at + len..]);
@@ -1023,7 +1125,8 @@ fn eight_instances_on_eight_threads_match_sequential_runs() {
         fmu
     };
     let amplitude = |i: usize| 0.02 * (i + 1) as f64;
-    let sequential: Vec<_> = (0..N).map(|i| run_lateral(&make(i), amplitude(i), 0.0, 0.01, STEPS)).collect();
+    let sequential: Vec<_> =
+        (0..N).map(|i| run_lateral(&make(i), amplitude(i), 0.0, 0.01, STEPS)).collect();
     let barrier = std::sync::Arc::new(std::sync::Barrier::new(N));
     let handles: Vec<_> = (0..N)
         .map(|i| {
@@ -1080,7 +1183,10 @@ fn reset_returns_to_the_fresh_state_and_a_rerun_is_bit_identical() {
     assert_eq!(fmu.serialize_state(), fresh_bytes, "from stepFailed");
     // from initialization mode with a refused NaN pending, and with input derivatives pending
     assert_eq!(fmu.set_real("tank.x", f64::NAN), Status::Error);
-    assert_eq!(unsafe { fmi2SetRealInputDerivatives(fmu.c, &vr("tank.y"), 1, &1, &0.5) }, Status::Ok);
+    assert_eq!(
+        unsafe { fmi2SetRealInputDerivatives(fmu.c, &vr("tank.y"), 1, &1, &0.5) },
+        Status::Ok
+    );
     assert_eq!(fmu.setup(0.5, Some(2.0)), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.reset(), Status::Ok);
@@ -1094,7 +1200,14 @@ fn reset_returns_to_the_fresh_state_and_a_rerun_is_bit_identical() {
 #[test]
 fn status_is_a_c_int() {
     assert_eq!(std::mem::size_of::<Status>(), std::mem::size_of::<c_int>());
-    for (s, code) in [(Status::Ok, 0), (Status::Warning, 1), (Status::Discard, 2), (Status::Error, 3), (Status::Fatal, 4), (Status::Pending, 5)] {
+    for (s, code) in [
+        (Status::Ok, 0),
+        (Status::Warning, 1),
+        (Status::Discard, 2),
+        (Status::Error, 3),
+        (Status::Fatal, 4),
+        (Status::Pending, 5),
+    ] {
         assert_eq!(s.code(), code);
     }
 }
@@ -1136,7 +1249,11 @@ fn a_state_whose_simulation_time_differs_from_the_fmu_time_is_refused() {
     for other in ["-1e308", "0.0", "0.020000000000000004"] {
         let crafted = format!("{}{other}{}", &payload[..at], &payload[end..]);
         let target = Fmu::new("target");
-        assert_eq!(target.restore_serialized(&reseal(&bytes, crafted.as_bytes())).0, Status::Error, "{other}");
+        assert_eq!(
+            target.restore_serialized(&reseal(&bytes, crafted.as_bytes())).0,
+            Status::Error,
+            "{other}"
+        );
         target.assert_logged(&["differs from the FMU time"]);
     }
     // the genuine state is accepted

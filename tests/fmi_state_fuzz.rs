@@ -31,7 +31,9 @@ use std::ptr::{null, null_mut};
 use std::time::Instant;
 use tankslosh::fmi::exports::*;
 use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
-use tankslosh::fmi::types::{Component, FmuStatePointer, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE};
+use tankslosh::fmi::types::{
+    Component, FmuStatePointer, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE,
+};
 use tankslosh::fmi::variables::{by_name, Causality, VariableType, VARIABLES};
 use tankslosh::fmi::GUID;
 
@@ -65,7 +67,17 @@ impl Instance {
         let name = CString::new(name).unwrap();
         let guid = CString::new(GUID).unwrap();
         // no logger: 100 000 refusals are not printed
-        let c = unsafe { fmi2Instantiate(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), null(), null(), FMI2_FALSE, FMI2_FALSE) };
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                null(),
+                null(),
+                FMI2_FALSE,
+                FMI2_FALSE,
+            )
+        };
         assert!(!c.is_null());
         Instance(c)
     }
@@ -86,7 +98,10 @@ impl Instance {
     }
     fn initialize(&self) {
         unsafe {
-            assert_eq!(fmi2SetupExperiment(self.0, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0), Status::Ok);
+            assert_eq!(
+                fmi2SetupExperiment(self.0, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+                Status::Ok
+            );
             assert_eq!(fmi2EnterInitializationMode(self.0), Status::Ok);
             assert_eq!(fmi2ExitInitializationMode(self.0), Status::Ok);
         }
@@ -105,7 +120,10 @@ impl Instance {
             let mut size = 0usize;
             assert_eq!(fmi2SerializedFMUstateSize(self.0, state, &mut size), Status::Ok);
             let mut bytes = vec![0u8; size];
-            assert_eq!(fmi2SerializeFMUstate(self.0, state, bytes.as_mut_ptr().cast(), size), Status::Ok);
+            assert_eq!(
+                fmi2SerializeFMUstate(self.0, state, bytes.as_mut_ptr().cast(), size),
+                Status::Ok
+            );
             assert_eq!(fmi2FreeFMUstate(self.0, &mut state), Status::Ok);
             bytes
         }
@@ -167,8 +185,25 @@ fn base_states() -> Vec<Vec<u8>> {
 
 const JSON_BYTES: &[u8] = b"0123456789.-+eE,[]{}\":ntrufalse ";
 const NUMBERS: &[&str] = &[
-    "0", "-0", "1", "-1", "1e308", "-1e308", "1e309", "123456789012345678901234567890", "4294967296", "-2147483649",
-    "18446744073709551616", "0.1", "0.5", "3", "null", "true", "\"x\"", "[]", "{}",
+    "0",
+    "-0",
+    "1",
+    "-1",
+    "1e308",
+    "-1e308",
+    "1e309",
+    "123456789012345678901234567890",
+    "4294967296",
+    "-2147483649",
+    "18446744073709551616",
+    "0.1",
+    "0.5",
+    "3",
+    "null",
+    "true",
+    "\"x\"",
+    "[]",
+    "{}",
     // no tiny positive numbers: a valid solver.maxStep of 1e-300 makes the next step take
     // practically forever (no lower bound in SimulationConfig::validate; see the report)
 ];
@@ -202,7 +237,13 @@ fn mutate(rng: &mut Rng, bases: &[Vec<u8>], which: usize) -> (Vec<u8>, &'static 
         3 => {
             let mut b = base;
             let field = *rng.pick(&[8usize, 12, 50, 58]);
-            let width = if field == 8 { 4 } else if field == 12 { 38 } else { 8 };
+            let width = if field == 8 {
+                4
+            } else if field == 12 {
+                38
+            } else {
+                8
+            };
             for i in 0..width {
                 if rng.below(3) == 0 {
                     b[field + i] = rng.byte();
@@ -262,7 +303,9 @@ fn mutate(rng: &mut Rng, bases: &[Vec<u8>], which: usize) -> (Vec<u8>, &'static 
             let starts: Vec<usize> = text
                 .char_indices()
                 .filter(|&(i, ch)| {
-                    (ch.is_ascii_digit() || ch == '-') && i > 0 && matches!(text.as_bytes()[i - 1], b':' | b',' | b'[')
+                    (ch.is_ascii_digit() || ch == '-')
+                        && i > 0
+                        && matches!(text.as_bytes()[i - 1], b':' | b',' | b'[')
                 })
                 .map(|(i, _)| i)
                 .collect();
@@ -303,12 +346,15 @@ fn mutate(rng: &mut Rng, bases: &[Vec<u8>], which: usize) -> (Vec<u8>, &'static 
 
 #[test]
 fn deserializer_survives_100_000_mutated_states() {
-    let inputs: usize = std::env::var("TANKSLOSH_FUZZ_INPUTS").ok().and_then(|s| s.parse().ok()).unwrap_or(DEFAULT_INPUTS);
+    let inputs: usize = std::env::var("TANKSLOSH_FUZZ_INPUTS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(DEFAULT_INPUTS);
     let bases = base_states();
     let running = bases[2].clone();
     let reader = Instance::new("reader"); // deserializes everything
-    // set every accepted state: mutations of the running states into a running instance (which
-    // reuses its simulation when the parameters are unchanged), the others into another one
+                                          // set every accepted state: mutations of the running states into a running instance (which
+                                          // reuses its simulation when the parameters are unchanged), the others into another one
     let target = Instance::small("target");
     target.initialize();
     let early_target = Instance::small("early target");
@@ -324,7 +370,9 @@ fn deserializer_survives_100_000_mutated_states() {
         entry.0 += 1;
         let mut state: FmuStatePointer = null_mut();
         let t_de = Instant::now();
-        let status = unsafe { fmi2DeSerializeFMUstate(reader.0, bytes.as_ptr().cast(), bytes.len(), &mut state) };
+        let status = unsafe {
+            fmi2DeSerializeFMUstate(reader.0, bytes.as_ptr().cast(), bytes.len(), &mut state)
+        };
         match status {
             Status::Error => {
                 assert!(state.is_null(), "input {i}: a refused state allocates nothing");
@@ -352,7 +400,10 @@ fn deserializer_survives_100_000_mutated_states() {
             let t_set = Instant::now();
             let set = unsafe { fmi2SetFMUstate(into.0, state) };
             timing[1] += t_set.elapsed().as_secs_f64();
-            assert!(matches!(set, Status::Ok | Status::Error), "input {i} ({operator}): fmi2SetFMUstate returned {set:?}");
+            assert!(
+                matches!(set, Status::Ok | Status::Error),
+                "input {i} ({operator}): fmi2SetFMUstate returned {set:?}"
+            );
             if set != Status::Ok {
                 continue;
             }
@@ -375,7 +426,10 @@ fn deserializer_survives_100_000_mutated_states() {
         "fuzz: {inputs} mutated states in {:.1} s: {refused} refused, {accepted} accepted, {set_ok} set, {stepped} stepped",
         elapsed.as_secs_f64()
     );
-    eprintln!("  time in deserialize {:.1} s, set {:.1} s, step {:.1} s", timing[0], timing[1], timing[2]);
+    eprintln!(
+        "  time in deserialize {:.1} s, set {:.1} s, step {:.1} s",
+        timing[0], timing[1], timing[2]
+    );
     for (op, (n, ok)) in &operators {
         eprintln!("  {op:<26} {n:>6} inputs, {ok:>5} accepted by fmi2DeSerializeFMUstate");
     }
@@ -386,7 +440,15 @@ fn deserializer_survives_100_000_mutated_states() {
     let reference = Instance::new("reference");
     let mut state: FmuStatePointer = null_mut();
     unsafe {
-        assert_eq!(fmi2DeSerializeFMUstate(reference.0, running.as_ptr().cast(), running.len(), &mut state), Status::Ok);
+        assert_eq!(
+            fmi2DeSerializeFMUstate(
+                reference.0,
+                running.as_ptr().cast(),
+                running.len(),
+                &mut state
+            ),
+            Status::Ok
+        );
         assert_eq!(fmi2SetFMUstate(reference.0, state), Status::Ok);
         assert_eq!(fmi2FreeFMUstate(reference.0, &mut state), Status::Ok);
     }
@@ -394,7 +456,10 @@ fn deserializer_survives_100_000_mutated_states() {
     let expected = reference.outputs();
     for into in [&target, &early_target, &reader] {
         unsafe {
-            assert_eq!(fmi2DeSerializeFMUstate(into.0, running.as_ptr().cast(), running.len(), &mut state), Status::Ok);
+            assert_eq!(
+                fmi2DeSerializeFMUstate(into.0, running.as_ptr().cast(), running.len(), &mut state),
+                Status::Ok
+            );
             assert_eq!(fmi2SetFMUstate(into.0, state), Status::Ok);
             assert_eq!(fmi2FreeFMUstate(into.0, &mut state), Status::Ok);
         }

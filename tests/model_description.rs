@@ -43,7 +43,8 @@ fn attributes(e: &BytesStart) -> Attributes {
         .map(|a| {
             let a = a.expect("well-formed attribute");
             let key = a.key.as_ref().to_string();
-            let value = a.normalized_value(XmlVersion::Explicit1_0).expect("attribute value").into_owned();
+            let value =
+                a.normalized_value(XmlVersion::Explicit1_0).expect("attribute value").into_owned();
             (key, value)
         })
         .collect()
@@ -78,9 +79,11 @@ fn parse(text: &str) -> XmlDescription {
             ("fmiModelDescription", "DefaultExperiment") => d.default_experiment = attrs,
             ("UnitDefinitions", "Unit") => d.units.push(attrs["name"].clone()),
             ("LogCategories", "Category") => d.log_categories.push(attrs["name"].clone()),
-            ("ModelVariables", "ScalarVariable") => {
-                d.variables.push(XmlVariable { attributes: attrs, type_element: String::new(), type_attributes: Attributes::new() })
-            }
+            ("ModelVariables", "ScalarVariable") => d.variables.push(XmlVariable {
+                attributes: attrs,
+                type_element: String::new(),
+                type_attributes: Attributes::new(),
+            }),
             ("ScalarVariable", t) => {
                 let v = d.variables.last_mut().expect("type element inside a ScalarVariable");
                 assert!(v.type_element.is_empty(), "one type element per ScalarVariable");
@@ -150,10 +153,18 @@ fn variables_match_the_table() {
         let a = &xml.attributes;
         let name = v.name;
         assert_eq!(a["name"], name);
-        assert_eq!(a["valueReference"].parse::<u32>().unwrap(), v.value_reference, "{name}: valueReference");
+        assert_eq!(
+            a["valueReference"].parse::<u32>().unwrap(),
+            v.value_reference,
+            "{name}: valueReference"
+        );
         assert_eq!(a["causality"], v.causality.xml_name(), "{name}: causality");
         assert_eq!(a["variability"], v.variability.xml_name(), "{name}: variability");
-        assert_eq!(a.get("initial").map(String::as_str), v.initial.map(|i| i.xml_name()), "{name}: initial");
+        assert_eq!(
+            a.get("initial").map(String::as_str),
+            v.initial.map(|i| i.xml_name()),
+            "{name}: initial"
+        );
         assert_eq!(a["description"], v.description, "{name}: description");
         assert!(!v.description.is_empty(), "{name}: documented");
         assert_eq!(xml.type_element, v.variable_type.xml_name(), "{name}: type");
@@ -165,16 +176,26 @@ fn variables_match_the_table() {
         match (v.start(), t.get("start")) {
             (None, None) => {}
             (Some(Value::Real(x)), Some(s)) => {
-                assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{name}: start {s} vs {x}")
+                assert_eq!(
+                    s.parse::<f64>().unwrap().to_bits(),
+                    x.to_bits(),
+                    "{name}: start {s} vs {x}"
+                )
             }
-            (Some(Value::Integer(i)), Some(s)) => assert_eq!(s.parse::<i32>().unwrap(), i, "{name}: start"),
-            (Some(Value::Boolean(b)), Some(s)) => assert_eq!(s.parse::<bool>().unwrap(), b, "{name}: start"),
+            (Some(Value::Integer(i)), Some(s)) => {
+                assert_eq!(s.parse::<i32>().unwrap(), i, "{name}: start")
+            }
+            (Some(Value::Boolean(b)), Some(s)) => {
+                assert_eq!(s.parse::<bool>().unwrap(), b, "{name}: start")
+            }
             (Some(Value::String(text)), Some(s)) => assert_eq!(s, &text, "{name}: start"),
             (expected, found) => panic!("{name}: start {expected:?} vs {found:?}"),
         }
         // FMI 2.0 §2.2.7: inputs and parameters need a start value; calculated outputs have none.
         match v.causality {
-            Causality::Input | Causality::Parameter => assert!(t.contains_key("start"), "{name}: start"),
+            Causality::Input | Causality::Parameter => {
+                assert!(t.contains_key("start"), "{name}: start")
+            }
             Causality::Output => {
                 assert_eq!(a.get("initial").map(String::as_str), Some("calculated"), "{name}");
                 assert!(!t.contains_key("start"), "{name}: calculated outputs have no start");
@@ -190,7 +211,11 @@ fn names_and_value_references_are_unique_and_structured() {
     let mut references = BTreeSet::new();
     for v in VARIABLES.iter() {
         assert!(names.insert(v.name), "duplicate name {}", v.name);
-        assert!(references.insert(v.value_reference), "duplicate value reference {}", v.value_reference);
+        assert!(
+            references.insert(v.value_reference),
+            "duplicate value reference {}",
+            v.value_reference
+        );
         assert!(
             v.name.split('.').all(|part| !part.is_empty()
                 && part.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
@@ -203,42 +228,113 @@ fn names_and_value_references_are_unique_and_structured() {
 
 #[test]
 fn interface_names_are_the_documented_ones() {
-    let inputs: Vec<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name).collect();
+    let inputs: Vec<&str> =
+        VARIABLES.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name).collect();
     assert_eq!(
         inputs,
         [
-            "tank.x", "tank.y", "tank.z", "tank.roll", "tank.pitch", "tank.yaw", "tank.vx", "tank.vy", "tank.vz", "tank.wx",
-            "tank.wy", "tank.wz"
+            "tank.x",
+            "tank.y",
+            "tank.z",
+            "tank.roll",
+            "tank.pitch",
+            "tank.yaw",
+            "tank.vx",
+            "tank.vy",
+            "tank.vz",
+            "tank.wx",
+            "tank.wy",
+            "tank.wz"
         ]
     );
-    let outputs: BTreeSet<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name).collect();
+    let outputs: BTreeSet<&str> =
+        VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name).collect();
     for name in [
-        "force.x", "force.y", "force.z", "moment.x", "moment.y", "moment.z", "centroid.x", "centroid.y", "centroid.z",
-        "forceTank.x", "forceTank.y", "forceTank.z", "momentTank.x", "momentTank.y", "momentTank.z", "centroidTank.x",
-        "centroidTank.y", "centroidTank.z", "liquid.mass", "liquid.volumeError", "liquid.kineticEnergy",
-        "liquid.potentialEnergy", "liquid.volume", "liquid.minJacobian", "contact.maxPenetration",
-        "liquid.maxRelativeSpeed", "solver.steps", "solver.newtonIterations", "forceMean.x", "forceMean.y",
+        "force.x",
+        "force.y",
+        "force.z",
+        "moment.x",
+        "moment.y",
+        "moment.z",
+        "centroid.x",
+        "centroid.y",
+        "centroid.z",
+        "forceTank.x",
+        "forceTank.y",
+        "forceTank.z",
+        "momentTank.x",
+        "momentTank.y",
+        "momentTank.z",
+        "centroidTank.x",
+        "centroidTank.y",
+        "centroidTank.z",
+        "liquid.mass",
+        "liquid.volumeError",
+        "liquid.kineticEnergy",
+        "liquid.potentialEnergy",
+        "liquid.volume",
+        "liquid.minJacobian",
+        "contact.maxPenetration",
+        "liquid.maxRelativeSpeed",
+        "solver.steps",
+        "solver.newtonIterations",
+        "forceMean.x",
+        "forceMean.y",
         "forceMean.z",
     ] {
         assert!(outputs.contains(name), "missing output {name}");
     }
     assert_eq!(outputs.len(), 31);
-    let parameters: BTreeSet<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
+    let parameters: BTreeSet<&str> =
+        VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
     for name in [
-        "tank.radius", "tank.length", "tank.headDepth", "fill.height", "liquid.density", "liquid.viscosity",
-        "liquid.bulkModulus", "liquid.bulkViscosity", "liquid.shearStabilization", "contact.stiffness", "contact.damping", "contact.huntCrossley",
-        "contact.friction", "contact.frictionSlipSpeed", "contact.pointsPerEdge", "mesh.nx", "mesh.ny", "mesh.nz",
-        "solver.method", "solver.maxStep", "solver.quadrature", "solver.volumetricRule", "solver.rhoInfinity",
-        "solver.newtonTolerance", "solver.explicitSafety", "gravity", "motion.velocityInputs", "output.directory",
-        "output.interval", "output.pointsPerEdge", "solver.jacobianReuse", "solver.viscousThreshold",
+        "tank.radius",
+        "tank.length",
+        "tank.headDepth",
+        "fill.height",
+        "liquid.density",
+        "liquid.viscosity",
+        "liquid.bulkModulus",
+        "liquid.bulkViscosity",
+        "liquid.shearStabilization",
+        "contact.stiffness",
+        "contact.damping",
+        "contact.huntCrossley",
+        "contact.friction",
+        "contact.frictionSlipSpeed",
+        "contact.pointsPerEdge",
+        "mesh.nx",
+        "mesh.ny",
+        "mesh.nz",
+        "solver.method",
+        "solver.maxStep",
+        "solver.quadrature",
+        "solver.volumetricRule",
+        "solver.rhoInfinity",
+        "solver.newtonTolerance",
+        "solver.explicitSafety",
+        "gravity",
+        "motion.velocityInputs",
+        "output.directory",
+        "output.interval",
+        "output.pointsPerEdge",
+        "solver.jacobianReuse",
+        "solver.viscousThreshold",
     ] {
         assert!(parameters.contains(name), "missing parameter {name}");
     }
     assert_eq!(parameters.len(), 32);
     // the one String variable: the VTK output directory, empty (off) by default
-    let strings: Vec<&str> = VARIABLES.iter().filter(|v| v.variable_type == VariableType::String).map(|v| v.name).collect();
+    let strings: Vec<&str> = VARIABLES
+        .iter()
+        .filter(|v| v.variable_type == VariableType::String)
+        .map(|v| v.name)
+        .collect();
     assert_eq!(strings, ["output.directory"]);
-    assert_eq!(tankslosh::fmi::variables::by_name("output.directory").unwrap().start(), Some(Value::String(String::new())));
+    assert_eq!(
+        tankslosh::fmi::variables::by_name("output.directory").unwrap().start(),
+        Some(Value::String(String::new()))
+    );
 }
 
 #[test]
@@ -263,21 +359,32 @@ fn outputs_and_initial_unknowns_are_exactly_the_outputs() {
         .filter(|(_, v)| v.causality == Causality::Output)
         .map(|(i, _)| i + 1)
         .collect();
-    let indices = |list: &[Attributes]| -> Vec<usize> { list.iter().map(|a| a["index"].parse().unwrap()).collect() };
+    let indices = |list: &[Attributes]| -> Vec<usize> {
+        list.iter().map(|a| a["index"].parse().unwrap()).collect()
+    };
     assert_eq!(indices(&d.outputs), expected, "ModelStructure/Outputs");
     assert_eq!(indices(&d.initial_unknowns), expected, "ModelStructure/InitialUnknowns");
     for index in &expected {
-        assert_eq!(d.variables[index - 1].attributes["causality"], "output", "index {index} is 1-based");
+        assert_eq!(
+            d.variables[index - 1].attributes["causality"],
+            "output",
+            "index {index} is 1-based"
+        );
     }
     for a in &d.outputs {
-        assert_eq!(a.get("dependencies").map(String::as_str), Some(""), "outputs depend on no input directly");
+        assert_eq!(
+            a.get("dependencies").map(String::as_str),
+            Some(""),
+            "outputs depend on no input directly"
+        );
     }
 }
 
 #[test]
 fn log_categories_match_the_logger() {
     let d = committed();
-    let expected: Vec<&str> = tankslosh::fmi::logger::LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+    let expected: Vec<&str> =
+        tankslosh::fmi::logger::LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
     assert_eq!(d.log_categories, expected);
 }
 
@@ -286,8 +393,14 @@ fn log_categories_match_the_logger() {
 #[test]
 fn parameters_map_to_distinct_config_fields() {
     let default = SimulationConfig::default();
-    assert_eq!(tankslosh::fmi::variables::by_name("fill.height").unwrap().start(), Some(Value::Real(default.fill_height)));
-    assert_eq!(tankslosh::fmi::variables::by_name("mesh.nx").unwrap().start(), Some(Value::Integer(default.mesh.nx as i32)));
+    assert_eq!(
+        tankslosh::fmi::variables::by_name("fill.height").unwrap().start(),
+        Some(Value::Real(default.fill_height))
+    );
+    assert_eq!(
+        tankslosh::fmi::variables::by_name("mesh.nx").unwrap().start(),
+        Some(Value::Integer(default.mesh.nx as i32))
+    );
     let mut changed_configs: Vec<SimulationConfig> = Vec::new();
     for v in VARIABLES.iter() {
         let Role::Parameter(field) = v.role else { continue };

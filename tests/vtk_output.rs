@@ -29,7 +29,8 @@ fn temp_dir(name: &str) -> PathBuf {
 /// the curved boundary loses a little, ~(edge angle)²/12 per boundary segment.
 #[test]
 fn sampled_volume_matches_the_liquid_volume() {
-    let input = TankInput { position: [0.3, -0.2, 0.1], angles: [0.02, 0.01, 0.03], ..Default::default() };
+    let input =
+        TankInput { position: [0.3, -0.2, 0.1], angles: [0.02, 0.01, 0.03], ..Default::default() };
     for (counts, head, n, tolerance) in [
         ([2, 2, 2], 0.0, 5, 0.005),
         ([2, 2, 2], 0.0, 6, 0.003),
@@ -41,7 +42,14 @@ fn sampled_volume_matches_the_liquid_volume() {
         let sim = simulation(counts, head, &input);
         let sampler = LiquidSampler::new(sim.model(), n);
         let (x, v) = sim.coordinates();
-        let liquid = sampler.sample(sim.model(), x, v, &sim.tank(), sim.config().liquid.bulk_modulus, sim.time());
+        let liquid = sampler.sample(
+            sim.model(),
+            x,
+            v,
+            &sim.tank(),
+            sim.config().liquid.bulk_modulus,
+            sim.time(),
+        );
         let volume = liquid.volume(&sampler);
         let exact = sim.outputs().volume;
         let reference = sim.outputs().mass / sim.config().liquid.density;
@@ -57,19 +65,38 @@ fn sampled_volume_matches_the_liquid_volume() {
         assert_eq!(sampler.point_count(), dims.iter().product::<usize>());
         assert_eq!(sampler.cell_count(), counts.iter().product::<usize>() * (n - 1).pow(3));
         assert_eq!(liquid.points.len(), sampler.point_count());
-        let (jmin, jmax) = liquid.jacobian.iter().fold((f64::MAX, f64::MIN), |(a, b), &j| (a.min(j), b.max(j)));
-        let worst = (0..liquid.points.len()).min_by(|&a, &b| liquid.jacobian[a].total_cmp(&liquid.jacobian[b])).unwrap();
+        let (jmin, jmax) =
+            liquid.jacobian.iter().fold((f64::MAX, f64::MIN), |(a, b), &j| (a.min(j), b.max(j)));
+        let worst = (0..liquid.points.len())
+            .min_by(|&a, &b| liquid.jacobian[a].total_cmp(&liquid.jacobian[b]))
+            .unwrap();
         println!("  J in [{jmin:.4}, {jmax:.4}], min at {:?} (lattice dims {:?}), min J quadrature {:.4}", liquid.points[worst], sampler.dims(), sim.outputs().min_jacobian);
         // finite data, J near 1 (penalty compression), every cell positive
         for (i, p) in liquid.points.iter().enumerate() {
-            assert!(p.iter().chain(&liquid.velocity[i]).chain(&liquid.relative_velocity[i]).all(|x| x.is_finite()));
-            assert!(liquid.jacobian[i].is_finite() && liquid.jacobian[i] > 0.0, "J = {}", liquid.jacobian[i]);
-            assert!((liquid.pressure[i] + sim.config().liquid.bulk_modulus * (liquid.jacobian[i] - 1.0)).abs() < 1e-6);
+            assert!(p
+                .iter()
+                .chain(&liquid.velocity[i])
+                .chain(&liquid.relative_velocity[i])
+                .all(|x| x.is_finite()));
+            assert!(
+                liquid.jacobian[i].is_finite() && liquid.jacobian[i] > 0.0,
+                "J = {}",
+                liquid.jacobian[i]
+            );
+            assert!(
+                (liquid.pressure[i]
+                    + sim.config().liquid.bulk_modulus * (liquid.jacobian[i] - 1.0))
+                    .abs()
+                    < 1e-6
+            );
             // at rest relative to the tank
             assert!(liquid.relative_velocity[i].iter().all(|u| u.abs() < 1e-6));
         }
         for c in 0..sampler.cell_count() {
-            assert!(hexahedron_volume(&sampler.cell(c).map(|i| liquid.points[i])) > 0.0, "cell {c}");
+            assert!(
+                hexahedron_volume(&sampler.cell(c).map(|i| liquid.points[i])) > 0.0,
+                "cell {c}"
+            );
         }
         // tank frame: inside the cylinder, under the free surface (plus the contact penetration)
         let r = sim.config().tank.radius;
@@ -78,7 +105,8 @@ fn sampled_volume_matches_the_liquid_volume() {
             assert!(p[2] < sim.config().fill_height - r + 0.12, "{p:?}"); // level in the world: tilted by roll and pitch
         }
         // the pressure at the bottom is about rho g h (+ the contact layer)
-        let bottom = liquid.points.iter().enumerate().min_by(|a, b| a.1[2].total_cmp(&b.1[2])).unwrap().0;
+        let bottom =
+            liquid.points.iter().enumerate().min_by(|a, b| a.1[2].total_cmp(&b.1[2])).unwrap().0;
         let rgh = sim.config().liquid.density * sim.config().gravity * sim.config().fill_height;
         println!("  bottom pressure {:.0} Pa, rho g h {:.0} Pa", liquid.pressure[bottom], rgh);
     }
@@ -86,7 +114,16 @@ fn sampled_volume_matches_the_liquid_volume() {
 
 #[test]
 fn hexahedron_volume_is_exact_for_a_sheared_box() {
-    let c = [[0., 0., 0.], [2., 0., 0.], [2.5, 1., 0.], [0.5, 1., 0.], [0., 0., 3.], [2., 0., 3.], [2.5, 1., 3.], [0.5, 1., 3.]];
+    let c = [
+        [0., 0., 0.],
+        [2., 0., 0.],
+        [2.5, 1., 0.],
+        [0.5, 1., 0.],
+        [0., 0., 3.],
+        [2., 0., 3.],
+        [2.5, 1., 3.],
+        [0.5, 1., 3.],
+    ];
     assert!((hexahedron_volume(&c) - 6.0).abs() < 1e-12);
 }
 
@@ -110,7 +147,8 @@ fn tank_surface_is_closed_and_outward() {
             let p0 = s.points[cell[0]];
             for i in 1..cell.len() - 1 {
                 let (p1, p2) = (s.points[cell[i]], s.points[cell[i + 1]]);
-                volume += (p0[0] * (p1[1] * p2[2] - p1[2] * p2[1]) - p0[1] * (p1[0] * p2[2] - p1[2] * p2[0])
+                volume += (p0[0] * (p1[1] * p2[2] - p1[2] * p2[1])
+                    - p0[1] * (p1[0] * p2[2] - p1[2] * p2[0])
                     + p0[2] * (p1[0] * p2[1] - p1[1] * p2[0]))
                     / 6.0;
             }
@@ -135,7 +173,10 @@ fn parse_vtu(path: &std::path::Path) -> (usize, usize, BTreeMap<String, Vec<f64>
         match reader.read_event().expect("well-formed XML") {
             Event::Start(e) | Event::Empty(e) => {
                 let attr = |key: &str| {
-                    e.attributes().flatten().find(|a| a.key.as_ref() == key).map(|a| a.value.to_string())
+                    e.attributes()
+                        .flatten()
+                        .find(|a| a.key.as_ref() == key)
+                        .map(|a| a.value.to_string())
                 };
                 match e.name().as_ref() {
                     "Piece" => {
@@ -154,7 +195,8 @@ fn parse_vtu(path: &std::path::Path) -> (usize, usize, BTreeMap<String, Vec<f64>
             Event::Text(t) => {
                 if let Some(name) = current.take() {
                     let text = t.as_ref().to_string();
-                    let values: Vec<f64> = text.split_whitespace().map(|w| w.parse().expect("number")).collect();
+                    let values: Vec<f64> =
+                        text.split_whitespace().map(|w| w.parse().expect("number")).collect();
                     arrays.insert(name, values);
                 }
             }

@@ -132,7 +132,8 @@ fn package() -> Result<PathBuf, String> {
     check_symbols(&library)?;
 
     let description_path = model_description_path();
-    let description = fs::read_to_string(&description_path).map_err(|e| format!("{}: {e}", description_path.display()))?;
+    let description = fs::read_to_string(&description_path)
+        .map_err(|e| format!("{}: {e}", description_path.display()))?;
     if description != model_description_xml() {
         return Err(format!(
             "{} is out of date with src/fmi/variables.rs: run `cargo run --bin package-fmu -- --write-model-description`",
@@ -150,16 +151,27 @@ fn package() -> Result<PathBuf, String> {
     Ok(fmu_path)
 }
 
-fn write_archive(path: &Path, description: &[u8], library: &[u8], documentation: &[u8]) -> Result<(), String> {
+fn write_archive(
+    path: &Path,
+    description: &[u8],
+    library: &[u8],
+    documentation: &[u8],
+) -> Result<(), String> {
     let file = fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = ZipWriter::new(file);
-    let options = SimpleFileOptions::default().large_file(false).last_modified_time(DateTime::default());
+    let options =
+        SimpleFileOptions::default().large_file(false).last_modified_time(DateTime::default());
     // the binary is stored, not deflated: importers such as fmpy unzip the FMU at every
     // simulation, and inflating the 1.3 MB library took 9 ms of each run (stored: see the
     // commit); "stored" and "deflated" are the two methods FMI allows
     let entries: [(String, &[u8], u32, CompressionMethod); 3] = [
         ("modelDescription.xml".to_string(), description, 0o644, CompressionMethod::Deflated),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), library, 0o755, CompressionMethod::Stored),
+        (
+            format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
+            library,
+            0o755,
+            CompressionMethod::Stored,
+        ),
         ("documentation/index.html".to_string(), documentation, 0o644, CompressionMethod::Deflated),
     ];
     for (name, bytes, mode, method) in entries {

@@ -32,7 +32,9 @@
 //! against the point loop `fluid::internal_forces` in `tests.rs`.
 
 use super::brick::BrickElement;
-use super::fluid::{cofactor, shear_piola, viscous_piola, ElementForces, FluidMaterial, PointKinematics};
+use super::fluid::{
+    cofactor, shear_piola, viscous_piola, ElementForces, FluidMaterial, PointKinematics,
+};
 use super::quadrature::gauss_cube;
 use super::shape::{shape_functions, ShapeGradients};
 use super::{ElementCoordinates, SHAPE_FUNCTIONS};
@@ -113,7 +115,8 @@ pub fn point_stress(mat: &FluidMaterial, f: &Matrix3<f64>, fdot: &Matrix3<f64>) 
     let mut piola = (k * (j - 1.0) + c * jdot) * cof;
     let mut energy_density = 0.5 * k * (j - 1.0).powi(2);
     if mat.include_viscous {
-        piola += viscous_piola(mat.viscosity, &PointKinematics { f: *f, fdot: *fdot, cof, j, jdot });
+        piola +=
+            viscous_piola(mat.viscosity, &PointKinematics { f: *f, fdot: *fdot, cof, j, jdot });
     }
     if mat.shear_modulus > 0.0 {
         let (p_shear, w) = shear_piola(mat.shear_modulus, f);
@@ -122,7 +125,6 @@ pub fn point_stress(mat: &FluidMaterial, f: &Matrix3<f64>, fdot: &Matrix3<f64>) 
     }
     PointStress { piola, energy_density, j }
 }
-
 
 impl MeshForceKernel {
     /// The kernel of the main quadrature of `elements` (n × n × n points, the order every
@@ -137,7 +139,8 @@ impl MeshForceKernel {
             shape_functions(*xi, [1.0; 3], &mut values, &mut grad);
             for beta in 0..3 {
                 let col = beta * nq + q;
-                parent[col * SHAPE_FUNCTIONS..(col + 1) * SHAPE_FUNCTIONS].copy_from_slice(grad.column(beta).as_slice());
+                parent[col * SHAPE_FUNCTIONS..(col + 1) * SHAPE_FUNCTIONS]
+                    .copy_from_slice(grad.column(beta).as_slice());
             }
         }
         let mut maps = vec![0.0; 9 * nq * elements.len()];
@@ -164,7 +167,14 @@ impl MeshForceKernel {
                 c
             })
             .collect();
-        MeshForceKernel { points: nq, parent, scales, maps, weights, work: RefCell::new(MeshWork::default()) }
+        MeshForceKernel {
+            points: nq,
+            parent,
+            scales,
+            maps,
+            weights,
+            work: RefCell::new(MeshWork::default()),
+        }
     }
 
     /// Internal forces of every element (in the order of `elements`) at coordinates `e` and
@@ -181,7 +191,10 @@ impl MeshForceKernel {
         let rows = 3 * nq;
         let s = SHAPE_FUNCTIONS;
         assert!(e.len() == nel && edot.len() == nel, "one coordinate matrix per element");
-        assert!(elements.iter().all(|el| el.points.len() == nq), "every element on the kernel's quadrature");
+        assert!(
+            elements.iter().all(|el| el.points.len() == nq),
+            "every element on the kernel's quadrature"
+        );
         // at least six columns of P̂ᵀ (nalgebra hands only products whose every dimension
         // exceeds 5 to matrixmultiply); the padding columns stay zero
         let cols = (3 * nel).max(6);
@@ -231,11 +244,33 @@ impl MeshForceKernel {
             } else {
                 let mut q0 = 0;
                 while q0 + LANES <= nq {
-                    stress_chunk::<LANES>(mat, q0, nq, rows, fcols, maps, weights, scols, j, energy_density);
+                    stress_chunk::<LANES>(
+                        mat,
+                        q0,
+                        nq,
+                        rows,
+                        fcols,
+                        maps,
+                        weights,
+                        scols,
+                        j,
+                        energy_density,
+                    );
                     q0 += LANES;
                 }
                 for q in q0..nq {
-                    stress_chunk::<1>(mat, q, nq, rows, fcols, maps, weights, scols, j, energy_density);
+                    stress_chunk::<1>(
+                        mat,
+                        q,
+                        nq,
+                        rows,
+                        fcols,
+                        maps,
+                        weights,
+                        scols,
+                        j,
+                        energy_density,
+                    );
                 }
             }
             let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
@@ -244,7 +279,12 @@ impl MeshForceKernel {
                 energy += weights[q] * energy_density[q];
                 min_j = min_j.min(j[q]);
             }
-            out.push(ElementForces { force: ElementCoordinates::zeros(), energy, volume, min_jacobian: min_j });
+            out.push(ElementForces {
+                force: ElementCoordinates::zeros(),
+                energy,
+                volume,
+                min_jacobian: min_j,
+            });
         }
         {
             let phi = DMatrixView::from_slice(&self.parent, s, rows);
@@ -300,8 +340,12 @@ fn stress_chunk<const L: usize>(
     for i in 0..3 {
         for a in 0..3 {
             for l in 0..L {
-                f[3 * i + a][l] = fh[3 * i][l] * t[a][l] + fh[3 * i + 1][l] * t[3 + a][l] + fh[3 * i + 2][l] * t[6 + a][l];
-                fd[3 * i + a][l] = fdh[3 * i][l] * t[a][l] + fdh[3 * i + 1][l] * t[3 + a][l] + fdh[3 * i + 2][l] * t[6 + a][l];
+                f[3 * i + a][l] = fh[3 * i][l] * t[a][l]
+                    + fh[3 * i + 1][l] * t[3 + a][l]
+                    + fh[3 * i + 2][l] * t[6 + a][l];
+                fd[3 * i + a][l] = fdh[3 * i][l] * t[a][l]
+                    + fdh[3 * i + 1][l] * t[3 + a][l]
+                    + fdh[3 * i + 2][l] * t[6 + a][l];
             }
         }
     }
@@ -339,7 +383,9 @@ fn stress_chunk<const L: usize>(
             let mut e = [0.0; 9];
             for a in 0..3 {
                 for b in 0..3 {
-                    e[3 * a + b] = 0.5 * (m(0, a) * m(0, b) + m(1, a) * m(1, b) + m(2, a) * m(2, b) - if a == b { 1.0 } else { 0.0 });
+                    e[3 * a + b] = 0.5
+                        * (m(0, a) * m(0, b) + m(1, a) * m(1, b) + m(2, a) * m(2, b)
+                            - if a == b { 1.0 } else { 0.0 });
                 }
             }
             let tr = (e[0] + e[4] + e[8]) / 3.0;
@@ -353,7 +399,8 @@ fn stress_chunk<const L: usize>(
             energy += g * dd;
             for r in 0..3 {
                 for b in 0..3 {
-                    piola[3 * r + b][l] += 2.0 * g * (m(r, 0) * e[b] + m(r, 1) * e[3 + b] + m(r, 2) * e[6 + b]);
+                    piola[3 * r + b][l] +=
+                        2.0 * g * (m(r, 0) * e[b] + m(r, 1) * e[3 + b] + m(r, 2) * e[6 + b]);
                 }
             }
         }
@@ -365,7 +412,10 @@ fn stress_chunk<const L: usize>(
         for b in 0..3 {
             let mut v = [0.0; L];
             for l in 0..L {
-                v[l] = w[l] * (piola[3 * i][l] * t[3 * b][l] + piola[3 * i + 1][l] * t[3 * b + 1][l] + piola[3 * i + 2][l] * t[3 * b + 2][l]);
+                v[l] = w[l]
+                    * (piola[3 * i][l] * t[3 * b][l]
+                        + piola[3 * i + 1][l] * t[3 * b + 1][l]
+                        + piola[3 * i + 2][l] * t[3 * b + 2][l]);
             }
             let start = b * nq + q0 + rows * i;
             scols[start..start + L].copy_from_slice(&v);

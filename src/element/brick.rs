@@ -94,7 +94,11 @@ impl BrickElement {
                     if !(det > 0.0) {
                         return Err(DegenerateElement { natural_coordinates: xi, det_j0: det });
                     }
-                    Ok(QuadraturePoint { weight: w * det * box_volume, gradient, parent_map: parent_map(reference, size, xi) })
+                    Ok(QuadraturePoint {
+                        weight: w * det * box_volume,
+                        gradient,
+                        parent_map: parent_map(reference, size, xi),
+                    })
                 })
                 .collect()
         };
@@ -171,7 +175,9 @@ mod tests {
         let e = BrickElement::new([0; 8], size, &straight_box(size), 3, true).unwrap();
         let v: f64 = e.points.iter().map(|p| p.weight).sum();
         let vr: f64 = e.reduced_points.iter().map(|p| p.weight).sum();
-        assert!((v - 1.5).abs() < 1e-12 && (vr - 1.5).abs() < 1e-12 && (e.volume - 1.5).abs() < 1e-12);
+        assert!(
+            (v - 1.5).abs() < 1e-12 && (vr - 1.5).abs() < 1e-12 && (e.volume - 1.5).abs() < 1e-12
+        );
     }
 
     #[test]

@@ -74,7 +74,8 @@ pub struct PointKinematics {
 /// cof F = [f2×f3, f3×f1, f1×f2] (columns f_I of F).
 #[inline]
 pub fn cofactor(f: &Matrix3<f64>) -> Matrix3<f64> {
-    let (f1, f2, f3) = (f.column(0).into_owned(), f.column(1).into_owned(), f.column(2).into_owned());
+    let (f1, f2, f3) =
+        (f.column(0).into_owned(), f.column(1).into_owned(), f.column(2).into_owned());
     Matrix3::from_columns(&[f2.cross(&f3), f3.cross(&f1), f1.cross(&f2)])
 }
 
@@ -243,7 +244,12 @@ fn add_geometric(m: &mut ElementMatrix, p: &QuadraturePoint, f: &Matrix3<f64>, s
 
 /// Adds Σ_ab u_a v_bᵀ for 3×32 matrices u, v (column a = u_a).
 #[inline]
-fn add_outer(m: &mut ElementMatrix, u: &SMatrix<f64, 3, SHAPE_FUNCTIONS>, v: &SMatrix<f64, 3, SHAPE_FUNCTIONS>, scale: f64) {
+fn add_outer(
+    m: &mut ElementMatrix,
+    u: &SMatrix<f64, 3, SHAPE_FUNCTIONS>,
+    v: &SMatrix<f64, 3, SHAPE_FUNCTIONS>,
+    scale: f64,
+) {
     for b in 0..SHAPE_FUNCTIONS {
         for j in 0..3 {
             let vb = scale * v[(j, b)];

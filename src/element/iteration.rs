@@ -93,7 +93,8 @@ pub fn iteration_matrix(
         VolumetricRule::Full => &el.points,
         VolumetricRule::Reduced => &el.reduced_points,
         VolumetricRule::MeanDilatation => {
-            let (k, c) = work.k.get_or_insert_with(|| (ElementMatrix::zeros(), ElementMatrix::zeros()));
+            let (k, c) =
+                work.k.get_or_insert_with(|| (ElementMatrix::zeros(), ElementMatrix::zeros()));
             internal_tangent(el, &lean, e, edot, k, c);
             // in place: no 96×96 temporaries on the stack
             for ((o, kv), cv) in out.iter_mut().zip(k.iter()).zip(c.iter()) {
@@ -144,7 +145,9 @@ pub fn iteration_matrix(
             let t = &mut work.t[kr * block + 3 * q * s..kr * block + 3 * (q + 1) * s];
             for beta in 0..3 {
                 for a in 0..s {
-                    t[beta * s + a] = grad[a] * w[0][beta] + grad[s + a] * w[1][beta] + grad[2 * s + a] * w[2][beta];
+                    t[beta * s + a] = grad[a] * w[0][beta]
+                        + grad[s + a] * w[1][beta]
+                        + grad[2 * s + a] * w[2][beta];
                 }
             }
         }
@@ -159,7 +162,12 @@ pub fn iteration_matrix(
 }
 
 /// Adds −c_K [u_ab]× from the T_k and Gs that `iteration_matrix` filled (module doc).
-fn add_geometric_stiffness(nq: usize, c_k: f64, out: &mut ElementMatrix, work: &mut IterationWorkspace) {
+fn add_geometric_stiffness(
+    nq: usize,
+    c_k: f64,
+    out: &mut ElementMatrix,
+    work: &mut IterationWorkspace,
+) {
     let s = SHAPE_FUNCTIONS;
     let block = s * 3 * nq;
     for kr in 0..3 {
@@ -185,7 +193,13 @@ fn add_geometric_stiffness(nq: usize, c_k: f64, out: &mut ElementMatrix, work: &
 
 /// Adds the shear-stabilization stiffness times `c_k` (= c_K G as `cg`) by matrix products
 /// (module doc).
-fn add_shear_stiffness(el: &BrickElement, e: &ElementCoordinates, cg: f64, out: &mut ElementMatrix, work: &mut IterationWorkspace) {
+fn add_shear_stiffness(
+    el: &BrickElement,
+    e: &ElementCoordinates,
+    cg: f64,
+    out: &mut ElementMatrix,
+    work: &mut IterationWorkspace,
+) {
     let s = SHAPE_FUNCTIONS;
     let n = ELEMENT_DOFS;
     let nq = el.points.len();
@@ -214,7 +228,9 @@ fn add_shear_stiffness(el: &BrickElement, e: &ElementCoordinates, cg: f64, out: 
             let t = &mut work.t[pi * block + 3 * q * s..pi * block + 3 * (q + 1) * s];
             for beta in 0..3 {
                 for a in 0..s {
-                    t[beta * s + a] = grad[a] * m[(0, beta)] + grad[s + a] * m[(1, beta)] + grad[2 * s + a] * m[(2, beta)];
+                    t[beta * s + a] = grad[a] * m[(0, beta)]
+                        + grad[s + a] * m[(1, beta)]
+                        + grad[2 * s + a] * m[(2, beta)];
                 }
             }
         }
@@ -237,7 +253,8 @@ fn add_shear_stiffness(el: &BrickElement, e: &ElementCoordinates, cg: f64, out: 
                 for j in 0..3 {
                     let pi = PAIR_INDEX[i][j];
                     let gg = u[pi * s * s + a + b * s];
-                    let zz = z[(3 * a + j) + (3 * b + i) * n] - (2.0 / 3.0) * z[(3 * a + i) + (3 * b + j) * n];
+                    let zz = z[(3 * a + j) + (3 * b + i) * n]
+                        - (2.0 / 3.0) * z[(3 * a + i) + (3 * b + j) * n];
                     out[(3 * a + i, 3 * b + j)] += cg * (gg + zz);
                 }
             }

@@ -43,7 +43,9 @@ fn jacobian_and_derivative(p: &QuadraturePoint, e: &DVector<f64>) -> (f64, DVect
     let ry: Vector3<f64> = sy * e;
     let rz: Vector3<f64> = sz * e;
     let j = rx.dot(&ry.cross(&rz));
-    let dj = sx.transpose() * ry.cross(&rz) + sy.transpose() * rz.cross(&rx) + sz.transpose() * rx.cross(&ry);
+    let dj = sx.transpose() * ry.cross(&rz)
+        + sy.transpose() * rz.cross(&rx)
+        + sz.transpose() * rx.cross(&ry);
     (j, DVector::from_iterator(ELEMENT_DOFS, dj.iter().copied()))
 }
 
@@ -67,35 +69,59 @@ pub fn penalty_energy(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordin
             mat.shear_modulus * (dev.component_mul(&dev)).sum() * p.weight
         })
         .sum();
-    shear + match mat.rule {
-        VolumetricRule::MeanDilatation => {
-            let v: f64 = el.points.iter().map(|p| p.weight * jacobian_and_derivative(p, &ev).0).sum();
-            0.5 * mat.bulk_modulus * el.volume * (v / el.volume - 1.0).powi(2)
+    shear
+        + match mat.rule {
+            VolumetricRule::MeanDilatation => {
+                let v: f64 =
+                    el.points.iter().map(|p| p.weight * jacobian_and_derivative(p, &ev).0).sum();
+                0.5 * mat.bulk_modulus * el.volume * (v / el.volume - 1.0).powi(2)
+            }
+            rule => penalty_points(el, rule)
+                .iter()
+                .map(|p| {
+                    0.5 * mat.bulk_modulus
+                        * (jacobian_and_derivative(p, &ev).0 - 1.0).powi(2)
+                        * p.weight
+                })
+                .sum(),
         }
-        rule => penalty_points(el, rule)
-            .iter()
-            .map(|p| 0.5 * mat.bulk_modulus * (jacobian_and_derivative(p, &ev).0 - 1.0).powi(2) * p.weight)
-            .sum(),
-    }
 }
 
 /// Dissipation function of the bulk viscosity ½c∫J̇² (its ė-gradient is Q_TD) [W].
-pub fn bulk_dissipation(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates, edot: &ElementCoordinates) -> f64 {
+pub fn bulk_dissipation(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+) -> f64 {
     let (ev, vv) = (flatten(e), flatten(edot));
     match mat.rule {
         VolumetricRule::MeanDilatation => {
-            let vdot: f64 = el.points.iter().map(|p| p.weight * jacobian_and_derivative(p, &ev).1.dot(&vv)).sum();
+            let vdot: f64 = el
+                .points
+                .iter()
+                .map(|p| p.weight * jacobian_and_derivative(p, &ev).1.dot(&vv))
+                .sum();
             0.5 * mat.bulk_viscosity * el.volume * (vdot / el.volume).powi(2)
         }
         rule => penalty_points(el, rule)
             .iter()
-            .map(|p| 0.5 * mat.bulk_viscosity * jacobian_and_derivative(p, &ev).1.dot(&vv).powi(2) * p.weight)
+            .map(|p| {
+                0.5 * mat.bulk_viscosity
+                    * jacobian_and_derivative(p, &ev).1.dot(&vv).powi(2)
+                    * p.weight
+            })
             .sum(),
     }
 }
 
 /// Viscous dissipation function μ∫J d:d dV0 (its ė-gradient is Q_v) [W].
-pub fn viscous_dissipation(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates, edot: &ElementCoordinates) -> f64 {
+pub fn viscous_dissipation(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+) -> f64 {
     el.points
         .iter()
         .map(|p| {
@@ -119,7 +145,12 @@ fn strain_variation(f: &Matrix3<f64>, p: &QuadraturePoint, a: usize, i: usize) -
 }
 
 /// The internal generalized force (96-vector) by the literal formulas.
-pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates, edot: &ElementCoordinates) -> DVector<f64> {
+pub fn reference_forces(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+) -> DVector<f64> {
     let (ev, vv) = (flatten(e), flatten(edot));
     let mut q = DVector::zeros(ELEMENT_DOFS);
     let (k, c) = (mat.bulk_modulus, mat.bulk_viscosity);
@@ -148,10 +179,12 @@ pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoord
         for p in &el.points {
             let f: Matrix3<f64> = e * p.gradient;
             let strain = 0.5 * (f.transpose() * f - Matrix3::identity());
-            let s = 2.0 * mat.shear_modulus * (strain - Matrix3::identity() * (strain.trace() / 3.0));
+            let s =
+                2.0 * mat.shear_modulus * (strain - Matrix3::identity() * (strain.trace() / 3.0));
             for a in 0..SHAPE_FUNCTIONS {
                 for i in 0..3 {
-                    q[3 * a + i] += p.weight * s.component_mul(&strain_variation(&f, p, a, i)).sum();
+                    q[3 * a + i] +=
+                        p.weight * s.component_mul(&strain_variation(&f, p, a, i)).sum();
                 }
             }
         }
@@ -165,7 +198,8 @@ pub fn reference_forces(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoord
             let s_v = 2.0 * mat.viscosity * f.determinant() * cinv * edot_strain * cinv;
             for a in 0..SHAPE_FUNCTIONS {
                 for i in 0..3 {
-                    q[3 * a + i] += p.weight * s_v.component_mul(&strain_variation(&f, p, a, i)).sum();
+                    q[3 * a + i] +=
+                        p.weight * s_v.component_mul(&strain_variation(&f, p, a, i)).sum();
                 }
             }
         }

@@ -40,7 +40,12 @@ struct Factors {
 fn factors(t: f64, tk: u8) -> Factors {
     if tk == 0 {
         // lin = t − 1, cub = t (t − 1)²
-        Factors { lin: t - 1.0, dlin: 1.0, cub: t * (t - 1.0) * (t - 1.0), dcub: (t - 1.0) * (3.0 * t - 1.0) }
+        Factors {
+            lin: t - 1.0,
+            dlin: 1.0,
+            cub: t * (t - 1.0) * (t - 1.0),
+            dcub: (t - 1.0) * (3.0 * t - 1.0),
+        }
     } else {
         // lin = t, cub = t² (t − 1)
         Factors { lin: t, dlin: 1.0, cub: t * t * (t - 1.0), dcub: t * (3.0 * t - 2.0) }
@@ -48,13 +53,22 @@ fn factors(t: f64, tk: u8) -> Factors {
 }
 
 fn sign(exponent: u8) -> f64 {
-    if exponent % 2 == 0 { 1.0 } else { -1.0 }
+    if exponent % 2 == 0 {
+        1.0
+    } else {
+        -1.0
+    }
 }
 
 /// Values and parameter-coordinate derivatives of the 32 shape functions at natural
 /// coordinates (ξ, η, ζ) of an element with edge lengths `size` = (a, b, c).
 /// Shape function index: 4 k + m for node k and m = 0 (position), 1, 2, 3 (gradients x, y, z).
-pub fn shape_functions(xi: [f64; 3], size: [f64; 3], values: &mut ShapeValues, gradients: &mut ShapeGradients) {
+pub fn shape_functions(
+    xi: [f64; 3],
+    size: [f64; 3],
+    values: &mut ShapeValues,
+    gradients: &mut ShapeGradients,
+) {
     let [a, b, c] = size;
     let [x, y, z] = xi;
     for (k, corner) in NODE_CORNERS.iter().enumerate() {
@@ -129,7 +143,11 @@ mod tests {
                 assert!((v[a] - expect_v).abs() < 1e-14, "value of s_{a} at node {k}");
                 for j in 0..3 {
                     let expect = if a == 4 * k + 1 + j { 1.0 } else { 0.0 };
-                    assert!((g[(a, j)] - expect).abs() < 1e-13, "d s_{a}/dx_{j} at node {k}: {}", g[(a, j)]);
+                    assert!(
+                        (g[(a, j)] - expect).abs() < 1e-13,
+                        "d s_{a}/dx_{j} at node {k}: {}",
+                        g[(a, j)]
+                    );
                 }
             }
         }

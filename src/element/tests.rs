@@ -4,7 +4,9 @@
 
 use super::brick::{straight_box, BrickElement};
 use super::fluid::{internal_forces, internal_tangent, FluidMaterial};
-use super::reference::{bulk_dissipation, flatten, penalty_energy, reference_forces, viscous_dissipation};
+use super::reference::{
+    bulk_dissipation, flatten, penalty_energy, reference_forces, viscous_dissipation,
+};
 use super::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS};
 use crate::config::VolumetricRule;
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -27,11 +29,22 @@ const SIZE: [f64; 3] = [1.2, 0.8, 0.6];
 fn curved_element(quadrature: usize) -> (BrickElement, ElementCoordinates) {
     let mut rng = Lcg(7);
     let e0 = straight_box(SIZE) + rng.matrix(0.04);
-    (BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], SIZE, &e0, quadrature, true).expect("valid element"), e0)
+    (
+        BrickElement::new([0, 1, 2, 3, 4, 5, 6, 7], SIZE, &e0, quadrature, true)
+            .expect("valid element"),
+        e0,
+    )
 }
 
 fn material(rule: VolumetricRule, mu: f64, k: f64, c: f64) -> FluidMaterial {
-    FluidMaterial { viscosity: mu, bulk_modulus: k, bulk_viscosity: c, rule, shear_modulus: 0.0, include_viscous: mu > 0.0 }
+    FluidMaterial {
+        viscosity: mu,
+        bulk_modulus: k,
+        bulk_viscosity: c,
+        rule,
+        shear_modulus: 0.0,
+        include_viscous: mu > 0.0,
+    }
 }
 
 /// The same with the shear stabilization on.
@@ -40,7 +53,8 @@ fn with_shear(mut m: FluidMaterial, g: f64) -> FluidMaterial {
     m
 }
 
-const RULES: [VolumetricRule; 3] = [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation];
+const RULES: [VolumetricRule; 3] =
+    [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation];
 
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt();
@@ -51,7 +65,8 @@ fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn rigid_translation_and_rotation_give_no_force() {
     let (el, e0) = curved_element(3);
-    let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7) * Rotation3::from_axis_angle(&Vector3::x_axis(), -0.4);
+    let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7)
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), -0.4);
     let omega = Vector3::new(0.3, -1.1, 0.5);
     let shift = Vector3::new(3.0, -2.0, 1.0);
     let mut e = ElementCoordinates::zeros();
@@ -62,7 +77,11 @@ fn rigid_translation_and_rotation_give_no_force() {
         let is_position = a % 4 == 0;
         e.set_column(a, &(rv + if is_position { shift } else { Vector3::zeros() }));
         // velocity field ṙ = V + ω × (r − R): positions get V + ω×(Rv), gradients ω×(R g)
-        edot.set_column(a, &(omega.cross(&rv) + if is_position { Vector3::new(1.0, 2.0, 3.0) } else { Vector3::zeros() }));
+        edot.set_column(
+            a,
+            &(omega.cross(&rv)
+                + if is_position { Vector3::new(1.0, 2.0, 3.0) } else { Vector3::zeros() }),
+        );
     }
     for rule in RULES {
         let mat = with_shear(material(rule, 0.5, 1e6, 1e4), 1e3);
@@ -84,7 +103,10 @@ fn fast_kernel_matches_reference_kernel() {
             let slow = reference_forces(&el, &mat, &e, &edot);
             let d = rel_diff(flatten(&fast.force).as_slice(), slow.as_slice());
             assert!(d < 1e-12, "n {n} {rule:?}: relative difference {d}");
-            assert!((fast.energy - penalty_energy(&el, &mat, &e)).abs() <= 1e-12 * fast.energy.abs().max(1.0));
+            assert!(
+                (fast.energy - penalty_energy(&el, &mat, &e)).abs()
+                    <= 1e-12 * fast.energy.abs().max(1.0)
+            );
         }
     }
 }
@@ -128,20 +150,26 @@ fn damping_forces_are_gradients_of_their_dissipation_functions() {
         // to vanish, so compare c-forces as differences with and without c.
         let with_c = material(rule, 0.0, 1e6, 1e4);
         let without_c = material(rule, 0.0, 1e6, 0.0);
-        let q = internal_forces(&el, &with_c, &e, &edot).force - internal_forces(&el, &without_c, &e, &edot).force;
+        let q = internal_forces(&el, &with_c, &e, &edot).force
+            - internal_forces(&el, &without_c, &e, &edot).force;
         let fd = gradient_fd(|v| bulk_dissipation(&el, &with_c, &e, v), &edot, 1e-6);
         let d = rel_diff(q.as_slice(), &fd);
         assert!(d < 1e-6, "{rule:?} bulk viscosity: {d}");
     }
     let visc = material(VolumetricRule::Full, 3.0, 1e6, 0.0);
     let no_visc = material(VolumetricRule::Full, 0.0, 1e6, 0.0);
-    let q = internal_forces(&el, &visc, &e, &edot).force - internal_forces(&el, &no_visc, &e, &edot).force;
+    let q = internal_forces(&el, &visc, &e, &edot).force
+        - internal_forces(&el, &no_visc, &e, &edot).force;
     let fd = gradient_fd(|v| viscous_dissipation(&el, &visc, &e, v), &edot, 1e-6);
     let d = rel_diff(q.as_slice(), &fd);
     assert!(d < 1e-6, "viscous: {d}");
 }
 
-fn matrix_fd(f: impl Fn(&ElementCoordinates) -> ElementCoordinates, x: &ElementCoordinates, h: f64) -> ElementMatrix {
+fn matrix_fd(
+    f: impl Fn(&ElementCoordinates) -> ElementCoordinates,
+    x: &ElementCoordinates,
+    h: f64,
+) -> ElementMatrix {
     let mut m = ElementMatrix::zeros();
     for j in 0..ELEMENT_DOFS {
         let mut p = *x;
@@ -218,25 +246,73 @@ fn iteration_matrix_products_equal_the_loop_kernel() {
             for with_shear in [false, true] {
                 let g = if with_shear { mat.shear_modulus } else { 0.0 };
                 let lean = FluidMaterial { shear_modulus: g, include_viscous: false, ..mat };
-                let (mut k, mut c) = (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
+                let (mut k, mut c) =
+                    (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
                 internal_tangent(&el, &lean, &e, &edot, &mut k, &mut c);
                 let (ck, cc) = (3.1e-5, 6.2e-3);
                 let expected = ck * &*k + cc * &*c;
                 let mut got = Box::new(ElementMatrix::zeros());
-                iteration_matrix(&el, &mat, &e, &edot, ck, cc, IterationTerms { shear: with_shear, geometric: true }, &mut got, &mut work);
+                iteration_matrix(
+                    &el,
+                    &mat,
+                    &e,
+                    &edot,
+                    ck,
+                    cc,
+                    IterationTerms { shear: with_shear, geometric: true },
+                    &mut got,
+                    &mut work,
+                );
                 let d = rel_diff(got.as_slice(), expected.as_slice());
-                assert!(d < 1e-12, "rule {rule:?} q {q} shear {with_shear}: relative difference {d:e}");
+                assert!(
+                    d < 1e-12,
+                    "rule {rule:?} q {q} shear {with_shear}: relative difference {d:e}"
+                );
             }
             // the shear term is not negligible in this check: G large enough to show
             let strong = with_shear(mat, 1e5);
-            let (mut k, mut c) = (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
-            internal_tangent(&el, &FluidMaterial { include_viscous: false, ..strong }, &e, &edot, &mut k, &mut c);
+            let (mut k, mut c) =
+                (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
+            internal_tangent(
+                &el,
+                &FluidMaterial { include_viscous: false, ..strong },
+                &e,
+                &edot,
+                &mut k,
+                &mut c,
+            );
             let mut got = Box::new(ElementMatrix::zeros());
-            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, IterationTerms::AT_REST, &mut got, &mut work);
+            iteration_matrix(
+                &el,
+                &strong,
+                &e,
+                &edot,
+                1.0,
+                0.0,
+                IterationTerms::AT_REST,
+                &mut got,
+                &mut work,
+            );
             let mut without = Box::new(ElementMatrix::zeros());
-            iteration_matrix(&el, &strong, &e, &edot, 1.0, 0.0, IterationTerms::PENALTY, &mut without, &mut work);
-            assert!(rel_diff(got.as_slice(), k.as_slice()) < 1e-12, "rule {rule:?} q {q}: strong shear");
-            assert!(rel_diff(without.as_slice(), k.as_slice()) > 1e-3, "rule {rule:?} q {q}: shear term too small to test");
+            iteration_matrix(
+                &el,
+                &strong,
+                &e,
+                &edot,
+                1.0,
+                0.0,
+                IterationTerms::PENALTY,
+                &mut without,
+                &mut work,
+            );
+            assert!(
+                rel_diff(got.as_slice(), k.as_slice()) < 1e-12,
+                "rule {rule:?} q {q}: strong shear"
+            );
+            assert!(
+                rel_diff(without.as_slice(), k.as_slice()) > 1e-3,
+                "rule {rule:?} q {q}: shear term too small to test"
+            );
         }
     }
 }
@@ -251,16 +327,28 @@ fn iteration_matrix_without_geometric_part_differs_by_the_pressure_term() {
     let (el, e0) = curved_element(4);
     let mat = material(VolumetricRule::Full, 0.0, 2e6, 3e4);
     let zero = ElementCoordinates::zeros();
-    let run = |e: &ElementCoordinates, edot: &ElementCoordinates, terms, work: &mut IterationWorkspace| {
+    let run = |e: &ElementCoordinates,
+               edot: &ElementCoordinates,
+               terms,
+               work: &mut IterationWorkspace| {
         let mut m = Box::new(ElementMatrix::zeros());
         iteration_matrix(&el, &mat, e, edot, 3.1e-5, 6.2e-3, terms, &mut m, work);
         m
     };
-    let (full, material_only) = (run(&e0, &zero, IterationTerms::PENALTY, &mut work), run(&e0, &zero, IterationTerms::MATERIAL, &mut work));
-    assert!(rel_diff(full.as_slice(), material_only.as_slice()) < 1e-14, "no pressure, no geometric stiffness");
+    let (full, material_only) = (
+        run(&e0, &zero, IterationTerms::PENALTY, &mut work),
+        run(&e0, &zero, IterationTerms::MATERIAL, &mut work),
+    );
+    assert!(
+        rel_diff(full.as_slice(), material_only.as_slice()) < 1e-14,
+        "no pressure, no geometric stiffness"
+    );
     let mut rng = Lcg(3);
     let (e, edot) = (e0 * 0.98 + rng.matrix(0.01), rng.matrix(0.2));
-    let (full, material_only) = (run(&e, &edot, IterationTerms::PENALTY, &mut work), run(&e, &edot, IterationTerms::MATERIAL, &mut work));
+    let (full, material_only) = (
+        run(&e, &edot, IterationTerms::PENALTY, &mut work),
+        run(&e, &edot, IterationTerms::MATERIAL, &mut work),
+    );
     let geometric = &*full - &*material_only;
     assert!(geometric.norm() > 1e-6 * full.norm(), "compressed: a geometric stiffness");
     assert!((&geometric - geometric.transpose()).norm() < 1e-12 * geometric.norm(), "symmetric");
@@ -273,14 +361,23 @@ fn mesh_kernel_forgets_a_non_finite_evaluation() {
     use super::batched_mesh::MeshForceKernel;
     let mut rng = Lcg(5);
     let sizes = [[1.2, 0.8, 0.6], [0.5, 1.7, 0.9]];
-    let refs: Vec<ElementCoordinates> = sizes.iter().map(|&sz| straight_box(sz) + rng.matrix(0.04)).collect();
-    let elements: Vec<BrickElement> =
-        sizes.iter().zip(&refs).map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, 4, false).expect("valid")).collect();
+    let refs: Vec<ElementCoordinates> =
+        sizes.iter().map(|&sz| straight_box(sz) + rng.matrix(0.04)).collect();
+    let elements: Vec<BrickElement> = sizes
+        .iter()
+        .zip(&refs)
+        .map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, 4, false).expect("valid"))
+        .collect();
     let e: Vec<ElementCoordinates> = refs.iter().map(|e0| e0 + rng.matrix(0.05)).collect();
     let edot: Vec<ElementCoordinates> = refs.iter().map(|_| rng.matrix(0.3)).collect();
     let mat = with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3);
     for n in [1, 2] {
-        let fresh = MeshForceKernel::new(&elements, 4).internal_forces(&elements[..n], &mat, &e[..n], &edot[..n]);
+        let fresh = MeshForceKernel::new(&elements, 4).internal_forces(
+            &elements[..n],
+            &mat,
+            &e[..n],
+            &edot[..n],
+        );
         let kernel = MeshForceKernel::new(&elements, 4);
         let mut poisoned = e.clone();
         poisoned[0][(1, 3)] = f64::NAN;
@@ -301,13 +398,20 @@ fn mesh_kernel_equals_the_point_loop_for_every_element() {
         // elements of different sizes and curved references, each with its own state
         let mut rng = Lcg(11 + q as u64);
         let sizes = [[1.2, 0.8, 0.6], [0.5, 1.7, 0.9], [2.0, 0.4, 1.1]];
-        let refs: Vec<ElementCoordinates> = sizes.iter().map(|&sz| straight_box(sz) + rng.matrix(0.04)).collect();
-        let elements: Vec<BrickElement> =
-            sizes.iter().zip(&refs).map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, q, false).expect("valid")).collect();
+        let refs: Vec<ElementCoordinates> =
+            sizes.iter().map(|&sz| straight_box(sz) + rng.matrix(0.04)).collect();
+        let elements: Vec<BrickElement> = sizes
+            .iter()
+            .zip(&refs)
+            .map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, q, false).expect("valid"))
+            .collect();
         let e: Vec<ElementCoordinates> = refs.iter().map(|e0| e0 + rng.matrix(0.05)).collect();
         let edot: Vec<ElementCoordinates> = refs.iter().map(|_| rng.matrix(0.3)).collect();
         let kernel = MeshForceKernel::new(&elements, q);
-        for mat in [material(VolumetricRule::Full, 1e-3, 2e6, 3e4), with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3)] {
+        for mat in [
+            material(VolumetricRule::Full, 1e-3, 2e6, 3e4),
+            with_shear(material(VolumetricRule::Full, 0.0, 1e6, 1e4), 1e3),
+        ] {
             // one element alone (the padded product) and all three together
             for n in [1, 3] {
                 let fast = kernel.internal_forces(&elements[..n], &mat, &e[..n], &edot[..n]);

@@ -64,7 +64,8 @@ pub fn initial_unknown_indices() -> Vec<usize> {
         .iter()
         .enumerate()
         .filter(|(_, v)| {
-            (v.causality == Causality::Output && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
+            (v.causality == Causality::Output
+                && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
                 || (v.causality == Causality::Parameter && v.initial == Some(Initial::Calculated))
         })
         .map(|(i, _)| i + 1)
@@ -117,7 +118,11 @@ pub fn model_description_xml() -> String {
     for unit in &UNITS {
         match unit.base_exponents {
             Some(exponents) => {
-                let _ = write!(xml, "    <Unit name=\"{}\">\n      <BaseUnit", escape_attribute(unit.name));
+                let _ = write!(
+                    xml,
+                    "    <Unit name=\"{}\">\n      <BaseUnit",
+                    escape_attribute(unit.name)
+                );
                 for (symbol, e) in ["kg", "m", "s", "rad"].iter().zip(exponents) {
                     if e != 0 {
                         let _ = write!(xml, " {symbol}=\"{e}\"");
@@ -132,7 +137,11 @@ pub fn model_description_xml() -> String {
     }
     xml.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
     for (name, description) in &LOG_CATEGORIES {
-        let _ = writeln!(xml, "    <Category name=\"{name}\" description=\"{}\"/>", escape_attribute(description));
+        let _ = writeln!(
+            xml,
+            "    <Category name=\"{name}\" description=\"{}\"/>",
+            escape_attribute(description)
+        );
     }
     xml.push_str("  </LogCategories>\n");
     let _ = writeln!(

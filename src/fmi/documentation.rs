@@ -140,13 +140,22 @@ against {glibc}; it needs that glibc version or a newer one on the machine that 
     variable_rows(&mut html, Causality::Input);
     html.push_str("<h2>Parameters</h2>\n<p>All parameters are fixed (set before the end of initialization). Start values are the defaults of the simulation.</p>\n");
     variable_rows(&mut html, Causality::Parameter);
-    html.push_str("<h2>Outputs</h2>\n<p>All outputs are valid from fmi2ExitInitializationMode on.</p>\n");
+    html.push_str(
+        "<h2>Outputs</h2>\n<p>All outputs are valid from fmi2ExitInitializationMode on.</p>\n",
+    );
     variable_rows(&mut html, Causality::Output);
     html.push_str("<h2>Units</h2>\n<table>\n<tr><th>Unit</th><th>Meaning</th></tr>\n");
     for unit in &UNITS {
-        let _ = writeln!(html, "<tr><td><code>{}</code></td><td>{}</td></tr>", escape(unit.name), escape(unit.meaning));
+        let _ = writeln!(
+            html,
+            "<tr><td><code>{}</code></td><td>{}</td></tr>",
+            escape(unit.name),
+            escape(unit.meaning)
+        );
     }
-    html.push_str("</table>\n<h2>Log categories</h2>\n<table>\n<tr><th>Category</th><th>Meaning</th></tr>\n");
+    html.push_str(
+        "</table>\n<h2>Log categories</h2>\n<table>\n<tr><th>Category</th><th>Meaning</th></tr>\n",
+    );
     for (name, meaning) in &LOG_CATEGORIES {
         let _ = writeln!(html, "<tr><td><code>{name}</code></td><td>{}</td></tr>", escape(meaning));
     }

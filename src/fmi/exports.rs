@@ -30,7 +30,10 @@ unsafe fn slice_arg<'a, T>(ptr: *const T, len: usize) -> Option<&'a [T]> {
     if len == 0 {
         return Some(&[]);
     }
-    if ptr.is_null() || !ptr.is_aligned() || len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+    if ptr.is_null()
+        || !ptr.is_aligned()
+        || len > isize::MAX as usize / std::mem::size_of::<T>().max(1)
+    {
         return None;
     }
     // SAFETY: checked above; the rest is the caller's (the FMI master's) contract.
@@ -45,7 +48,10 @@ unsafe fn slice_arg_mut<'a, T>(ptr: *mut T, len: usize) -> Option<&'a mut [T]> {
     if len == 0 {
         return Some(&mut []);
     }
-    if ptr.is_null() || !ptr.is_aligned() || len > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+    if ptr.is_null()
+        || !ptr.is_aligned()
+        || len > isize::MAX as usize / std::mem::size_of::<T>().max(1)
+    {
         return None;
     }
     // SAFETY: checked above; the rest is the caller's contract.
@@ -262,7 +268,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
     // SAFETY: FMI contract.
-    unsafe { with_instance(c, FmiFunction::EnterInitializationMode, Instance::enter_initialization_mode) }
+    unsafe {
+        with_instance(c, FmiFunction::EnterInitializationMode, Instance::enter_initialization_mode)
+    }
 }
 
 /// `fmi2ExitInitializationMode`: builds the simulation; outputs are valid afterwards.
@@ -272,7 +280,9 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Component) -> Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Component) -> Status {
     // SAFETY: FMI contract.
-    unsafe { with_instance(c, FmiFunction::ExitInitializationMode, Instance::exit_initialization_mode) }
+    unsafe {
+        with_instance(c, FmiFunction::ExitInitializationMode, Instance::exit_initialization_mode)
+    }
 }
 
 /// `fmi2Terminate`.
@@ -405,13 +415,20 @@ getter!(
 /// # Safety
 /// FMI 2.0 calling contract (`vr` and `value` hold `nvr` elements).
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: Component, vr: *const ValueReference, nvr: usize, value: *mut FmiString) -> Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut FmiString,
+) -> Status {
     let f = FmiFunction::GetString;
     // SAFETY: FMI contract; raw pointers become slices here only.
     unsafe {
         with_instance(c, f, |instance| {
             let Some(vrs) = slice_arg(vr, nvr) else { return instance.null_argument(f, "vr") };
-            let Some(out) = slice_arg_mut(value, nvr) else { return instance.null_argument(f, "value") };
+            let Some(out) = slice_arg_mut(value, nvr) else {
+                return instance.null_argument(f, "value");
+            };
             let mut status = Status::Ok;
             let mut texts = Vec::with_capacity(vrs.len());
             for &r in vrs {
@@ -463,20 +480,31 @@ setter!(
 /// FMI 2.0 calling contract (`vr` and `value` hold `nvr` elements; each non-NULL string is
 /// NUL-terminated).
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const ValueReference, nvr: usize, value: *const FmiString) -> Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const FmiString,
+) -> Status {
     let f = FmiFunction::SetString;
     // SAFETY: FMI contract.
     unsafe {
         with_instance(c, f, |instance| {
             let Some(vrs) = slice_arg(vr, nvr) else { return instance.null_argument(f, "vr") };
-            let Some(values) = slice_arg(value, nvr) else { return instance.null_argument(f, "value") };
+            let Some(values) = slice_arg(value, nvr) else {
+                return instance.null_argument(f, "value");
+            };
             let mut status = Status::Ok;
             for (i, (&r, &p)) in vrs.iter().zip(values).enumerate() {
                 let Some(text) = string_arg(p) else {
-                    status = status.max(instance.null_argument(f, &format!("value[{i}] (the string for value reference {r})")));
+                    status = status.max(instance.null_argument(
+                        f,
+                        &format!("value[{i}] (the string for value reference {r})"),
+                    ));
                     continue;
                 };
-                if let Err(s) = instance.set_value(f, VariableType::String, r, Value::String(text)) {
+                if let Err(s) = instance.set_value(f, VariableType::String, r, Value::String(text))
+                {
                     status = status.max(s);
                 }
             }
@@ -510,7 +538,9 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut FmuStatePoint
                     existing.snapshot = snapshot;
                     Status::Ok
                 }
-                None => instance.error(f, "*FMUstate is neither NULL nor a live FMU state of this FMU"),
+                None => {
+                    instance.error(f, "*FMUstate is neither NULL nor a live FMU state of this FMU")
+                }
             }
         })
     }
@@ -527,7 +557,9 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: FmuStatePointer) -
     unsafe {
         with_instance(c, f, |instance| match state_box(state) {
             Some(boxed) => instance.restore(&boxed.snapshot),
-            None => instance.null_argument(f, "FMUstate (or it is not a live FMU state of this FMU)"),
+            None => {
+                instance.null_argument(f, "FMUstate (or it is not a live FMU state of this FMU)")
+            }
         })
     }
 }
@@ -560,10 +592,15 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut FmuStatePoin
 }
 
 /// Serializes a live snapshot, logging failures.
-fn serialized_bytes(instance: &Instance, function: FmiFunction, state: FmuStatePointer) -> Result<Vec<u8>, Status> {
+fn serialized_bytes(
+    instance: &Instance,
+    function: FmiFunction,
+    state: FmuStatePointer,
+) -> Result<Vec<u8>, Status> {
     // SAFETY: FMI contract (a pointer from fmi2GetFMUstate/fmi2DeSerializeFMUstate).
     let Some(boxed) = (unsafe { state_box(state) }) else {
-        return Err(instance.null_argument(function, "FMUstate (or it is not a live FMU state of this FMU)"));
+        return Err(instance
+            .null_argument(function, "FMUstate (or it is not a live FMU state of this FMU)"));
     };
     snapshot::serialize(&boxed.snapshot).map_err(|e| instance.error(function, &e.to_string()))
 }
@@ -573,7 +610,11 @@ fn serialized_bytes(instance: &Instance, function: FmiFunction, state: FmuStateP
 /// # Safety
 /// FMI 2.0 calling contract.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: FmuStatePointer, size: *mut usize) -> Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Component,
+    state: FmuStatePointer,
+    size: *mut usize,
+) -> Status {
     let f = FmiFunction::SerializedFmuStateSize;
     // SAFETY: FMI contract.
     unsafe {
@@ -595,7 +636,12 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, state: FmuStat
 /// # Safety
 /// FMI 2.0 calling contract (`serialized` writable for `size` bytes).
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, state: FmuStatePointer, serialized: *mut Byte, size: usize) -> Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Component,
+    state: FmuStatePointer,
+    serialized: *mut Byte,
+    size: usize,
+) -> Status {
     let f = FmiFunction::SerializeFmuState;
     // SAFETY: FMI contract.
     unsafe {
@@ -610,7 +656,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, state: FmuStatePoin
             if out.len() != bytes.len() {
                 return instance.error(
                     f,
-                    &format!("size = {} must be the value of fmi2SerializedFMUstateSize ({})", out.len(), bytes.len()),
+                    &format!(
+                        "size = {} must be the value of fmi2SerializedFMUstateSize ({})",
+                        out.len(),
+                        bytes.len()
+                    ),
                 );
             }
             out.copy_from_slice(&bytes);
@@ -651,7 +701,9 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                     existing.snapshot = snapshot;
                     Status::Ok
                 }
-                None => instance.error(f, "*FMUstate is neither NULL nor a live FMU state of this FMU"),
+                None => {
+                    instance.error(f, "*FMUstate is neither NULL nor a live FMU state of this FMU")
+                }
             }
         })
     }
@@ -673,7 +725,11 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 ) -> Status {
     let f = FmiFunction::GetDirectionalDerivative;
     // SAFETY: FMI contract.
-    unsafe { with_instance(c, f, |instance| instance.unsupported(f, "providesDirectionalDerivative is false")) }
+    unsafe {
+        with_instance(c, f, |instance| {
+            instance.unsupported(f, "providesDirectionalDerivative is false")
+        })
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -698,8 +754,12 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     unsafe {
         with_instance(c, f, |instance| {
             let Some(vrs) = slice_arg(vr, nvr) else { return instance.null_argument(f, "vr") };
-            let Some(orders) = slice_arg(order, nvr) else { return instance.null_argument(f, "order") };
-            let Some(values) = slice_arg(value, nvr) else { return instance.null_argument(f, "value") };
+            let Some(orders) = slice_arg(order, nvr) else {
+                return instance.null_argument(f, "order");
+            };
+            let Some(values) = slice_arg(value, nvr) else {
+                return instance.null_argument(f, "value");
+            };
             let mut status = Status::Ok;
             for ((&r, &o), &v) in vrs.iter().zip(orders).zip(values) {
                 if let Err(s) = instance.set_input_derivative(r, o, v) {
@@ -725,7 +785,9 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 ) -> Status {
     let f = FmiFunction::GetRealOutputDerivatives;
     // SAFETY: FMI contract.
-    unsafe { with_instance(c, f, |instance| instance.unsupported(f, "maxOutputDerivativeOrder is 0")) }
+    unsafe {
+        with_instance(c, f, |instance| instance.unsupported(f, "maxOutputDerivativeOrder is 0"))
+    }
 }
 
 /// `fmi2DoStep` (§4.2.2): synchronous; fmi2OK, fmi2Discard (the step failed, the state of
@@ -760,8 +822,13 @@ pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status {
 }
 
 /// Converts a status kind from C, logging unknown values.
-fn status_kind(instance: &Instance, function: FmiFunction, kind: c_int) -> Result<StatusKind, Status> {
-    StatusKind::from_code(kind).ok_or_else(|| instance.error(function, &format!("unknown fmi2StatusKind {kind}")))
+fn status_kind(
+    instance: &Instance,
+    function: FmiFunction,
+    kind: c_int,
+) -> Result<StatusKind, Status> {
+    StatusKind::from_code(kind)
+        .ok_or_else(|| instance.error(function, &format!("unknown fmi2StatusKind {kind}")))
 }
 
 /// The shared body of the fmi2Get*Status functions: checks the output pointer and the kind,
@@ -798,7 +865,11 @@ unsafe fn status_query<T>(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(c: Component, kind: c_int, value: *mut c_int) -> Status {
     // SAFETY: FMI contract.
-    unsafe { status_query(c, FmiFunction::GetStatus, kind, value, |i, k| i.get_status(k).map(|s| s.code())) }
+    unsafe {
+        status_query(c, FmiFunction::GetStatus, kind, value, |i, k| {
+            i.get_status(k).map(|s| s.code())
+        })
+    }
 }
 
 /// `fmi2GetRealStatus`: fmi2LastSuccessfulTime.
@@ -816,7 +887,11 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: c_int, value: *mu
 /// # Safety
 /// FMI 2.0 calling contract.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: *mut Integer) -> Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut Integer,
+) -> Status {
     let f = FmiFunction::GetIntegerStatus;
     // SAFETY: FMI contract.
     unsafe { status_query(c, f, kind, value, |i, k| Err(i.status_unavailable(f, k))) }
@@ -827,7 +902,11 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, kind: c_int, value: 
 /// # Safety
 /// FMI 2.0 calling contract.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: *mut Boolean) -> Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut Boolean,
+) -> Status {
     // SAFETY: FMI contract.
     unsafe {
         status_query(c, FmiFunction::GetBooleanStatus, kind, value, |i, k| {
@@ -841,7 +920,11 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: c_int, value: 
 /// # Safety
 /// FMI 2.0 calling contract.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, kind: c_int, value: *mut FmiString) -> Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut FmiString,
+) -> Status {
     let f = FmiFunction::GetStringStatus;
     // SAFETY: FMI contract.
     unsafe { status_query(c, f, kind, value, |i, k| Err(i.status_unavailable(f, k))) }

@@ -59,7 +59,11 @@ pub unsafe fn instance_box<'a>(component: Component) -> Option<&'a mut InstanceB
 ///
 /// # Safety
 /// As [`instance_box`].
-pub unsafe fn with_instance(component: Component, function: FmiFunction, body: impl FnOnce(&mut Instance) -> Status) -> Status {
+pub unsafe fn with_instance(
+    component: Component,
+    function: FmiFunction,
+    body: impl FnOnce(&mut Instance) -> Status,
+) -> Status {
     // SAFETY: forwarded contract.
     let Some(boxed) = (unsafe { instance_box(component) }) else {
         return Status::Error;

@@ -27,13 +27,13 @@ use super::snapshot::FmuSnapshot;
 use super::state_machine::{FmiFunction, FmiState};
 use super::types::{Status, StatusKind};
 use super::variables::{
-    config_from_values, find, find_any_type, output_settings, start_values, tank_input, velocity_inputs_enabled,
-    Causality, Role, Value, Variable, VariableType, VARIABLES,
+    config_from_values, find, find_any_type, output_settings, start_values, tank_input,
+    velocity_inputs_enabled, Causality, Role, Value, Variable, VariableType, VARIABLES,
 };
 use crate::output::SnapshotSeries;
 use crate::simulation::{SimError, Simulation};
-use std::ffi::{c_char, CString};
 use crate::tank::motion::POSE_CHANNELS;
+use std::ffi::{c_char, CString};
 
 /// Tolerance for comparing a communication point `t` with the FMU time, and a step's end
 /// with the stop time: 1e-9·max(1, |t|) plus four ulps of the step h.
@@ -134,18 +134,34 @@ impl Instance {
 
     /// fmi2SetupExperiment (§2.1.6). The tolerance is ignored (the solver's accuracy is set by
     /// its parameters).
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64, stop_time: Option<f64>) -> Status {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Status {
         let f = FmiFunction::SetupExperiment;
         if !start_time.is_finite() {
-            return self.refuse(f, Status::Error, format!("startTime = {start_time} is not finite"));
+            return self.refuse(
+                f,
+                Status::Error,
+                format!("startTime = {start_time} is not finite"),
+            );
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
-                return self.refuse(f, Status::Error, format!("stopTime = {stop} must be finite and >= startTime = {start_time}"));
+                return self.refuse(
+                    f,
+                    Status::Error,
+                    format!("stopTime = {stop} must be finite and >= startTime = {start_time}"),
+                );
             }
         }
         if let Some(tol) = tolerance {
-            self.logger.debug("logEvents", &format!("fmi2SetupExperiment: tolerance {tol} ignored (set solver.* parameters)"));
+            self.logger.debug(
+                "logEvents",
+                &format!("fmi2SetupExperiment: tolerance {tol} ignored (set solver.* parameters)"),
+            );
         }
         self.start_time = start_time;
         self.time = start_time;
@@ -184,14 +200,25 @@ impl Instance {
             return Ok(());
         }
         self.check_no_refused_values(function)?;
-        let config = config_from_values(&self.values).map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
-        output_settings(&self.values).map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
+        let config = config_from_values(&self.values)
+            .map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
+        output_settings(&self.values)
+            .map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
         let input = tank_input(&self.values, true, self.input_derivatives);
-        let simulation = Simulation::new(config, self.time, &input)
-            .map_err(|e| self.refuse(function, Status::Error, format!("the simulation could not be initialized: {e}")))?;
+        let simulation = Simulation::new(config, self.time, &input).map_err(|e| {
+            self.refuse(
+                function,
+                Status::Error,
+                format!("the simulation could not be initialized: {e}"),
+            )
+        })?;
         self.logger.debug(
             "logEvents",
-            &format!("{}: liquid at rest relative to the tank at t = {} s", function.name(), self.time),
+            &format!(
+                "{}: liquid at rest relative to the tank at t = {} s",
+                function.name(),
+                self.time
+            ),
         );
         self.simulation = Some(simulation);
         self.simulation_is_current = true;
@@ -220,7 +247,9 @@ impl Instance {
         if self.output_failed {
             return;
         }
-        let (Ok(Some(settings)), Some(simulation)) = (output_settings(&self.values), self.simulation.as_ref()) else {
+        let (Ok(Some(settings)), Some(simulation)) =
+            (output_settings(&self.values), self.simulation.as_ref())
+        else {
             return;
         };
         let directory = settings.directory.display().to_string();
@@ -228,7 +257,10 @@ impl Instance {
             Ok(series) => {
                 self.logger.debug(
                     "logEvents",
-                    &format!("VTK output to {directory}: tank.vtu, liquid.pvd, snapshot at t = {} s", simulation.time()),
+                    &format!(
+                        "VTK output to {directory}: tank.vtu, liquid.pvd, snapshot at t = {} s",
+                        simulation.time()
+                    ),
                 );
                 self.output = Some(series);
             }
@@ -252,7 +284,8 @@ impl Instance {
 
     /// After a successful step: a snapshot when one is due.
     fn write_output_if_due(&mut self) {
-        let (Some(series), Some(simulation)) = (self.output.as_mut(), self.simulation.as_ref()) else {
+        let (Some(series), Some(simulation)) = (self.output.as_mut(), self.simulation.as_ref())
+        else {
             return;
         };
         if let Err(e) = series.after_step(simulation) {
@@ -293,14 +326,21 @@ impl Instance {
     /// fmi2Reset (§2.1.6): back to the freshly instantiated state (start values, inputs 0, no
     /// experiment). Debug-logging settings are kept.
     pub fn reset(&mut self) -> Status {
-        let logger = std::mem::replace(&mut self.logger, Logger::new(None, std::ptr::null_mut(), "", false));
+        let logger =
+            std::mem::replace(&mut self.logger, Logger::new(None, std::ptr::null_mut(), "", false));
         *self = Instance::new(logger);
-        self.logger.debug("logEvents", "fmi2Reset: back to the instantiated state with start values");
+        self.logger
+            .debug("logEvents", "fmi2Reset: back to the instantiated state with start values");
         Status::Ok
     }
 
     /// Looks a value reference up for a type, with a message naming the problem.
-    fn variable(&self, function: FmiFunction, variable_type: VariableType, vr: u32) -> Outcome<(usize, &'static Variable)> {
+    fn variable(
+        &self,
+        function: FmiFunction,
+        variable_type: VariableType,
+        vr: u32,
+    ) -> Outcome<(usize, &'static Variable)> {
         find(variable_type, vr).ok_or_else(|| {
             let why = match find_any_type(vr) {
                 Some(v) => format!(
@@ -309,7 +349,10 @@ impl Instance {
                     v.variable_type.xml_name(),
                     variable_type.xml_name()
                 ),
-                None => format!("unknown value reference {vr} (no {} variable has it)", variable_type.xml_name()),
+                None => format!(
+                    "unknown value reference {vr} (no {} variable has it)",
+                    variable_type.xml_name()
+                ),
             };
             self.refuse(function, Status::Error, why)
         })
@@ -318,11 +361,20 @@ impl Instance {
     /// The value of one variable (fmi2GetReal/Integer/Boolean, §2.1.7). Outputs come from the
     /// simulation; in initialization mode it is built on demand (calculated initial values).
     /// A non-finite output is refused, never returned.
-    pub fn get_value(&mut self, function: FmiFunction, variable_type: VariableType, vr: u32) -> Outcome<Value> {
+    pub fn get_value(
+        &mut self,
+        function: FmiFunction,
+        variable_type: VariableType,
+        vr: u32,
+    ) -> Outcome<Value> {
         let (index, variable) = self.variable(function, variable_type, vr)?;
         let Role::Output(quantity) = variable.role else {
             return self.values[index].clone().ok_or_else(|| {
-                self.refuse(function, Status::Error, format!("{} has no stored value", variable.name))
+                self.refuse(
+                    function,
+                    Status::Error,
+                    format!("{} has no stored value", variable.name),
+                )
             });
         };
         if self.state == FmiState::InitializationMode {
@@ -348,7 +400,13 @@ impl Instance {
 
     /// Sets one variable (fmi2SetReal/Integer/Boolean, §2.1.7, with the rules of the module
     /// doc).
-    pub fn set_value(&mut self, function: FmiFunction, variable_type: VariableType, vr: u32, value: Value) -> Outcome<()> {
+    pub fn set_value(
+        &mut self,
+        function: FmiFunction,
+        variable_type: VariableType,
+        vr: u32,
+        value: Value,
+    ) -> Outcome<()> {
         let (index, variable) = self.variable(function, variable_type, vr)?;
         match variable.causality {
             Causality::Output | Causality::Local => {
@@ -373,7 +431,10 @@ impl Instance {
                 return Err(self.refuse(
                     function,
                     Status::Error,
-                    format!("{} = {x} is not finite: refused, the previous value is kept", variable.name),
+                    format!(
+                        "{} = {x} is not finite: refused, the previous value is kept",
+                        variable.name
+                    ),
                 ));
             }
         }
@@ -398,14 +459,25 @@ impl Instance {
             return Err(self.refuse(
                 f,
                 Status::Error,
-                format!("{}: derivatives are accepted for the pose inputs tank.x ... tank.yaw only", variable.name),
+                format!(
+                    "{}: derivatives are accepted for the pose inputs tank.x ... tank.yaw only",
+                    variable.name
+                ),
             ));
         };
         if !(1..=2).contains(&order) {
-            return Err(self.refuse(f, Status::Error, format!("{}: derivative order {order} is not 1 or 2", variable.name)));
+            return Err(self.refuse(
+                f,
+                Status::Error,
+                format!("{}: derivative order {order} is not 1 or 2", variable.name),
+            ));
         }
         if !value.is_finite() {
-            return Err(self.refuse(f, Status::Error, format!("derivative of order {order} of {} = {value} is not finite", variable.name)));
+            return Err(self.refuse(
+                f,
+                Status::Error,
+                format!("derivative of order {order} of {} = {value} is not finite", variable.name),
+            ));
         }
         self.input_derivatives[(order - 1) as usize][channel] = Some(value);
         if matches!(self.state, FmiState::Instantiated | FmiState::InitializationMode) {
@@ -456,21 +528,32 @@ impl Instance {
             return status;
         }
         if !t.is_finite() || !h.is_finite() || h <= 0.0 {
-            return self.refuse(f, Status::Error, format!("communicationStepSize = {h} must be finite and > 0 (at t = {t})"));
+            return self.refuse(
+                f,
+                Status::Error,
+                format!("communicationStepSize = {h} must be finite and > 0 (at t = {t})"),
+            );
         }
         let tolerance = time_tolerance(self.time, h);
         if (t - self.time).abs() > tolerance {
             return self.refuse(
                 f,
                 Status::Error,
-                format!("currentCommunicationPoint = {t} s does not match the FMU time {} s", self.time),
+                format!(
+                    "currentCommunicationPoint = {t} s does not match the FMU time {} s",
+                    self.time
+                ),
             );
         }
         let mut target = self.time + h;
         if let Some(stop) = self.stop_time {
             let tolerance = time_tolerance(stop, h);
             if target > stop + tolerance {
-                return self.refuse(f, Status::Error, format!("the step to t = {target} s goes past stopTime = {stop} s"));
+                return self.refuse(
+                    f,
+                    Status::Error,
+                    format!("the step to t = {target} s goes past stopTime = {stop} s"),
+                );
             }
             if (target - stop).abs() <= tolerance {
                 target = stop;
@@ -491,14 +574,24 @@ impl Instance {
                 self.write_output_if_due();
                 Status::Ok
             }
-            Err(e @ (SimError::NonFinite { .. } | SimError::NewtonFailed { .. } | SimError::TooManySteps { .. })) => {
+            Err(
+                e @ (SimError::NonFinite { .. }
+                | SimError::NewtonFailed { .. }
+                | SimError::TooManySteps { .. }),
+            ) => {
                 self.state = FmiState::StepFailed;
                 self.last_successful_time = self.time;
-                self.refuse(f, Status::Discard, format!("step from t = {} s to {target} s discarded: {e}", self.time))
+                self.refuse(
+                    f,
+                    Status::Discard,
+                    format!("step from t = {} s to {target} s discarded: {e}", self.time),
+                )
             }
             // Refused before anything changed (a non-finite input; a step too short to move the
             // time, e.g. h = 1e-300): fmi2Error, and the instance stays usable (stepComplete).
-            Err(e @ (SimError::Input { .. } | SimError::TimeNotAhead { .. })) => self.refuse(f, Status::Error, e.to_string()),
+            Err(e @ (SimError::Input { .. } | SimError::TimeNotAhead { .. })) => {
+                self.refuse(f, Status::Error, e.to_string())
+            }
             Err(e) => {
                 self.state = FmiState::Error;
                 self.refuse(f, Status::Error, e.to_string())
@@ -532,7 +625,11 @@ impl Instance {
 
     /// The status kinds with no meaning for a function: fmi2Discard, as §4.2.3 prescribes.
     pub fn status_unavailable(&self, function: FmiFunction, kind: StatusKind) -> Status {
-        self.refuse(function, Status::Discard, format!("status {kind:?} is not available from this function"))
+        self.refuse(
+            function,
+            Status::Discard,
+            format!("status {kind:?} is not available from this function"),
+        )
     }
 
     /// fmi2GetFMUstate (§2.1.8): a snapshot of the FMI layer and, once initialized, of the
@@ -550,7 +647,11 @@ impl Instance {
             stop_time: self.stop_time,
             values: self.values.clone(),
             input_derivatives: self.input_derivatives,
-            simulation: if initialized { self.simulation.as_ref().map(Simulation::state) } else { None },
+            simulation: if initialized {
+                self.simulation.as_ref().map(Simulation::state)
+            } else {
+                None
+            },
         }
     }
 
@@ -573,7 +674,13 @@ impl Instance {
         if let Some(state) = &snapshot.simulation {
             let config = match config_from_values(&snapshot.values) {
                 Ok(c) => c,
-                Err(e) => return self.refuse(f, Status::Error, format!("the state's parameters are invalid: {e}")),
+                Err(e) => {
+                    return self.refuse(
+                        f,
+                        Status::Error,
+                        format!("the state's parameters are invalid: {e}"),
+                    )
+                }
             };
             let reuse = self.simulation.as_ref().is_some_and(|s| s.config() == &config);
             if reuse {
@@ -590,7 +697,13 @@ impl Instance {
                 let input = tank_input(&snapshot.values, true, [[None; POSE_CHANNELS]; 2]);
                 let mut rebuilt = match Simulation::new(config, snapshot.start_time, &input) {
                     Ok(s) => s,
-                    Err(e) => return self.refuse(f, Status::Error, format!("the state's simulation cannot be rebuilt: {e}")),
+                    Err(e) => {
+                        return self.refuse(
+                            f,
+                            Status::Error,
+                            format!("the state's simulation cannot be rebuilt: {e}"),
+                        )
+                    }
                 };
                 if let Err(why) = check_state_shape(&rebuilt, state) {
                     return self.refuse(f, Status::Error, why);
@@ -614,7 +727,10 @@ impl Instance {
         self.input_derivatives = snapshot.input_derivatives;
         self.refused_values.clear();
         self.restore_output();
-        self.logger.debug("logEvents", &format!("fmi2SetFMUstate: restored state {} at t = {} s", self.state, self.time));
+        self.logger.debug(
+            "logEvents",
+            &format!("fmi2SetFMUstate: restored state {} at t = {} s", self.state, self.time),
+        );
         Status::Ok
     }
 }
@@ -624,12 +740,17 @@ impl Instance {
 /// panics in the next fmi2DoStep when the iteration matrix is rebuilt (fmi2Fatal); refused
 /// here instead, before anything changes (regression test
 /// `wrong_length_arrays_in_a_running_state_are_refused_not_fatal` in tests/fmi_robustness.rs).
-fn check_state_shape(simulation: &Simulation, state: &crate::simulation::SimulationState) -> Result<(), String> {
+fn check_state_shape(
+    simulation: &Simulation,
+    state: &crate::simulation::SimulationState,
+) -> Result<(), String> {
     let Some(anchor) = &state.integrator.jacobian_anchor else {
         return Ok(());
     };
     let len = 3 * simulation.model().scalar_dofs();
-    for (name, v, expected) in [("x", &anchor.x, len), ("v", &anchor.v, len), ("tank", &anchor.tank, 18)] {
+    for (name, v, expected) in
+        [("x", &anchor.x, len), ("v", &anchor.v, len), ("tank", &anchor.tank, 18)]
+    {
         if v.len() != expected {
             return Err(format!(
                 "state does not fit this simulation: the Jacobian anchor's {name} has {} numbers, {expected} expected",

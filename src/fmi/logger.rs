@@ -83,7 +83,12 @@ pub struct Logger {
 
 impl Logger {
     /// A logger for an instance.
-    pub fn new(callback: Option<LoggerFunction>, environment: ComponentEnvironment, instance_name: &str, debug_logging: bool) -> Self {
+    pub fn new(
+        callback: Option<LoggerFunction>,
+        environment: ComponentEnvironment,
+        instance_name: &str,
+        debug_logging: bool,
+    ) -> Self {
         Logger {
             callback,
             environment,
@@ -133,7 +138,8 @@ impl Logger {
 
     /// Whether a debug message of a category would be sent.
     pub fn is_enabled(&self, category: &str) -> bool {
-        self.debug_logging && (self.enabled_categories.is_empty() || self.enabled_categories.contains(&category))
+        self.debug_logging
+            && (self.enabled_categories.is_empty() || self.enabled_categories.contains(&category))
     }
 
     /// Sends a message with a status. Errors, fatal errors and discards are always sent;

@@ -70,7 +70,11 @@ impl FmuSnapshot {
     pub fn check(&self) -> Result<(), SnapshotError> {
         let invalid = |why: String| Err(SnapshotError::Invalid(why));
         if self.values.len() != VARIABLE_COUNT {
-            return invalid(format!("{} values, this FMU has {} variables", self.values.len(), VARIABLE_COUNT));
+            return invalid(format!(
+                "{} values, this FMU has {} variables",
+                self.values.len(),
+                VARIABLE_COUNT
+            ));
         }
         for (variable, value) in VARIABLES.iter().zip(&self.values) {
             match (variable.causality, value) {
@@ -81,7 +85,10 @@ impl FmuSnapshot {
                 (_, None) => return invalid(format!("no value for {}", variable.name)),
                 (_, Some(v)) => {
                     if v.variable_type() != variable.variable_type {
-                        return invalid(format!("{} holds a value of the wrong type", variable.name));
+                        return invalid(format!(
+                            "{} holds a value of the wrong type",
+                            variable.name
+                        ));
                     }
                     if let Value::Real(x) = v {
                         if !x.is_finite() {
@@ -91,7 +98,11 @@ impl FmuSnapshot {
                 }
             }
         }
-        for (name, t) in [("time", self.time), ("lastSuccessfulTime", self.last_successful_time), ("startTime", self.start_time)] {
+        for (name, t) in [
+            ("time", self.time),
+            ("lastSuccessfulTime", self.last_successful_time),
+            ("startTime", self.start_time),
+        ] {
             if !t.is_finite() {
                 return invalid(format!("{name} = {t} is not finite"));
             }
@@ -116,8 +127,12 @@ impl FmuSnapshot {
             }
         }
         match self.mode {
-            FmiState::Fatal => return invalid("a snapshot of an instance in the fatal state".to_string()),
-            FmiState::StepComplete | FmiState::StepFailed | FmiState::Terminated if self.simulation.is_none() => {
+            FmiState::Fatal => {
+                return invalid("a snapshot of an instance in the fatal state".to_string())
+            }
+            FmiState::StepComplete | FmiState::StepFailed | FmiState::Terminated
+                if self.simulation.is_none() =>
+            {
                 return invalid(format!("mode {} without a simulation state", self.mode))
             }
             _ => {}
@@ -153,16 +168,24 @@ impl fmt::Display for SnapshotError {
             SnapshotError::TooShort { length } => {
                 write!(f, "{length} bytes are too few for a serialized FMU state (header: {HEADER_LENGTH} bytes)")
             }
-            SnapshotError::BadMagic => f.write_str("the bytes are not a serialized TankSlosh FMU state (bad magic)"),
+            SnapshotError::BadMagic => {
+                f.write_str("the bytes are not a serialized TankSlosh FMU state (bad magic)")
+            }
             SnapshotError::UnsupportedVersion(v) => {
                 write!(f, "serialized FMU state format version {v} is not supported (this FMU reads version {FORMAT_VERSION})")
             }
-            SnapshotError::ForeignGuid(g) => write!(f, "the FMU state was serialized by another FMU (GUID {g}, expected {GUID})"),
+            SnapshotError::ForeignGuid(g) => {
+                write!(f, "the FMU state was serialized by another FMU (GUID {g}, expected {GUID})")
+            }
             SnapshotError::LengthMismatch { declared, actual } => {
                 write!(f, "the FMU state declares {declared} payload bytes but {actual} were given (truncated or padded)")
             }
-            SnapshotError::ChecksumMismatch => f.write_str("the serialized FMU state is corrupted (checksum mismatch)"),
-            SnapshotError::Payload(why) => write!(f, "the serialized FMU state cannot be read: {why}"),
+            SnapshotError::ChecksumMismatch => {
+                f.write_str("the serialized FMU state is corrupted (checksum mismatch)")
+            }
+            SnapshotError::Payload(why) => {
+                write!(f, "the serialized FMU state cannot be read: {why}")
+            }
             SnapshotError::Invalid(why) => write!(f, "the FMU state does not fit this FMU: {why}"),
         }
     }
@@ -182,7 +205,8 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 
 /// Serializes a snapshot (header + JSON payload).
 pub fn serialize(snapshot: &FmuSnapshot) -> Result<Vec<u8>, SnapshotError> {
-    let payload = serde_json::to_vec(snapshot).map_err(|e| SnapshotError::Payload(e.to_string()))?;
+    let payload =
+        serde_json::to_vec(snapshot).map_err(|e| SnapshotError::Payload(e.to_string()))?;
     let mut bytes = Vec::with_capacity(HEADER_LENGTH + payload.len());
     bytes.extend_from_slice(&MAGIC);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -230,7 +254,8 @@ pub fn deserialize(bytes: &[u8]) -> Result<FmuSnapshot, SnapshotError> {
     if fnv1a64(payload) != checksum {
         return Err(SnapshotError::ChecksumMismatch);
     }
-    let snapshot: FmuSnapshot = serde_json::from_slice(payload).map_err(|e| SnapshotError::Payload(e.to_string()))?;
+    let snapshot: FmuSnapshot =
+        serde_json::from_slice(payload).map_err(|e| SnapshotError::Payload(e.to_string()))?;
     snapshot.check()?;
     Ok(snapshot)
 }
@@ -286,7 +311,10 @@ mod tests {
         let bytes = serialize(&snapshot).unwrap();
         assert_eq!(deserialize(&bytes).unwrap(), snapshot);
         assert!(matches!(deserialize(&bytes[..10]), Err(SnapshotError::TooShort { .. })));
-        assert!(matches!(deserialize(&bytes[..bytes.len() - 1]), Err(SnapshotError::LengthMismatch { .. })));
+        assert!(matches!(
+            deserialize(&bytes[..bytes.len() - 1]),
+            Err(SnapshotError::LengthMismatch { .. })
+        ));
         let mut b = bytes.clone();
         b[0] ^= 1;
         assert_eq!(deserialize(&b), Err(SnapshotError::BadMagic));
@@ -322,7 +350,17 @@ mod tests {
 
     #[test]
     fn hard_reals_round_trip_bit_exactly() {
-        let hard = [f64::from_bits(1905485060856192440), 5e-324, f64::MAX, f64::MIN_POSITIVE, 0.1 + 0.2, f64::from_bits(0x000f_ffff_ffff_ffff), 9007199254740992.0, -0.0, 1e23];
+        let hard = [
+            f64::from_bits(1905485060856192440),
+            5e-324,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            0.1 + 0.2,
+            f64::from_bits(0x000f_ffff_ffff_ffff),
+            9007199254740992.0,
+            -0.0,
+            1e23,
+        ];
         for x in hard {
             let mut snapshot = instantiated_snapshot();
             snapshot.values[1] = Some(Value::Real(x));
@@ -340,6 +378,9 @@ mod tests {
         assert!(matches!(deserialize(&bytes), Err(SnapshotError::Invalid(_))));
         let mut snapshot = instantiated_snapshot();
         snapshot.mode = FmiState::StepComplete;
-        assert!(matches!(deserialize(&serialize(&snapshot).unwrap()), Err(SnapshotError::Invalid(_))));
+        assert!(matches!(
+            deserialize(&serialize(&snapshot).unwrap()),
+            Err(SnapshotError::Invalid(_))
+        ));
     }
 }

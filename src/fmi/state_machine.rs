@@ -157,7 +157,11 @@ impl FmiFunction {
             Reset => ALIVE,
             GetReal | GetInteger | GetBoolean | GetString => READABLE,
             SetReal | SetInteger | SetBoolean | SetString => SETTABLE,
-            GetFmuState | SetFmuState | FreeFmuState | SerializedFmuStateSize | SerializeFmuState
+            GetFmuState
+            | SetFmuState
+            | FreeFmuState
+            | SerializedFmuStateSize
+            | SerializeFmuState
             | DeSerializeFmuState => ALIVE,
             GetDirectionalDerivative => READABLE,
             SetRealInputDerivatives => SETTABLE,
@@ -202,7 +206,12 @@ mod tests {
     #[test]
     fn only_free_instance_after_fatal() {
         for &f in FmiFunction::ALL {
-            assert_eq!(f.is_allowed_in(FmiState::Fatal), f == FmiFunction::FreeInstance, "{}", f.name());
+            assert_eq!(
+                f.is_allowed_in(FmiState::Fatal),
+                f == FmiFunction::FreeInstance,
+                "{}",
+                f.name()
+            );
         }
     }
 

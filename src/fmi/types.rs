@@ -106,11 +106,13 @@ pub type LoggerFunction = unsafe extern "C" fn(
     ...
 );
 /// `fmi2CallbackAllocateMemory` (unused: `canNotUseMemoryManagementFunctions="true"`).
-pub type AllocateMemoryFunction = unsafe extern "C" fn(n_objects: usize, size: usize) -> *mut c_void;
+pub type AllocateMemoryFunction =
+    unsafe extern "C" fn(n_objects: usize, size: usize) -> *mut c_void;
 /// `fmi2CallbackFreeMemory` (unused).
 pub type FreeMemoryFunction = unsafe extern "C" fn(object: *mut c_void);
 /// `fmi2StepFinished` (unused: `fmi2DoStep` is synchronous).
-pub type StepFinishedFunction = unsafe extern "C" fn(environment: ComponentEnvironment, status: c_int);
+pub type StepFinishedFunction =
+    unsafe extern "C" fn(environment: ComponentEnvironment, status: c_int);
 
 /// `fmi2CallbackFunctions` (§2.1.5). Every pointer may be NULL (fmpy passes no `stepFinished`;
 /// some masters pass no logger), hence `Option` (a NULL function pointer is `None`).

@@ -258,7 +258,9 @@ fn count_range(name: &'static str) -> String {
     use crate::config::MAX_ELEMENTS_PER_DIRECTION;
     match name {
         "contact.pointsPerEdge" => "an integer 1 ≤ contact.pointsPerEdge ≤ 8".to_string(),
-        "solver.quadrature" => "an integer 2 ≤ solver.quadrature ≤ 4 (Gauss points per direction)".to_string(),
+        "solver.quadrature" => {
+            "an integer 2 ≤ solver.quadrature ≤ 4 (Gauss points per direction)".to_string()
+        }
         _ => format!("an integer 1 ≤ {name} ≤ {MAX_ELEMENTS_PER_DIRECTION}"),
     }
 }
@@ -325,7 +327,12 @@ impl ParameterField {
     /// Writes `value` into its configuration field. Ranges are checked later, all at once, by
     /// [`SimulationConfig::validate`]; here only values that the field cannot hold (an
     /// unknown integer code, a negative count, a value of the wrong type) are refused.
-    pub fn write(self, config: &mut SimulationConfig, name: &'static str, value: Value) -> Result<(), ParameterError> {
+    pub fn write(
+        self,
+        config: &mut SimulationConfig,
+        name: &'static str,
+        value: Value,
+    ) -> Result<(), ParameterError> {
         use ParameterField::*;
         let wrong_type = |v: Value| ParameterError {
             name,
@@ -352,25 +359,33 @@ impl ParameterField {
             (ContactHuntCrossley, Value::Real(x)) => config.contact.hunt_crossley = x,
             (ContactFriction, Value::Real(x)) => config.contact.friction = x,
             (ContactFrictionSlipSpeed, Value::Real(x)) => config.contact.friction_slip_speed = x,
-            (ContactPointsPerEdge, Value::Integer(i)) => config.contact.points_per_edge = count_from(name, i)?,
+            (ContactPointsPerEdge, Value::Integer(i)) => {
+                config.contact.points_per_edge = count_from(name, i)?
+            }
             (MeshNx, Value::Integer(i)) => config.mesh.nx = count_from(name, i)?,
             (MeshNy, Value::Integer(i)) => config.mesh.ny = count_from(name, i)?,
             (MeshNz, Value::Integer(i)) => config.mesh.nz = count_from(name, i)?,
             (SolverMethod, Value::Integer(i)) => {
-                config.solver.method = IntegratorKind::from_code(i).ok_or_else(|| ParameterError {
-                    name,
-                    value: f64::from(i),
-                    allowed: "solver.method = 1 (explicit) or 2 (implicit)".to_string(),
-                })?
+                config.solver.method =
+                    IntegratorKind::from_code(i).ok_or_else(|| ParameterError {
+                        name,
+                        value: f64::from(i),
+                        allowed: "solver.method = 1 (explicit) or 2 (implicit)".to_string(),
+                    })?
             }
             (SolverMaxStep, Value::Real(x)) => config.solver.max_step = x,
-            (SolverQuadrature, Value::Integer(i)) => config.solver.quadrature = count_from(name, i)?,
+            (SolverQuadrature, Value::Integer(i)) => {
+                config.solver.quadrature = count_from(name, i)?
+            }
             (SolverVolumetricRule, Value::Integer(i)) => {
-                config.solver.volumetric_rule = VolumetricRule::from_code(i).ok_or_else(|| ParameterError {
-                    name,
-                    value: f64::from(i),
-                    allowed: "solver.volumetricRule = 1 (full), 2 (reduced) or 3 (mean dilatation)".to_string(),
-                })?
+                config.solver.volumetric_rule =
+                    VolumetricRule::from_code(i).ok_or_else(|| ParameterError {
+                        name,
+                        value: f64::from(i),
+                        allowed:
+                            "solver.volumetricRule = 1 (full), 2 (reduced) or 3 (mean dilatation)"
+                                .to_string(),
+                    })?
             }
             (SolverRhoInfinity, Value::Real(x)) => config.solver.rho_infinity = x,
             (SolverNewtonTolerance, Value::Real(x)) => config.solver.newton_tolerance = x,
@@ -379,7 +394,9 @@ impl ParameterField {
             (SolverJacobianReuse, Value::Boolean(b)) => config.solver.jacobian_reuse = b,
             (Gravity, Value::Real(x)) => config.gravity = x,
             (VelocityInputs, Value::Boolean(_)) => {}
-            (OutputDirectory, Value::String(_)) | (OutputInterval, Value::Real(_)) | (OutputPointsPerEdge, Value::Integer(_)) => {}
+            (OutputDirectory, Value::String(_))
+            | (OutputInterval, Value::Real(_))
+            | (OutputPointsPerEdge, Value::Integer(_)) => {}
             (_, other) => return Err(wrong_type(other)),
         }
         Ok(())
@@ -473,7 +490,13 @@ impl Variable {
     }
 }
 
-const fn input(name: &'static str, vr: u32, unit: &'static str, description: &'static str, channel: InputChannel) -> Variable {
+const fn input(
+    name: &'static str,
+    vr: u32,
+    unit: &'static str,
+    description: &'static str,
+    channel: InputChannel,
+) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -508,15 +531,32 @@ const fn parameter(
     }
 }
 
-const fn real_parameter(name: &'static str, vr: u32, unit: &'static str, description: &'static str, field: ParameterField) -> Variable {
+const fn real_parameter(
+    name: &'static str,
+    vr: u32,
+    unit: &'static str,
+    description: &'static str,
+    field: ParameterField,
+) -> Variable {
     parameter(name, vr, VariableType::Real, Some(unit), description, field)
 }
 
-const fn integer_parameter(name: &'static str, vr: u32, description: &'static str, field: ParameterField) -> Variable {
+const fn integer_parameter(
+    name: &'static str,
+    vr: u32,
+    description: &'static str,
+    field: ParameterField,
+) -> Variable {
     parameter(name, vr, VariableType::Integer, None, description, field)
 }
 
-const fn output(name: &'static str, vr: u32, unit: &'static str, description: &'static str, quantity: OutputQuantity) -> Variable {
+const fn output(
+    name: &'static str,
+    vr: u32,
+    unit: &'static str,
+    description: &'static str,
+    quantity: OutputQuantity,
+) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -530,7 +570,12 @@ const fn output(name: &'static str, vr: u32, unit: &'static str, description: &'
     }
 }
 
-const fn counter_output(name: &'static str, vr: u32, description: &'static str, quantity: OutputQuantity) -> Variable {
+const fn counter_output(
+    name: &'static str,
+    vr: u32,
+    description: &'static str,
+    quantity: OutputQuantity,
+) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -667,7 +712,10 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
 ];
 
 /// The table index and the variable of a value reference of a given type.
-pub fn find(variable_type: VariableType, value_reference: u32) -> Option<(usize, &'static Variable)> {
+pub fn find(
+    variable_type: VariableType,
+    value_reference: u32,
+) -> Option<(usize, &'static Variable)> {
     VARIABLES
         .iter()
         .enumerate()
@@ -705,7 +753,8 @@ pub fn config_from_values(values: &[Option<Value>]) -> Result<SimulationConfig, 
 
 /// Reads the Real input channels from stored values (table order).
 fn input_arrays(values: &[Option<Value>]) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3]) {
-    let (mut position, mut angles, mut velocity, mut angular_velocity) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+    let (mut position, mut angles, mut velocity, mut angular_velocity) =
+        ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
     for (variable, value) in VARIABLES.iter().zip(values) {
         if let (Role::Input(channel), Some(Value::Real(x))) = (variable.role, value) {
             match channel {
@@ -739,7 +788,8 @@ pub fn tank_input(
 /// The stored value of `motion.velocityInputs`.
 pub fn velocity_inputs_enabled(values: &[Option<Value>]) -> bool {
     VARIABLES.iter().zip(values).any(|(variable, value)| {
-        variable.role == Role::Parameter(ParameterField::VelocityInputs) && *value == Some(Value::Boolean(true))
+        variable.role == Role::Parameter(ParameterField::VelocityInputs)
+            && *value == Some(Value::Boolean(true))
     })
 }
 
@@ -747,25 +797,43 @@ pub fn velocity_inputs_enabled(values: &[Option<Value>]) -> bool {
 /// output). `output.interval` and `output.pointsPerEdge` are checked whether or not the output
 /// is on, like every parameter.
 pub fn output_settings(values: &[Option<Value>]) -> Result<Option<OutputSettings>, ParameterError> {
-    let (mut directory, mut interval, mut points) = (String::new(), OUTPUT_INTERVAL_START, OUTPUT_POINTS_PER_EDGE_START);
+    let (mut directory, mut interval, mut points) =
+        (String::new(), OUTPUT_INTERVAL_START, OUTPUT_POINTS_PER_EDGE_START);
     for (variable, value) in VARIABLES.iter().zip(values) {
         match (variable.role, value) {
-            (Role::Parameter(ParameterField::OutputDirectory), Some(Value::String(d))) => directory = d.clone(),
-            (Role::Parameter(ParameterField::OutputInterval), Some(Value::Real(x))) => interval = *x,
-            (Role::Parameter(ParameterField::OutputPointsPerEdge), Some(Value::Integer(n))) => points = *n,
+            (Role::Parameter(ParameterField::OutputDirectory), Some(Value::String(d))) => {
+                directory = d.clone()
+            }
+            (Role::Parameter(ParameterField::OutputInterval), Some(Value::Real(x))) => {
+                interval = *x
+            }
+            (Role::Parameter(ParameterField::OutputPointsPerEdge), Some(Value::Integer(n))) => {
+                points = *n
+            }
             _ => {}
         }
     }
     if !(interval > 0.0 && interval.is_finite()) {
-        return Err(ParameterError { name: "output.interval", value: interval, allowed: "output.interval > 0 s".to_string() });
+        return Err(ParameterError {
+            name: "output.interval",
+            value: interval,
+            allowed: "output.interval > 0 s".to_string(),
+        });
     }
     let range = POINTS_PER_EDGE_RANGE;
-    let points_per_edge = usize::try_from(points).ok().filter(|n| range.contains(n)).ok_or_else(|| ParameterError {
-        name: "output.pointsPerEdge",
-        value: f64::from(points),
-        allowed: format!("output.pointsPerEdge in {}..{}", range.start(), range.end()),
-    })?;
-    Ok((!directory.is_empty()).then(|| OutputSettings { directory: directory.into(), interval, points_per_edge }))
+    let points_per_edge =
+        usize::try_from(points).ok().filter(|n| range.contains(n)).ok_or_else(|| {
+            ParameterError {
+                name: "output.pointsPerEdge",
+                value: f64::from(points),
+                allowed: format!("output.pointsPerEdge in {}..{}", range.start(), range.end()),
+            }
+        })?;
+    Ok((!directory.is_empty()).then(|| OutputSettings {
+        directory: directory.into(),
+        interval,
+        points_per_edge,
+    }))
 }
 
 /// A unit of `UnitDefinitions` (§2.2.2) with its SI base-unit exponents.
@@ -778,7 +846,14 @@ pub struct UnitDefinition {
     pub meaning: &'static str,
 }
 
-const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32, meaning: &'static str) -> UnitDefinition {
+const fn unit(
+    name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    rad: i32,
+    meaning: &'static str,
+) -> UnitDefinition {
     UnitDefinition { name, base_exponents: Some([kg, m, s, rad]), meaning }
 }
 

@@ -16,7 +16,12 @@ use crate::tank::motion::TankKinematics;
 use nalgebra::DMatrix;
 
 /// Power-iteration estimate of the explicit stability limit at (X, Ẋ) [s], before safety.
-pub fn stable_step(model: &Model, x: &DMatrix<f64>, v: &DMatrix<f64>, tank: &TankKinematics) -> f64 {
+pub fn stable_step(
+    model: &Model,
+    x: &DMatrix<f64>,
+    v: &DMatrix<f64>,
+    tank: &TankKinematics,
+) -> f64 {
     let lambda_k = largest_eigenvalue(model, |y| {
         let eps = 1e-7 / y.amax().max(1e-300);
         let qp = model.forces(&(x + eps * y), v, tank).total;

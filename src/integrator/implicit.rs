@@ -27,10 +27,10 @@
 //! bit-identically.
 
 use super::StepFailure;
-use crate::model::{ForceEvaluation, Model};
-use crate::tank::motion::TankKinematics;
 use crate::element::iteration::IterationTerms;
 use crate::linalg::Factorization;
+use crate::model::{ForceEvaluation, Model};
+use crate::tank::motion::TankKinematics;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -202,7 +202,8 @@ pub fn step(
         let x_new = &x_pred + h * h * ga.beta * &a_new;
         let v_new = &v_pred + h * ga.gamma * &a_new;
         let eval = model.forces(&x_new, &v_new, tank_end);
-        let residual = (1.0 - ga.alpha_m) * mass_times(model, &a_new) + &const_part - (1.0 - ga.alpha_f) * &eval.total;
+        let residual = (1.0 - ga.alpha_m) * mass_times(model, &a_new) + &const_part
+            - (1.0 - ga.alpha_f) * &eval.total;
         let norm = residual.norm();
         if !norm.is_finite() {
             return Err(StepFailure::NonFinite { time: time_end });
@@ -235,7 +236,11 @@ pub fn step(
         let Some(factor) = cache.factor.as_ref() else {
             // a singular iteration matrix
             cache.clear();
-            return Err(StepFailure::NewtonFailed { time: time_end, iterations: it + 1, residual: norm / scale });
+            return Err(StepFailure::NewtonFailed {
+                time: time_end,
+                iterations: it + 1,
+                residual: norm / scale,
+            });
         };
         let mut z = residual;
         let start = std::time::Instant::now();

@@ -10,10 +10,10 @@
 //! retries. It stops at |Q| ≤ tol · m g, or, when no step improves any more (round-off), at
 //! |Q| ≤ 100 tol · m g.
 
-use crate::model::Model;
-use crate::tank::motion::TankKinematics;
 use crate::element::iteration::IterationTerms;
 use crate::linalg::Factorization;
+use crate::model::Model;
+use crate::tank::motion::TankKinematics;
 use nalgebra::DMatrix;
 
 /// Outcome of the static solve.
@@ -26,12 +26,19 @@ pub struct StaticSolve {
 }
 
 /// Moves X to the hydrostatic equilibrium with the tank at rest at `tank`.
-pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankKinematics, tolerance: f64) -> StaticSolve {
+pub fn hydrostatic_equilibrium(
+    model: &Model,
+    x: &mut DMatrix<f64>,
+    tank: &TankKinematics,
+    tolerance: f64,
+) -> StaticSolve {
     let n = model.scalar_dofs();
     let zero = DMatrix::zeros(3, n);
     let scale = model.total_mass * model.gravity.norm().max(1e-12);
     let energy = |x: &DMatrix<f64>, eval: &crate::model::ForceEvaluation| {
-        -model.gravity.dot(&model.centroid(x)) * model.total_mass + eval.penalty_energy + eval.contact_energy
+        -model.gravity.dot(&model.centroid(x)) * model.total_mass
+            + eval.penalty_energy
+            + eval.contact_energy
     };
     let eval = model.forces(x, &zero, tank);
     let mut e_now = energy(x, &eval);
@@ -61,8 +68,26 @@ pub fn hydrostatic_equilibrium(model: &Model, x: &mut DMatrix<f64>, tank: &TankK
         // modes are held only by the shear stabilization, which the lean dynamic iteration
         // matrix leaves out (fine for dynamics, where M/(βh²) dominates, but singular here)
         let k = match &frozen_shear {
-            Some(shear) => model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::PENALTY) + shear,
-            None => model.iteration_matrix(x, &zero, tank, 1.0 / (tau * tau), 1.0, 0.0, IterationTerms::AT_REST),
+            Some(shear) => {
+                model.iteration_matrix(
+                    x,
+                    &zero,
+                    tank,
+                    1.0 / (tau * tau),
+                    1.0,
+                    0.0,
+                    IterationTerms::PENALTY,
+                ) + shear
+            }
+            None => model.iteration_matrix(
+                x,
+                &zero,
+                tank,
+                1.0 / (tau * tau),
+                1.0,
+                0.0,
+                IterationTerms::AT_REST,
+            ),
         };
         let Some(factor) = Factorization::new(k, false) else {
             tau *= 0.25;

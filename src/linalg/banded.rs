@@ -59,7 +59,8 @@ impl SymmetricBandedCholesky {
             }
             row_start.push(columns.len());
         }
-        let (mut block_start, mut block_columns, mut block_values) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut block_start, mut block_columns, mut block_values) =
+            (Vec::new(), Vec::new(), Vec::new());
         if n % BLOCK == 0 {
             block_start.push(0);
             for bi in 0..n / BLOCK {
@@ -176,7 +177,8 @@ impl SymmetricBandedCholesky {
         for (bi, o) in out.chunks_exact_mut(W).enumerate() {
             let mut acc = [[0.0; 3]; BLOCK];
             for k in self.block_start[bi]..self.block_start[bi + 1] {
-                let xb: &[f64; W] = xs[W * self.block_columns[k]..][..W].try_into().expect("a block of X");
+                let xb: &[f64; W] =
+                    xs[W * self.block_columns[k]..][..W].try_into().expect("a block of X");
                 let v = &self.block_values[k];
                 for (r, acc_r) in acc.iter_mut().enumerate() {
                     for c in 0..BLOCK {
@@ -219,14 +221,21 @@ impl SymmetricBandedCholesky {
     pub fn nonzeros(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         (0..self.n).flat_map(move |i| {
             let range = self.row_start[i]..self.row_start[i + 1];
-            self.columns[range.clone()].iter().zip(&self.values[range]).map(move |(&j, &v)| (i, j, v))
+            self.columns[range.clone()]
+                .iter()
+                .zip(&self.values[range])
+                .map(move |(&j, &v)| (i, j, v))
         })
     }
 
     /// The matrix entry (i, j).
     pub fn entry(&self, i: usize, j: usize) -> f64 {
         let (i, j) = if j <= i { (i, j) } else { (j, i) };
-        if i - j > self.bandwidth { 0.0 } else { self.matrix[self.idx(i, j)] }
+        if i - j > self.bandwidth {
+            0.0
+        } else {
+            self.matrix[self.idx(i, j)]
+        }
     }
 }
 
@@ -245,7 +254,8 @@ mod tests {
                 for j in 0..i {
                     let (ni, nj) = (i / 4, j / 4);
                     if ni - nj <= 2 && (i + j) % 5 != 0 {
-                        let v = 0.2 / (1 + i - j) as f64 * if (i * j) % 3 == 0 { -1.0 } else { 1.0 };
+                        let v =
+                            0.2 / (1 + i - j) as f64 * if (i * j) % 3 == 0 { -1.0 } else { 1.0 };
                         entries.push((i, j, v));
                         entries.push((j, i, v));
                     }

@@ -49,7 +49,11 @@ impl DenseCholesky {
     /// error of about κ · 6e-8, enough for a Newton iteration matrix, which only approximates
     /// the Jacobian (the residual is evaluated in double precision), not for an
     /// ill-conditioned system.
-    pub fn of_symmetric_part(a: &DMatrix<f64>, tolerance: f64, single_precision: bool) -> Option<Self> {
+    pub fn of_symmetric_part(
+        a: &DMatrix<f64>,
+        tolerance: f64,
+        single_precision: bool,
+    ) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "DenseCholesky: square matrix expected");
         let n = a.nrows();
         let factor = if single_precision {
@@ -82,7 +86,11 @@ impl DenseCholesky {
 
 /// The lower triangle of ½(A + Aᵀ) (column-major n×n, upper triangle zero) converted by
 /// `cast`, or None if ‖A − Aᵀ‖_F > `tolerance` ‖A‖_F.
-fn symmetric_part<T: RealField + Copy>(a: &DMatrix<f64>, tolerance: f64, cast: impl Fn(f64) -> T) -> Option<Vec<T>> {
+fn symmetric_part<T: RealField + Copy>(
+    a: &DMatrix<f64>,
+    tolerance: f64,
+    cast: impl Fn(f64) -> T,
+) -> Option<Vec<T>> {
     let n = a.nrows();
     let mut out = vec![T::zero(); n * n];
     let (mut asym, mut total) = (0.0, 0.0);
@@ -124,8 +132,10 @@ fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
         }
         let (y0, y1, y2, y3) = (b[j], b[j + 1], b[j + 2], b[j + 3]);
         let below = j + SOLVE_BLOCK;
-        let (c0, c1, c2, c3) = (&col(j)[below..], &col(j + 1)[below..], &col(j + 2)[below..], &col(j + 3)[below..]);
-        for ((((bi, &a0), &a1), &a2), &a3) in b[below..].iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+        let (c0, c1, c2, c3) =
+            (&col(j)[below..], &col(j + 1)[below..], &col(j + 2)[below..], &col(j + 3)[below..]);
+        for ((((bi, &a0), &a1), &a2), &a3) in b[below..].iter_mut().zip(c0).zip(c1).zip(c2).zip(c3)
+        {
             *bi -= a0 * y0 + a1 * y1 + a2 * y2 + a3 * y3;
         }
         j = below;
@@ -158,7 +168,8 @@ fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
             }
         }
         let (x0, x1, x2, x3) = (b[j0], b[j0 + 1], b[j0 + 2], b[j0 + 3]);
-        let (c0, c1, c2, c3) = (&col(j0)[..j0], &col(j0 + 1)[..j0], &col(j0 + 2)[..j0], &col(j0 + 3)[..j0]);
+        let (c0, c1, c2, c3) =
+            (&col(j0)[..j0], &col(j0 + 1)[..j0], &col(j0 + 2)[..j0], &col(j0 + 3)[..j0]);
         for ((((bi, &a0), &a1), &a2), &a3) in b[..j0].iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
             *bi -= a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3;
         }
@@ -239,10 +250,13 @@ fn factorize_lower<T: RealField + Copy>(n: usize, a: &mut [T]) -> Option<()> {
             while cb < n {
                 let w = BLOCK.min(n - cb);
                 let m = n - cb;
-                let l_rows = DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], m, kb, 1, n);
-                let l_block_t = DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], kb, w, n, 1);
+                let l_rows =
+                    DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], m, kb, 1, n);
+                let l_block_t =
+                    DMatrixView::from_slice_with_strides(&left[k0 * n + cb..], kb, w, n, 1);
                 let start = (cb - k1) * n + cb;
-                let mut c = DMatrixViewMut::from_slice_with_strides_mut(&mut right[start..], m, w, 1, n);
+                let mut c =
+                    DMatrixViewMut::from_slice_with_strides_mut(&mut right[start..], m, w, 1, n);
                 c.gemm(-one, &l_rows, &l_block_t, one);
                 cb += w;
             }
@@ -297,7 +311,10 @@ mod tests {
             let eig = nalgebra::SymmetricEigen::new(a).eigenvalues;
             let cond = eig.max() / eig.min();
             let rel = norm(&diff) / norm(&xd);
-            assert!(rel > 0.0 && rel < 1e-6 * cond, "n {n}: relative difference {rel:e}, cond {cond:e}");
+            assert!(
+                rel > 0.0 && rel < 1e-6 * cond,
+                "n {n}: relative difference {rel:e}, cond {cond:e}"
+            );
         }
     }
 
@@ -342,7 +359,10 @@ mod tests {
         let (c1, c2) = (DenseCholesky::new(a).unwrap(), DenseCholesky::new(garbage).unwrap());
         let lower = |c: &DenseCholesky| {
             let Factor::Double(raw) = &c.factor else { panic!("double precision expected") };
-            (0..n).flat_map(|j| (j..n).map(move |i| (i, j))).map(|(i, j)| raw[i + j * n]).collect::<Vec<_>>()
+            (0..n)
+                .flat_map(|j| (j..n).map(move |i| (i, j)))
+                .map(|(i, j)| raw[i + j * n])
+                .collect::<Vec<_>>()
         };
         assert_eq!(lower(&c1), lower(&c2));
     }

@@ -165,8 +165,10 @@ mod tests {
             let lu = DenseLu::new(a.clone()).expect("regular");
             let mut x = b.clone();
             lu.solve_in_place(&mut x);
-            let reference = a.clone().lu().solve(&nalgebra::DVector::from_column_slice(&b)).unwrap();
-            let residual = &a * nalgebra::DVector::from_column_slice(&x) - nalgebra::DVector::from_column_slice(&b);
+            let reference =
+                a.clone().lu().solve(&nalgebra::DVector::from_column_slice(&b)).unwrap();
+            let residual = &a * nalgebra::DVector::from_column_slice(&x)
+                - nalgebra::DVector::from_column_slice(&b);
             let scale = a.norm() * reference.norm();
             assert!(residual.norm() <= 1e-13 * scale, "n {n}: residual {}", residual.norm());
             let diff = (nalgebra::DVector::from_column_slice(&x) - &reference).norm();

@@ -42,7 +42,8 @@ impl Factorization {
     /// 0.25 ms against 0.75 ms in f64, examples/timing.rs); the static solve's K is not.
     pub fn new(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "Factorization: square matrix expected");
-        if let Some(c) = DenseCholesky::of_symmetric_part(&a, SYMMETRY_TOLERANCE, single_precision) {
+        if let Some(c) = DenseCholesky::of_symmetric_part(&a, SYMMETRY_TOLERANCE, single_precision)
+        {
             return Some(Factorization::Cholesky(c));
         }
         DenseLu::new(a).map(Factorization::Lu)
@@ -67,7 +68,16 @@ impl Factorization {
 /// matrixmultiply, whose AVX2/FMA kernels it picks at run time (measured on this project's
 /// machine: 56 GFLOP/s for 96×64×96 against 9 GFLOP/s for nalgebra's own `gemm_tr`).
 #[allow(clippy::too_many_arguments)]
-pub fn gemm_a_bt(m: usize, k: usize, n: usize, alpha: f64, a: &[f64], b: &[f64], beta: f64, c: &mut [f64]) {
+pub fn gemm_a_bt(
+    m: usize,
+    k: usize,
+    n: usize,
+    alpha: f64,
+    a: &[f64],
+    b: &[f64],
+    beta: f64,
+    c: &mut [f64],
+) {
     let av = DMatrixView::from_slice(&a[..m * k], m, k);
     let bt = DMatrixView::from_slice_with_strides(&b[..n * k], k, n, n, 1);
     let mut cv = DMatrixViewMut::from_slice(&mut c[..m * n], m, n);

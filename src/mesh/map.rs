@@ -81,7 +81,10 @@ impl LiquidMap {
     fn arc(&self, theta: f64) -> (Vector3<f64>, Vector3<f64>) {
         let r = self.radius;
         // (y, z) and d/dθ, embedded as (0, y, z)
-        (Vector3::new(0.0, r * theta.sin(), -r * theta.cos()), Vector3::new(0.0, r * theta.cos(), r * theta.sin()))
+        (
+            Vector3::new(0.0, r * theta.sin(), -r * theta.cos()),
+            Vector3::new(0.0, r * theta.cos(), r * theta.sin()),
+        )
     }
 
     /// Cross-section point (0, y, z) and its derivatives with respect to v and w.

@@ -120,8 +120,11 @@ impl LiquidMesh {
     pub fn reference_volume(&self) -> f64 {
         (0..self.elements.len())
             .map(|e| {
-                let (_, first) =
-                    crate::element::brick::mass_integrals(&self.element_reference(e), self.elements[e].size, 1.0);
+                let (_, first) = crate::element::brick::mass_integrals(
+                    &self.element_reference(e),
+                    self.elements[e].size,
+                    1.0,
+                );
                 (0..NODES).map(|k| first[4 * k]).sum::<f64>()
             })
             .sum()
@@ -135,7 +138,12 @@ impl LiquidMesh {
                 for k in 0..=nz {
                     let (p, d): (Vector3<f64>, Matrix3<f64>) =
                         map.point(i as f64 / nx as f64, j as f64 / ny as f64, k as f64 / nz as f64);
-                    nodes.push([p, d.column(0).into_owned(), d.column(1).into_owned(), d.column(2).into_owned()]);
+                    nodes.push([
+                        p,
+                        d.column(0).into_owned(),
+                        d.column(1).into_owned(),
+                        d.column(2).into_owned(),
+                    ]);
                 }
             }
         }
@@ -145,7 +153,8 @@ impl LiquidMesh {
         for i in 0..nx {
             for j in 0..ny {
                 for k in 0..nz {
-                    let nodes = NODE_CORNERS.map(|c| node(i + c[0] as usize, j + c[1] as usize, k + c[2] as usize));
+                    let nodes = NODE_CORNERS
+                        .map(|c| node(i + c[0] as usize, j + c[1] as usize, k + c[2] as usize));
                     elements.push(MeshElement { nodes, index: [i, j, k], size });
                 }
             }

@@ -112,7 +112,8 @@ impl LiquidSampler {
             let [i, j, k] = el.index;
             element_at[(i * counts[1] + j) * counts[2] + k] = e;
         }
-        let references: Vec<_> = (0..model.mesh.elements.len()).map(|e| model.mesh.element_reference(e)).collect();
+        let references: Vec<_> =
+            (0..model.mesh.elements.len()).map(|e| model.mesh.element_reference(e)).collect();
         let point_count = dims[0] * dims[1] * dims[2];
         let mut by_element = vec![Vec::new(); model.mesh.elements.len()];
         let mut inverse_det_j0 = vec![0.0; point_count];
@@ -209,8 +210,19 @@ impl LiquidSampler {
     /// every cell has a positive volume.
     pub fn cell(&self, cell: usize) -> [usize; 8] {
         let [i, j, k] = self.cell_index(cell);
-        let p = |di: usize, dj: usize, dk: usize| ((i + di) * self.dims[1] + (j + dj)) * self.dims[2] + (k + dk);
-        [p(0, 0, 0), p(1, 0, 0), p(1, 1, 0), p(0, 1, 0), p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1)]
+        let p = |di: usize, dj: usize, dk: usize| {
+            ((i + di) * self.dims[1] + (j + dj)) * self.dims[2] + (k + dk)
+        };
+        [
+            p(0, 0, 0),
+            p(1, 0, 0),
+            p(1, 1, 0),
+            p(0, 1, 0),
+            p(0, 0, 1),
+            p(1, 0, 1),
+            p(1, 1, 1),
+            p(0, 1, 1),
+        ]
     }
 
     /// The element a cell lies in.
@@ -236,7 +248,12 @@ impl LiquidSampler {
         out: &mut SampledLiquid,
     ) {
         let count = self.point_count();
-        for buffer in [&mut out.points, &mut out.world_positions, &mut out.velocity, &mut out.relative_velocity] {
+        for buffer in [
+            &mut out.points,
+            &mut out.world_positions,
+            &mut out.velocity,
+            &mut out.relative_velocity,
+        ] {
             buffer.clear();
             buffer.resize(count, [0.0; 3]);
         }
@@ -295,8 +312,16 @@ impl LiquidSampler {
 /// integrates its Jacobian determinant (degree ≤ 2 per direction) exactly.
 pub fn hexahedron_volume(corners: &[[f64; 3]; 8]) -> f64 {
     // (u, v, w) offsets of the VTK corners
-    const OFFSETS: [[f64; 3]; 8] =
-        [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [1., 1., 1.], [0., 1., 1.]];
+    const OFFSETS: [[f64; 3]; 8] = [
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [1., 1., 0.],
+        [0., 1., 0.],
+        [0., 0., 1.],
+        [1., 0., 1.],
+        [1., 1., 1.],
+        [0., 1., 1.],
+    ];
     let g = 0.5 / 3f64.sqrt();
     let mut volume = 0.0;
     for gu in [0.5 - g, 0.5 + g] {

@@ -17,7 +17,10 @@ pub const VTK_QUAD: u8 = 9;
 pub const VTK_HEXAHEDRON: u8 = 12;
 
 /// Writes a file through `<path>.tmp` and a rename.
-pub fn write_atomically(path: &Path, body: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>) -> io::Result<()> {
+pub fn write_atomically(
+    path: &Path,
+    body: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+) -> io::Result<()> {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
@@ -42,7 +45,12 @@ fn footer(w: &mut impl Write) -> io::Result<()> {
 }
 
 /// A Float64 array of 3-vectors, `digits` significant digits after the point.
-fn vectors(w: &mut impl Write, name: Option<&str>, data: &[[f64; 3]], digits: usize) -> io::Result<()> {
+fn vectors(
+    w: &mut impl Write,
+    name: Option<&str>,
+    data: &[[f64; 3]],
+    digits: usize,
+) -> io::Result<()> {
     match name {
         Some(n) => writeln!(w, "        <DataArray type=\"Float64\" Name=\"{n}\" NumberOfComponents=\"3\" format=\"ascii\">")?,
         None => writeln!(w, "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">")?,
@@ -67,7 +75,12 @@ fn scalars(w: &mut impl Write, name: &str, data: &[f64], digits: usize) -> io::R
     writeln!(w, "        </DataArray>")
 }
 
-fn integers(w: &mut impl Write, vtk_type: &str, name: &str, data: impl Iterator<Item = u64>) -> io::Result<()> {
+fn integers(
+    w: &mut impl Write,
+    vtk_type: &str,
+    name: &str,
+    data: impl Iterator<Item = u64>,
+) -> io::Result<()> {
     writeln!(w, "        <DataArray type=\"{vtk_type}\" Name=\"{name}\" format=\"ascii\">")?;
     for (i, x) in data.enumerate() {
         if i > 0 {
@@ -97,7 +110,11 @@ fn cells(w: &mut impl Write, connectivity: &[Vec<usize>], types: &[u8]) -> io::R
 /// Writes the sampled liquid as a `.vtu` (tank-frame points, point data `velocity` (world),
 /// `relativeVelocity` (tank frame), `J`, `pressure` [Pa], `worldPosition`; cell data
 /// `element`; field data `TimeValue`, `tankPosition`, `tankRotation`).
-pub fn write_liquid(w: &mut impl Write, sampler: &LiquidSampler, liquid: &SampledLiquid) -> io::Result<()> {
+pub fn write_liquid(
+    w: &mut impl Write,
+    sampler: &LiquidSampler,
+    liquid: &SampledLiquid,
+) -> io::Result<()> {
     header(w)?;
     writeln!(w, "    <FieldData>")?;
     writeln!(w, "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:?}</DataArray>", liquid.time)?;
@@ -106,14 +123,20 @@ pub fn write_liquid(w: &mut impl Write, sampler: &LiquidSampler, liquid: &Sample
         w,
         "      <DataArray type=\"Float64\" Name=\"tankPosition\" NumberOfComponents=\"3\" NumberOfTuples=\"1\" format=\"ascii\">{px:?} {py:?} {pz:?}</DataArray>"
     )?;
-    let rotation: Vec<String> = liquid.tank_rotation.iter().flatten().map(|x| format!("{x:?}")).collect();
+    let rotation: Vec<String> =
+        liquid.tank_rotation.iter().flatten().map(|x| format!("{x:?}")).collect();
     writeln!(
         w,
         "      <DataArray type=\"Float64\" Name=\"tankRotation\" NumberOfComponents=\"9\" NumberOfTuples=\"1\" format=\"ascii\">{}</DataArray>",
         rotation.join(" ")
     )?;
     writeln!(w, "    </FieldData>")?;
-    writeln!(w, "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", sampler.point_count(), sampler.cell_count())?;
+    writeln!(
+        w,
+        "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        sampler.point_count(),
+        sampler.cell_count()
+    )?;
     writeln!(w, "      <PointData Scalars=\"pressure\" Vectors=\"velocity\">")?;
     vectors(w, Some("velocity"), &liquid.velocity, 6)?;
     vectors(w, Some("relativeVelocity"), &liquid.relative_velocity, 6)?;
@@ -122,12 +145,18 @@ pub fn write_liquid(w: &mut impl Write, sampler: &LiquidSampler, liquid: &Sample
     vectors(w, Some("worldPosition"), &liquid.world_positions, 10)?;
     writeln!(w, "      </PointData>")?;
     writeln!(w, "      <CellData Scalars=\"element\">")?;
-    integers(w, "Int32", "element", (0..sampler.cell_count()).map(|c| sampler.cell_element(c) as u64))?;
+    integers(
+        w,
+        "Int32",
+        "element",
+        (0..sampler.cell_count()).map(|c| sampler.cell_element(c) as u64),
+    )?;
     writeln!(w, "      </CellData>")?;
     writeln!(w, "      <Points>")?;
     vectors(w, None, &liquid.points, 10)?;
     writeln!(w, "      </Points>")?;
-    let connectivity: Vec<Vec<usize>> = (0..sampler.cell_count()).map(|c| sampler.cell(c).to_vec()).collect();
+    let connectivity: Vec<Vec<usize>> =
+        (0..sampler.cell_count()).map(|c| sampler.cell(c).to_vec()).collect();
     cells(w, &connectivity, &vec![VTK_HEXAHEDRON; connectivity.len()])?;
     footer(w)
 }
@@ -203,7 +232,8 @@ pub fn tank_surface(shape: &TankShape) -> Surface {
             let mut previous = edge;
             for k in 1..RINGS {
                 let phi = 0.5 * std::f64::consts::PI * k as f64 / RINGS as f64;
-                let next = ring(&mut s, sign * (half + shape.head_depth * phi.sin()), r * phi.cos());
+                let next =
+                    ring(&mut s, sign * (half + shape.head_depth * phi.sin()), r * phi.cos());
                 quads(&mut s, previous, next, part);
                 previous = next;
             }
@@ -240,14 +270,20 @@ pub fn tank_surface(shape: &TankShape) -> Surface {
 /// Writes a surface as a `.vtu` (cell data `part`).
 pub fn write_surface(w: &mut impl Write, surface: &Surface) -> io::Result<()> {
     header(w)?;
-    writeln!(w, "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">", surface.points.len(), surface.cells.len())?;
+    writeln!(
+        w,
+        "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
+        surface.points.len(),
+        surface.cells.len()
+    )?;
     writeln!(w, "      <CellData Scalars=\"part\">")?;
     integers(w, "Int32", "part", surface.parts.iter().map(|&p| u64::from(p)))?;
     writeln!(w, "      </CellData>")?;
     writeln!(w, "      <Points>")?;
     vectors(w, None, &surface.points, 10)?;
     writeln!(w, "      </Points>")?;
-    let types: Vec<u8> = surface.cells.iter().map(|c| if c.len() == 3 { VTK_TRIANGLE } else { VTK_QUAD }).collect();
+    let types: Vec<u8> =
+        surface.cells.iter().map(|c| if c.len() == 3 { VTK_TRIANGLE } else { VTK_QUAD }).collect();
     cells(w, &surface.cells, &types)?;
     footer(w)
 }
@@ -258,7 +294,11 @@ pub fn write_collection(w: &mut impl Write, entries: &[(f64, String)]) -> io::Re
     writeln!(w, "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">")?;
     writeln!(w, "  <Collection>")?;
     for (time, file) in entries {
-        writeln!(w, "    <DataSet timestep=\"{time:?}\" group=\"\" part=\"0\" file=\"{}\"/>", escape(file))?;
+        writeln!(
+            w,
+            "    <DataSet timestep=\"{time:?}\" group=\"\" part=\"0\" file=\"{}\"/>",
+            escape(file)
+        )?;
     }
     writeln!(w, "  </Collection>")?;
     writeln!(w, "</VTKFile>")
@@ -269,7 +309,11 @@ fn escape(text: &str) -> String {
 }
 
 /// Writes the sampled liquid to a `.vtu` file.
-pub fn write_liquid_file(path: &Path, sampler: &LiquidSampler, liquid: &SampledLiquid) -> io::Result<()> {
+pub fn write_liquid_file(
+    path: &Path,
+    sampler: &LiquidSampler,
+    liquid: &SampledLiquid,
+) -> io::Result<()> {
     write_atomically(path, |w| write_liquid(w, sampler, liquid))
 }
 

@@ -141,7 +141,11 @@ impl ContactLaw {
             let (phi_d, phi_r) = (area * p_d, area * p_r);
             let mut f = -phi * nu;
             let vt = udot - rate * nu;
-            let s = if self.friction > 0.0 { (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt() } else { 1.0 };
+            let s = if self.friction > 0.0 {
+                (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt()
+            } else {
+                1.0
+            };
             if self.friction > 0.0 {
                 f -= self.friction * phi * vt / s;
             }
@@ -166,9 +170,19 @@ impl ContactLaw {
             }
             let a = tank.rotation;
             // the world tangents only when asked for (a force evaluation skips the products)
-            let (stiffness, damping) =
-                if with_tangent { (a * (k_u * at + k_udot * adot_t), a * k_udot * at) } else { (Matrix3::zeros(), Matrix3::zeros()) };
-            out.push(PointContact { force: a * f, wall_point, depth: wall.depth, energy, stiffness, damping });
+            let (stiffness, damping) = if with_tangent {
+                (a * (k_u * at + k_udot * adot_t), a * k_udot * at)
+            } else {
+                (Matrix3::zeros(), Matrix3::zeros())
+            };
+            out.push(PointContact {
+                force: a * f,
+                wall_point,
+                depth: wall.depth,
+                energy,
+                stiffness,
+                damping,
+            });
         }
     }
 }
@@ -178,12 +192,29 @@ mod tests {
     use super::*;
 
     fn kinematics() -> TankKinematics {
-        TankKinematics::from_channels(&[0.3, -0.2, 0.1, 0.05, -0.03, 0.2], &[0.5, 1.0, -0.2, 0.3, 0.1, -0.4])
+        TankKinematics::from_channels(
+            &[0.3, -0.2, 0.1, 0.05, -0.03, 0.2],
+            &[0.5, 1.0, -0.2, 0.3, 0.1, -0.4],
+        )
     }
 
-    fn total_force(law: &ContactLaw, shape: &TankShape, r: &Vector3<f64>, v: &Vector3<f64>) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
+    fn total_force(
+        law: &ContactLaw,
+        shape: &TankShape,
+        r: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
         let (mut walls, mut out) = (Vec::new(), Vec::new());
-        law.point_contacts(shape, &WallFrame::new(&kinematics()), 0.7, r, || *v, true, &mut walls, &mut out);
+        law.point_contacts(
+            shape,
+            &WallFrame::new(&kinematics()),
+            0.7,
+            r,
+            || *v,
+            true,
+            &mut walls,
+            &mut out,
+        );
         out.iter().fold((Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros()), |acc, c| {
             (acc.0 + c.force, acc.1 + c.stiffness, acc.2 + c.damping)
         })
@@ -193,12 +224,24 @@ mod tests {
     /// wall and with all damping and friction terms on.
     #[test]
     fn contact_tangent_matches_finite_differences() {
-        let law = ContactLaw { stiffness: 1e8, damping: 3e5, hunt_crossley: 0.4, friction: 0.3, slip_speed: 0.05 };
+        let law = ContactLaw {
+            stiffness: 1e8,
+            damping: 3e5,
+            hunt_crossley: 0.4,
+            friction: 0.3,
+            slip_speed: 0.05,
+        };
         let kin = kinematics();
-        for (a, local) in [(0.0, Vector3::new(1.0, 0.9, -1.12)), (0.0, Vector3::new(6.01, 0.2, -0.5)), (0.5, Vector3::new(6.3, 0.7, -1.15))] {
+        for (a, local) in [
+            (0.0, Vector3::new(1.0, 0.9, -1.12)),
+            (0.0, Vector3::new(6.01, 0.2, -0.5)),
+            (0.5, Vector3::new(6.3, 0.7, -1.15)),
+        ] {
             let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: a };
             let r = kin.position + kin.rotation * local;
-            let v = kin.velocity + kin.angular_velocity.cross(&(r - kin.position)) + Vector3::new(0.02, -0.04, 0.03);
+            let v = kin.velocity
+                + kin.angular_velocity.cross(&(r - kin.position))
+                + Vector3::new(0.02, -0.04, 0.03);
             let (f, k, c) = total_force(&law, &shape, &r, &v);
             assert!(f.norm() > 0.0);
             let (h, hv) = (1e-7, 1e-6);
@@ -207,13 +250,21 @@ mod tests {
                 let mut rm = r;
                 rp[j] += h;
                 rm[j] -= h;
-                let fd = (total_force(&law, &shape, &rp, &v).0 - total_force(&law, &shape, &rm, &v).0) / (2.0 * h);
-                assert!((fd - k.column(j)).norm() < 1e-5 * k.norm(), "a {a}: dF/dr{j} {fd:?} vs {:?}", k.column(j));
+                let fd = (total_force(&law, &shape, &rp, &v).0
+                    - total_force(&law, &shape, &rm, &v).0)
+                    / (2.0 * h);
+                assert!(
+                    (fd - k.column(j)).norm() < 1e-5 * k.norm(),
+                    "a {a}: dF/dr{j} {fd:?} vs {:?}",
+                    k.column(j)
+                );
                 let mut vp = v;
                 let mut vm = v;
                 vp[j] += hv;
                 vm[j] -= hv;
-                let fd = (total_force(&law, &shape, &r, &vp).0 - total_force(&law, &shape, &r, &vm).0) / (2.0 * hv);
+                let fd = (total_force(&law, &shape, &r, &vp).0
+                    - total_force(&law, &shape, &r, &vm).0)
+                    / (2.0 * hv);
                 assert!((fd - c.column(j)).norm() < 1e-5 * c.norm().max(1.0), "a {a}: dF/dv{j}");
             }
         }
@@ -222,7 +273,13 @@ mod tests {
     /// The elastic contact force is minus the gradient of the contact energy.
     #[test]
     fn velocity_is_asked_for_only_at_penetrating_points() {
-        let law = ContactLaw { stiffness: 1e8, damping: 3e5, hunt_crossley: 0.4, friction: 0.0, slip_speed: 0.05 };
+        let law = ContactLaw {
+            stiffness: 1e8,
+            damping: 3e5,
+            hunt_crossley: 0.4,
+            friction: 0.0,
+            slip_speed: 0.05,
+        };
         let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: 0.5 };
         let tank = kinematics();
         let (mut walls, mut out) = (Vec::new(), Vec::new());
@@ -234,7 +291,19 @@ mod tests {
         ] {
             let r = tank.position + tank.rotation * local;
             let mut asked = false;
-            law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, &r, || { asked = true; tank.velocity }, false, &mut walls, &mut out);
+            law.point_contacts(
+                &shape,
+                &WallFrame::new(&tank),
+                0.7,
+                &r,
+                || {
+                    asked = true;
+                    tank.velocity
+                },
+                false,
+                &mut walls,
+                &mut out,
+            );
             assert_eq!(asked, penetrating, "{local:?}");
             assert_eq!(out.is_empty(), !penetrating, "{local:?}");
         }
@@ -242,17 +311,41 @@ mod tests {
 
     #[test]
     fn elastic_force_is_gradient_of_contact_energy() {
-        let law = ContactLaw { stiffness: 1e8, damping: 0.0, hunt_crossley: 0.0, friction: 0.0, slip_speed: 1e-3 };
+        let law = ContactLaw {
+            stiffness: 1e8,
+            damping: 0.0,
+            hunt_crossley: 0.0,
+            friction: 0.0,
+            slip_speed: 1e-3,
+        };
         let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: 0.5 };
         let tank = TankKinematics::at_rest(&[0.0, 0.0, 0.0, 0.1, 0.0, 0.0]);
         let energy = |r: &Vector3<f64>| {
             let (mut w, mut out) = (Vec::new(), Vec::new());
-            law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, r, Vector3::zeros, false, &mut w, &mut out);
+            law.point_contacts(
+                &shape,
+                &WallFrame::new(&tank),
+                0.7,
+                r,
+                Vector3::zeros,
+                false,
+                &mut w,
+                &mut out,
+            );
             out.iter().map(|c| c.energy).sum::<f64>()
         };
         let r = tank.rotation * Vector3::new(6.2, 0.6, -1.2);
         let (mut w, mut out) = (Vec::new(), Vec::new());
-        law.point_contacts(&shape, &WallFrame::new(&tank), 0.7, &r, Vector3::zeros, false, &mut w, &mut out);
+        law.point_contacts(
+            &shape,
+            &WallFrame::new(&tank),
+            0.7,
+            &r,
+            Vector3::zeros,
+            false,
+            &mut w,
+            &mut out,
+        );
         let h = 1e-7;
         for j in 0..3 {
             let mut p = r;

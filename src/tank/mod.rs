@@ -89,7 +89,11 @@ impl TankShape {
         let mut t = (rho * a).atan2(xp * r).clamp(lo, hi);
         for _ in 0..60 {
             let gt = g(t);
-            if gt < 0.0 { lo = t } else { hi = t }
+            if gt < 0.0 {
+                lo = t
+            } else {
+                hi = t
+            }
             let d = dg(t);
             let mut next = if d != 0.0 { t - gt / d } else { 0.5 * (lo + hi) };
             if !(next > lo && next < hi) {
@@ -108,7 +112,11 @@ impl TankShape {
         let nn = (nx * nx + nr * nr).sqrt();
         let (nx, nr) = (nx / nn, nr / nn);
         let depth = (xp - xc) * nx + (rho - rc) * nr;
-        let radial = if rho > 0.0 { Vector3::new(0.0, u.y / rho, u.z / rho) } else { Vector3::new(0.0, 0.0, -1.0) };
+        let radial = if rho > 0.0 {
+            Vector3::new(0.0, u.y / rho, u.z / rho)
+        } else {
+            Vector3::new(0.0, 0.0, -1.0)
+        };
         let sx = u.x.signum();
         let normal = Vector3::new(sx * nx, 0.0, 0.0) + nr * radial;
         // principal curvatures: meridian κ1 = aR / (a² sin²t + R² cos²t)^{3/2}; parallel κ2 = n_ρ/ρ_c
@@ -158,9 +166,17 @@ mod tests {
                 um[j] -= h;
                 let (pp, pm) = (single(&s, up).unwrap(), single(&s, um).unwrap());
                 let fd = (pp.depth - pm.depth) / (2.0 * h);
-                assert!((fd - p.normal[j]).abs() < 1e-7, "dδ/du{j} at {u:?}: {fd} vs {}", p.normal[j]);
+                assert!(
+                    (fd - p.normal[j]).abs() < 1e-7,
+                    "dδ/du{j} at {u:?}: {fd} vs {}",
+                    p.normal[j]
+                );
                 let dn = (pp.normal - pm.normal) / (2.0 * h);
-                assert!((dn - p.hessian.column(j)).norm() < 1e-6, "dν/du{j} at {u:?}: {dn:?} vs {:?}", p.hessian.column(j));
+                assert!(
+                    (dn - p.hessian.column(j)).norm() < 1e-6,
+                    "dν/du{j} at {u:?}: {dn:?} vs {:?}",
+                    p.hessian.column(j)
+                );
             }
         }
     }

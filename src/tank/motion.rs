@@ -195,7 +195,14 @@ pub struct MotionSegment {
 impl MotionSegment {
     /// A segment that holds the tank still at a pose.
     pub fn hold(t0: f64, t1: f64, q: [f64; POSE_CHANNELS]) -> Self {
-        MotionSegment { t0, t1, q0: q, qdot0: [0.0; POSE_CHANNELS], q1: q, qdot1: [0.0; POSE_CHANNELS] }
+        MotionSegment {
+            t0,
+            t1,
+            q0: q,
+            qdot0: [0.0; POSE_CHANNELS],
+            q1: q,
+            qdot1: [0.0; POSE_CHANNELS],
+        }
     }
 
     /// Channel values and rates at time t (t is clamped to the segment).
@@ -217,8 +224,13 @@ impl MotionSegment {
         let d01 = -6.0 * s * s + 6.0 * s;
         let d11 = 3.0 * s * s - 2.0 * s;
         for c in 0..POSE_CHANNELS {
-            q[c] = h00 * self.q0[c] + h10 * h * self.qdot0[c] + h01 * self.q1[c] + h11 * h * self.qdot1[c];
-            qd[c] = (d00 * self.q0[c] + d01 * self.q1[c]) / h + d10 * self.qdot0[c] + d11 * self.qdot1[c];
+            q[c] = h00 * self.q0[c]
+                + h10 * h * self.qdot0[c]
+                + h01 * self.q1[c]
+                + h11 * h * self.qdot1[c];
+            qd[c] = (d00 * self.q0[c] + d01 * self.q1[c]) / h
+                + d10 * self.qdot0[c]
+                + d11 * self.qdot1[c];
         }
         (q, qd)
     }
@@ -233,7 +245,8 @@ impl MotionSegment {
         let s = ((t - self.t0) / h).clamp(0.0, 1.0);
         let (e00, e10, e01, e11) = (12.0 * s - 6.0, 6.0 * s - 4.0, -12.0 * s + 6.0, 6.0 * s - 2.0);
         for c in 0..POSE_CHANNELS {
-            acc[c] = (e00 * self.q0[c] + e01 * self.q1[c]) / (h * h) + (e10 * self.qdot0[c] + e11 * self.qdot1[c]) / h;
+            acc[c] = (e00 * self.q0[c] + e01 * self.q1[c]) / (h * h)
+                + (e10 * self.qdot0[c] + e11 * self.qdot1[c]) / h;
         }
         acc
     }
@@ -349,7 +362,8 @@ impl MotionTracker {
                     .nth(1)
                     .and_then(|p| p.accel[c].map(|a_p| (a_n - a_p) / (last.t - p.t)))
                     .unwrap_or(0.0);
-                let q = last.q[c] + v_n * tau + 0.5 * a_n * tau * tau + jerk * tau * tau * tau / 6.0;
+                let q =
+                    last.q[c] + v_n * tau + 0.5 * a_n * tau * tau + jerk * tau * tau * tau / 6.0;
                 let d = v_n + a_n * tau + 0.5 * jerk * tau * tau;
                 return (q, d);
             }
@@ -416,7 +430,10 @@ mod tests {
     use super::*;
 
     fn sine_input(t: f64) -> TankInput {
-        TankInput { position: [0.0, 0.1 * (std::f64::consts::PI * t).sin(), 0.0], ..Default::default() }
+        TankInput {
+            position: [0.0, 0.1 * (std::f64::consts::PI * t).sin(), 0.0],
+            ..Default::default()
+        }
     }
 
     /// Regression: the initial velocity given at initialization was lost when the first
@@ -426,7 +443,11 @@ mod tests {
     #[test]
     fn initial_velocity_survives_a_pose_only_sample_at_the_same_time() {
         let v0 = 0.1 * std::f64::consts::PI;
-        let init = TankInput { velocity: Some([0.0, v0, 0.0]), angular_velocity: Some([0.0; 3]), ..Default::default() };
+        let init = TankInput {
+            velocity: Some([0.0, v0, 0.0]),
+            angular_velocity: Some([0.0; 3]),
+            ..Default::default()
+        };
         let mut tracker = MotionTracker::new(0.0, &init);
         tracker.record(0.0, &sine_input(0.0));
         let seg = tracker.segment_to(0.01);
@@ -455,7 +476,8 @@ mod tests {
             qp[c] += eps * qd[c];
             qm[c] -= eps * qd[c];
         }
-        let adot = (rotation_from_angles(&[qp[3], qp[4], qp[5]]) - rotation_from_angles(&[qm[3], qm[4], qm[5]]))
+        let adot = (rotation_from_angles(&[qp[3], qp[4], qp[5]])
+            - rotation_from_angles(&[qm[3], qm[4], qm[5]]))
             / (2.0 * eps);
         assert!((adot - k.rotation_rate()).norm() < 1e-8);
         let back = euler_rates_from_angular_velocity(&[q[3], q[4], q[5]], &k.angular_velocity);
@@ -464,7 +486,14 @@ mod tests {
 
     #[test]
     fn segment_accelerations_are_second_derivatives() {
-        let seg = MotionSegment { t0: 1.0, t1: 1.5, q0: [0.1; 6], qdot0: [0.3; 6], q1: [-0.2; 6], qdot1: [0.7; 6] };
+        let seg = MotionSegment {
+            t0: 1.0,
+            t1: 1.5,
+            q0: [0.1; 6],
+            qdot0: [0.3; 6],
+            q1: [-0.2; 6],
+            qdot1: [0.7; 6],
+        };
         let (t, e) = (1.2, 1e-5);
         let (_, a) = seg.channels_at(t + e);
         let (_, b) = seg.channels_at(t - e);
@@ -514,6 +543,9 @@ mod tests {
         }
         let amplitude = 0.1 * std::f64::consts::PI.powi(2);
         eprintln!("worst acceleration error {:.3e} of the amplitude", worst_acc / amplitude);
-        assert!(worst_acc < 2e-4 * amplitude, "acceleration error {worst_acc} vs amplitude {amplitude}");
+        assert!(
+            worst_acc < 2e-4 * amplitude,
+            "acceleration error {worst_acc} vs amplitude {amplitude}"
+        );
     }
 }

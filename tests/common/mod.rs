@@ -5,11 +5,12 @@
 #![allow(dead_code)] // each test binary uses a part of it
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::sync::Mutex;
 use std::ptr::{null, null_mut};
+use std::sync::Mutex;
 use tankslosh::fmi::exports::*;
 use tankslosh::fmi::types::{
-    CallbackFunctions, Component, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE,
+    CallbackFunctions, Component, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION,
+    FMI2_FALSE, FMI2_TRUE,
 };
 use tankslosh::fmi::variables::{by_name, Causality, VariableType, VARIABLES};
 use tankslosh::fmi::GUID;
@@ -59,7 +60,14 @@ pub unsafe extern "C" fn record_log(
     });
 }
 
-pub type SixArgumentLogger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+pub type SixArgumentLogger = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const c_char,
+);
 
 pub fn recording_logger() -> Option<LoggerFunction> {
     if cfg!(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))) {
@@ -97,7 +105,17 @@ impl Fmu {
         };
         let name = CString::new(name).unwrap();
         let guid = CString::new(guid).unwrap();
-        let c = unsafe { fmi2Instantiate(name.as_ptr(), fmu_type, guid.as_ptr(), null(), &callbacks, FMI2_FALSE, FMI2_FALSE) };
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                fmu_type,
+                guid.as_ptr(),
+                null(),
+                &callbacks,
+                FMI2_FALSE,
+                FMI2_FALSE,
+            )
+        };
         (c, log)
     }
 
@@ -152,7 +170,8 @@ impl Fmu {
     }
 
     pub fn logged_all(&self, needles: &[&str]) -> bool {
-        recording_logger().is_none() || self.messages().iter().any(|m| needles.iter().all(|n| m.contains(n)))
+        recording_logger().is_none()
+            || self.messages().iter().any(|m| needles.iter().all(|n| m.contains(n)))
     }
 
     pub fn assert_logged(&self, needles: &[&str]) {
@@ -197,7 +216,16 @@ impl Fmu {
         i
     }
     pub fn setup(&self, start: f64, stop: Option<f64>) -> Status {
-        unsafe { fmi2SetupExperiment(self.c, FMI2_FALSE, 0.0, start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+        unsafe {
+            fmi2SetupExperiment(
+                self.c,
+                FMI2_FALSE,
+                0.0,
+                start,
+                stop.is_some() as c_int,
+                stop.unwrap_or(0.0),
+            )
+        }
     }
     pub fn enter(&self) -> Status {
         unsafe { fmi2EnterInitializationMode(self.c) }
@@ -213,7 +241,12 @@ impl Fmu {
     }
     pub fn last_successful_time(&self) -> f64 {
         let mut t = f64::NAN;
-        assert_eq!(unsafe { fmi2GetRealStatus(self.c, 2, &mut t) }, Status::Ok, "{:?}", self.messages());
+        assert_eq!(
+            unsafe { fmi2GetRealStatus(self.c, 2, &mut t) },
+            Status::Ok,
+            "{:?}",
+            self.messages()
+        );
         t
     }
 
@@ -231,7 +264,12 @@ impl Fmu {
 
     pub fn get_state(&self) -> FmuStatePointer {
         let mut state: FmuStatePointer = null_mut();
-        assert_eq!(unsafe { fmi2GetFMUstate(self.c, &mut state) }, Status::Ok, "{:?}", self.messages());
+        assert_eq!(
+            unsafe { fmi2GetFMUstate(self.c, &mut state) },
+            Status::Ok,
+            "{:?}",
+            self.messages()
+        );
         state
     }
 
@@ -244,7 +282,10 @@ impl Fmu {
         let mut size = 0usize;
         assert_eq!(unsafe { fmi2SerializedFMUstateSize(self.c, state, &mut size) }, Status::Ok);
         let mut bytes = vec![0u8; size];
-        assert_eq!(unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size) }, Status::Ok);
+        assert_eq!(
+            unsafe { fmi2SerializeFMUstate(self.c, state, bytes.as_mut_ptr().cast(), size) },
+            Status::Ok
+        );
         self.free_state(state);
         bytes
     }
@@ -253,7 +294,9 @@ impl Fmu {
     /// first failed).
     pub fn restore_serialized(&self, bytes: &[u8]) -> (Status, Status) {
         let mut state: FmuStatePointer = null_mut();
-        let s1 = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state) };
+        let s1 = unsafe {
+            fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut state)
+        };
         if s1 != Status::Ok {
             assert!(state.is_null(), "a refused deserialization allocates nothing");
             return (s1, Status::Error);
@@ -286,4 +329,3 @@ pub fn run_lateral(fmu: &Fmu, a: f64, t0: f64, h: f64, steps: usize) -> Vec<Vec<
         })
         .collect()
 }
-
