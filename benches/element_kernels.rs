@@ -17,6 +17,7 @@
 //! - the mesh kernel (`element::batched_mesh`, what `Model::forces` runs for the Full rule):
 //!   the same count per point, for the 6 elements of a 1×3×2-like mesh in one call (label
 //!   `q4-Full-6el`: scripts/benchmark.py divides its time by the 6 elements).
+//!
 //! Run: `cargo bench --bench element_kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -113,7 +114,8 @@ fn mesh_kernel(c: &mut Criterion) {
         [1.2, 0.8, 0.8],
     ];
     let mat = material(VolumetricRule::Full);
-    for quadrature in [4usize] {
+    {
+        let quadrature = 4usize;
         let elements: Vec<BrickElement> = sizes
             .iter()
             .map(|&size| {

@@ -17,8 +17,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: Vec<usize> =
         (1..4).map(|i| args.get(i).map(|s| s.parse().unwrap()).unwrap_or(2)).collect();
-    let mut c = SimulationConfig::default();
-    c.mesh = MeshParameters { nx: n[0], ny: n[1], nz: n[2] };
+    let mut c = SimulationConfig {
+        mesh: MeshParameters { nx: n[0], ny: n[1], nz: n[2] },
+        ..Default::default()
+    };
     if let Some(p) = args.get(4) {
         c.contact.points_per_edge = p.parse().unwrap();
     }
@@ -93,7 +95,7 @@ fn main() {
         .iter()
         .filter(|l| **l > 0.1)
         .take(8)
-        .map(|l| format!("{:.4}Hz", l.sqrt() / 6.283185307))
+        .map(|l| format!("{:.4}Hz", l.sqrt() / std::f64::consts::TAU))
         .collect();
     println!("first positive (Hz): {:?}", f);
     println!("highest: {:.3e} -> omega {:.1}", ev[ev.len() - 1], ev[ev.len() - 1].sqrt());

@@ -33,8 +33,10 @@ fn run(c: &SimulationConfig) -> (Vec<[f64; 2]>, f64, u64, u64) {
     (out, t.elapsed().as_secs_f64(), o.newton_iterations, sim.state().integrator.factorizations)
 }
 fn main() {
-    let mut c = SimulationConfig::default();
-    c.mesh = MeshParameters { nx: arg(1, 1), ny: arg(2, 3), nz: arg(3, 2) };
+    let mut c = SimulationConfig {
+        mesh: MeshParameters { nx: arg(1, 1), ny: arg(2, 3), nz: arg(3, 2) },
+        ..Default::default()
+    };
     if let Ok(v) = std::env::var("TS_RHO") {
         c.solver.rho_infinity = v.parse().unwrap();
     }

@@ -10,8 +10,10 @@ fn arg<T: std::str::FromStr>(i: usize, d: T) -> T {
     std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d)
 }
 fn main() {
-    let mut c = SimulationConfig::default();
-    c.mesh = MeshParameters { nx: arg(1, 2), ny: arg(2, 2), nz: arg(3, 2) };
+    let mut c = SimulationConfig {
+        mesh: MeshParameters { nx: arg(1, 2), ny: arg(2, 2), nz: arg(3, 2) },
+        ..Default::default()
+    };
     c.solver.method = IntegratorKind::from_code(arg(4, 1)).unwrap();
     c.contact.points_per_edge = arg(5, 5);
     c.solver.quadrature = arg(6, 4);

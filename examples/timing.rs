@@ -12,8 +12,10 @@ fn arg<T: std::str::FromStr>(i: usize, d: T) -> T {
     std::env::args().nth(i).and_then(|s| s.parse().ok()).unwrap_or(d)
 }
 fn main() {
-    let mut c = SimulationConfig::default();
-    c.mesh = MeshParameters { nx: arg(1, 1), ny: arg(2, 2), nz: arg(3, 2) };
+    let c = SimulationConfig {
+        mesh: MeshParameters { nx: arg(1, 1), ny: arg(2, 2), nz: arg(3, 2) },
+        ..Default::default()
+    };
     let t = Instant::now();
     // the lateral paper scene as the FMU sees it through fmpy: y = 0.1 sin(πt), each
     // communication point's pose reached at the end of the step, moving from the start

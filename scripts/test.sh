@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite (README: "Tests"; .ci/run runs exactly this): the Python environment,
+# The whole test suite (README: "Tests"; .ci/run runs exactly this): the formatting, lint and
+# documentation gates, the Python environment,
 # the release build and the FMU, every Rust test, then the Python (fmpy) tests against the
 # built FMU. Stops at the first failing stage and exits non-zero; pytest collecting no test
 # (exit code 5) counts as a failure.
@@ -9,6 +10,18 @@ cd "$ROOT"
 
 START=$SECONDS
 stage() { printf '\n=== %s (%ds elapsed)\n' "$*" "$((SECONDS - START))"; }
+
+stage "format, lint and API docs (cargo fmt --check, cargo clippy, cargo doc; warnings are errors)"
+# rustup's default profile has rustfmt and clippy; a minimal toolchain gets them here.
+for component in rustfmt clippy; do
+    tool=$([[ $component == rustfmt ]] && echo fmt || echo clippy)
+    if ! cargo "$tool" --version >/dev/null 2>&1; then
+        rustup component add "$component"
+    fi
+done
+cargo fmt --check
+cargo clippy --release --all-targets -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
 
 stage "Python environment (scripts/setup_env.sh)"
 bash scripts/setup_env.sh

@@ -23,11 +23,11 @@ pub const VISCOUS_DAMPING_THRESHOLD: f64 = 1e-4;
 /// Tank geometry in its own frame: origin at the tank centre on its axis, x along the axis.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TankParameters {
-    /// Radius R of the cylinder [m] (`tank.radius`, default 1.4, the paper's 2.8 m diameter).
+    /// Radius R of the cylinder \[m\] (`tank.radius`, default 1.4, the paper's 2.8 m diameter).
     pub radius: f64,
-    /// Length L of the cylindrical part [m] (`tank.length`, default 12, the paper's).
+    /// Length L of the cylindrical part \[m\] (`tank.length`, default 12, the paper's).
     pub cylinder_length: f64,
-    /// Semi-axis a of the semi-ellipsoidal heads along the tank axis [m] (`tank.headDepth`);
+    /// Semi-axis a of the semi-ellipsoidal heads along the tank axis \[m\] (`tank.headDepth`);
     /// 0 = flat ends. Default 0: the paper gives no head shape, and the reference values of the
     /// longitudinal sloshing frequency and sloshing mass (method.md §6) are for flat ends.
     pub head_depth: f64,
@@ -43,12 +43,12 @@ pub struct LiquidParameters {
     /// [`SimulationConfig::viscous_damping_estimate`] and [`VISCOUS_DAMPING_THRESHOLD`].
     pub viscosity: f64,
     /// Penalty bulk modulus k of the position-level incompressibility energy ½k(J−1)² per unit
-    /// reference volume [Pa] (`liquid.bulkModulus`, default 1e6, the paper's k_IC).
+    /// reference volume \[Pa\] (`liquid.bulkModulus`, default 1e6, the paper's k_IC).
     pub bulk_modulus: f64,
     /// Penalty bulk viscosity c of the velocity-level energy ½cJ̇² per unit reference volume
     /// [Pa·s] (`liquid.bulkViscosity`, default 1e4, the paper's c_TD).
     pub bulk_viscosity: f64,
-    /// Shear stabilization modulus G [Pa] (`liquid.shearStabilization`): a weak deviatoric
+    /// Shear stabilization modulus G \[Pa\] (`liquid.shearStabilization`): a weak deviatoric
     /// elastic energy G|dev E|² per unit reference volume. A shear-free penalty fluid has
     /// "vortical" modes of zero stiffness, and the discretization turns some of them slightly
     /// unstable at the hydrostatic state (an e-folding time of seconds); G holds them. It
@@ -74,7 +74,7 @@ pub struct ContactParameters {
     /// momentum change in a coupled run (measured: 1.5e5 N·s off in 6 s of braking at 25 m/s,
     /// against 72 N·s with χ = 0), so it is off by default; see the issue notes.
     pub hunt_crossley: f64,
-    /// Coulomb friction coefficient μ_f [1] (`contact.friction`, default 0: liquid–wall
+    /// Coulomb friction coefficient μ_f \[1\] (`contact.friction`, default 0: liquid–wall
     /// friction has no physical basis).
     pub friction: f64,
     /// Slip speed below which Coulomb friction is regularized linearly [m/s].
@@ -170,7 +170,7 @@ pub struct MeshParameters {
 pub struct SolverParameters {
     /// Integrator (`solver.method`).
     pub method: IntegratorKind,
-    /// Largest internal step [s] (`solver.maxStep`); the explicit integrator also respects its
+    /// Largest internal step \[s\] (`solver.maxStep`); the explicit integrator also respects its
     /// stable step.
     pub max_step: f64,
     /// Gauss points per direction of the element quadrature, 2…4 (`solver.quadrature`).
@@ -208,7 +208,7 @@ pub struct SolverParameters {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimulationConfig {
     pub tank: TankParameters,
-    /// Fill height h of the liquid at rest, measured from the bottom of the tank [m]
+    /// Fill height h of the liquid at rest, measured from the bottom of the tank \[m\]
     /// (`fill.height`, default 1.4 = half full), 0 < h < 2R.
     pub fill_height: f64,
     pub liquid: LiquidParameters,

@@ -21,6 +21,9 @@
 //! - [`fmi`]: the FMI 2.0 C API (the only `unsafe` module).
 
 #![deny(unsafe_op_in_unsafe_fn)]
+// `!(x > 0.0)` is the idiom this crate uses to reject NaN together with the out-of-range
+// values (a NaN fails every comparison); clippy's `partial_cmp` form hides that intent.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod config;
 pub mod element;

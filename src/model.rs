@@ -36,7 +36,7 @@ pub struct ContactSample {
     pub shape: [f64; SHAPE_FUNCTIONS],
     /// The shape functions that do not vanish at the point (on a face, about half).
     pub support: Vec<u8>,
-    /// Tributary reference area [m²].
+    /// Tributary reference area \[m²\].
     pub area: f64,
 }
 
@@ -45,19 +45,19 @@ pub struct ContactSample {
 pub struct ForceEvaluation {
     /// Q = Q_gravity + Q_contact − Q_internal (3×n).
     pub total: DMatrix<f64>,
-    /// Force of the liquid on the tank, world [N].
+    /// Force of the liquid on the tank, world \[N\].
     pub force_on_tank: Vector3<f64>,
     /// Its moment about the tank origin, world [N·m].
     pub moment_on_tank: Vector3<f64>,
-    /// Penalty energy [J].
+    /// Penalty energy \[J\].
     pub penalty_energy: f64,
-    /// Contact energy [J].
+    /// Contact energy \[J\].
     pub contact_energy: f64,
-    /// ∫J dV0 [m³].
+    /// ∫J dV0 \[m³\].
     pub volume: f64,
     /// min J over the quadrature points.
     pub min_jacobian: f64,
-    /// Largest penetration [m].
+    /// Largest penetration \[m\].
     pub max_penetration: f64,
 }
 
@@ -65,15 +65,15 @@ pub struct ForceEvaluation {
 /// simulation state, and never read by the solver).
 #[derive(Debug, Default)]
 pub struct Profile {
-    /// Element internal forces [s].
+    /// Element internal forces \[s\].
     pub element_forces: Cell<f64>,
-    /// Contact search and forces [s].
+    /// Contact search and forces \[s\].
     pub contact: Cell<f64>,
-    /// Tangent assembly (elements and contact) [s].
+    /// Tangent assembly (elements and contact) \[s\].
     pub tangent: Cell<f64>,
-    /// Factorizations of the iteration matrix [s].
+    /// Factorizations of the iteration matrix \[s\].
     pub factorization: Cell<f64>,
-    /// Linear solves (mass matrix and iteration matrix) [s].
+    /// Linear solves (mass matrix and iteration matrix) \[s\].
     pub solves: Cell<f64>,
     /// Number of force evaluations.
     pub force_evaluations: Cell<u64>,
@@ -106,9 +106,9 @@ pub struct Model {
     pub mass: SymmetricBandedCholesky,
     /// m_a = ∫ρ s_a dV0 per scalar DOF (gravity m ⊗ g; centroid Σ m_a X_a / m).
     pub first_moment: Vec<f64>,
-    /// Liquid mass [kg].
+    /// Liquid mass \[kg\].
     pub total_mass: f64,
-    /// Reference volume [m³].
+    /// Reference volume \[m³\].
     pub reference_volume: f64,
     /// Gravity vector, world [m/s²].
     pub gravity: Vector3<f64>,
@@ -223,8 +223,8 @@ impl Model {
     pub fn reference_state(&self) -> DMatrix<f64> {
         let mut x = DMatrix::zeros(3, self.scalar_dofs());
         for (k, node) in self.mesh.nodes.iter().enumerate() {
-            for m in 0..4 {
-                set_column3(&mut x, 4 * k + m, &node[m]);
+            for (m, vector) in node.iter().enumerate() {
+                set_column3(&mut x, 4 * k + m, vector);
             }
         }
         x
@@ -239,7 +239,7 @@ impl Model {
         out
     }
 
-    /// Liquid centroid Σ m_a X_a / m (world) [m].
+    /// Liquid centroid Σ m_a X_a / m (world) \[m\].
     pub fn centroid(&self, x: &DMatrix<f64>) -> Vector3<f64> {
         let mut c = Vector3::zeros();
         for (a, m) in self.first_moment.iter().enumerate() {
@@ -261,7 +261,7 @@ impl Model {
         p
     }
 
-    /// Kinetic energy ½ Σ_i v_iᵀ M̄ v_i [J].
+    /// Kinetic energy ½ Σ_i v_iᵀ M̄ v_i \[J\].
     pub fn kinetic_energy(&self, v: &DMatrix<f64>) -> f64 {
         0.5 * v.component_mul(&self.mass.multiply_components(v)).sum()
     }

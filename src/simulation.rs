@@ -24,40 +24,40 @@ use std::fmt;
 /// Everything a user reads after an advance.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Outputs {
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub time: f64,
-    /// Force of the liquid on the tank, world frame [N].
+    /// Force of the liquid on the tank, world frame \[N\].
     pub force_world: [f64; 3],
     /// Moment of the liquid's force on the tank about the tank origin, world frame [N·m].
     pub moment_world: [f64; 3],
-    /// The force of the liquid on the tank averaged over the last advance, world frame [N]:
+    /// The force of the liquid on the tank averaged over the last advance, world frame \[N\]:
     /// its impulse divided by the span, from the liquid's momentum balance
     /// m g − (P_end − P_start)/Δt (P = ∫ρṙ dV0, exact for the discrete model). A master that
     /// feeds this back conserves the momentum of tank + liquid exactly, whatever happens inside
     /// the step (impacts, contact chatter); `force_world` is the instantaneous value at the end.
     /// Equal to `force_world` before the first advance.
     pub force_mean_world: [f64; 3],
-    /// Liquid centroid, world frame [m].
+    /// Liquid centroid, world frame \[m\].
     pub centroid_world: [f64; 3],
-    /// The same force in the tank frame [N].
+    /// The same force in the tank frame \[N\].
     pub force_tank: [f64; 3],
     /// The same moment in the tank frame [N·m].
     pub moment_tank: [f64; 3],
-    /// Liquid centroid in the tank frame [m].
+    /// Liquid centroid in the tank frame \[m\].
     pub centroid_tank: [f64; 3],
-    /// Liquid mass ∫ρ dV0 [kg].
+    /// Liquid mass ∫ρ dV0 \[kg\].
     pub mass: f64,
-    /// Current liquid volume ∫J dV0 [m³].
+    /// Current liquid volume ∫J dV0 \[m³\].
     pub volume: f64,
-    /// Relative volume error V/V0 − 1 [1].
+    /// Relative volume error V/V0 − 1 \[1\].
     pub volume_error: f64,
-    /// Kinetic energy ½ėᵀMė [J].
+    /// Kinetic energy ½ėᵀMė \[J\].
     pub kinetic_energy: f64,
-    /// Potential energy: gravity (relative to z = 0 of the world), penalty and contact [J].
+    /// Potential energy: gravity (relative to z = 0 of the world), penalty and contact \[J\].
     pub potential_energy: f64,
-    /// Smallest J over the quadrature points [1].
+    /// Smallest J over the quadrature points \[1\].
     pub min_jacobian: f64,
-    /// Largest contact penetration [m].
+    /// Largest contact penetration \[m\].
     pub max_penetration: f64,
     /// Largest speed of a node relative to the tank's rigid motion [m/s].
     pub max_relative_speed: f64,
@@ -65,7 +65,7 @@ pub struct Outputs {
     pub steps: u64,
     /// Newton iterations since the start (implicit integrator and static solve).
     pub newton_iterations: u64,
-    /// The internal step of the last advance [s].
+    /// The internal step of the last advance \[s\].
     pub last_step_size: f64,
 }
 
@@ -240,7 +240,7 @@ impl Simulation {
         &self.model
     }
 
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }

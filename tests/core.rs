@@ -43,8 +43,8 @@ fn deformed_moving_state(model: &Model) -> (TankKinematics, DMatrix<f64>, DMatri
 
 #[test]
 fn assembled_tangent_matches_finite_differences() {
-    let mut config = SimulationConfig::default();
-    config.mesh = MeshParameters { nx: 1, ny: 1, nz: 1 };
+    let mut config =
+        SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
     config.tank.head_depth = 0.4;
     config.contact.damping = 2e4;
     config.contact.hunt_crossley = 0.3;
@@ -88,8 +88,8 @@ fn assembled_tangent_matches_finite_differences() {
 #[test]
 fn iteration_matrix_equals_the_assembled_lean_tangent() {
     for rule in [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation] {
-        let mut config = SimulationConfig::default();
-        config.mesh = MeshParameters { nx: 1, ny: 2, nz: 1 };
+        let mut config =
+            SimulationConfig { mesh: MeshParameters { nx: 1, ny: 2, nz: 1 }, ..Default::default() };
         config.solver.volumetric_rule = rule;
         config.contact.damping = 2e4;
         config.contact.friction = 0.2;
@@ -323,8 +323,8 @@ fn invalid_parameters_are_named_with_their_range() {
 /// A state restored into a second simulation continues bit-identically.
 #[test]
 fn restored_state_continues_bit_identically() {
-    let mut config = SimulationConfig::default();
-    config.mesh = MeshParameters { nx: 1, ny: 1, nz: 1 };
+    let config =
+        SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
     let run = |sim: &mut Simulation, from: usize, to: usize| {
         for k in from..to {
             let t0 = k as f64 * 0.01;

@@ -13,8 +13,10 @@ use tankslosh::tank::motion::TankInput;
 use tankslosh::Simulation;
 
 fn simulation(counts: [usize; 3], head_depth: f64, input: &TankInput) -> Simulation {
-    let mut config = SimulationConfig::default();
-    config.mesh = MeshParameters { nx: counts[0], ny: counts[1], nz: counts[2] };
+    let mut config = SimulationConfig {
+        mesh: MeshParameters { nx: counts[0], ny: counts[1], nz: counts[2] },
+        ..Default::default()
+    };
     config.tank.head_depth = head_depth;
     Simulation::new(config, 0.0, input).expect("simulation")
 }

@@ -97,7 +97,7 @@ const LANES: usize = 4;
 
 /// The stress of the Full rule at one point.
 pub struct PointStress {
-    /// First Piola stress P: penalty p cof F, viscous, shear stabilization [Pa].
+    /// First Piola stress P: penalty p cof F, viscous, shear stabilization \[Pa\].
     pub piola: Matrix3<f64>,
     /// Stored energy density ½k(J − 1)² + W_shear [J/m³].
     pub energy_density: f64,

@@ -14,7 +14,7 @@ use nalgebra::{Matrix3, SMatrix};
 /// Data of one quadrature point.
 #[derive(Clone, Debug)]
 pub struct QuadraturePoint {
-    /// Reference-volume weight: Gauss weight × det J_0 × a b c [m³].
+    /// Reference-volume weight: Gauss weight × det J_0 × a b c \[m³\].
     pub weight: f64,
     /// ∇_X s: derivatives of the shape functions w.r.t. the reference position (32×3) [1/m].
     pub gradient: ShapeGradients,
@@ -35,7 +35,7 @@ pub struct BrickElement {
     pub points: Vec<QuadraturePoint>,
     /// 2×2×2 points for the reduced penalty rule.
     pub reduced_points: Vec<QuadraturePoint>,
-    /// Reference volume V0 = ∫dV0 [m³] by the main quadrature.
+    /// Reference volume V0 = ∫dV0 \[m³\] by the main quadrature.
     pub volume: f64,
 }
 

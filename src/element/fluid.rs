@@ -20,7 +20,7 @@
 //!   Ḡ_a = Σ w G_a;
 //! - viscous: directional derivatives of P_v = 2μ J d F⁻ᵀ:
 //!   δP = 2μ[δJ d F⁻ᵀ + J sym(−L H F⁻¹) F⁻ᵀ − J d F⁻ᵀ Hᵀ F⁻ᵀ], L = Ḟ F⁻¹, δJ = J tr(F⁻¹H);
-//!   ∂P/∂Ḟ[H] = 2μ J sym(H F⁻¹) F⁻ᵀ;
+//!   ∂P/∂Ḟ\[H\] = 2μ J sym(H F⁻¹) F⁻ᵀ;
 //! - shear stabilization (optional, see `config`): W = G|dev E|², S = 2G dev E, P = F S,
 //!   δP = H S + F 2G dev(sym(FᵀH)).
 
@@ -34,13 +34,13 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 pub struct FluidMaterial {
     /// μ [Pa·s].
     pub viscosity: f64,
-    /// k [Pa].
+    /// k \[Pa\].
     pub bulk_modulus: f64,
     /// c [Pa·s].
     pub bulk_viscosity: f64,
     /// Where (J − 1) is evaluated.
     pub rule: VolumetricRule,
-    /// Shear stabilization modulus G [Pa] of the deviatoric energy G|dev E|² (0 = none;
+    /// Shear stabilization modulus G \[Pa\] of the deviatoric energy G|dev E|² (0 = none;
     /// see `config::LiquidParameters::shear_stabilization`).
     pub shear_modulus: f64,
     /// Whether the viscous stress is computed at all (see `Model`: it is skipped when
@@ -53,9 +53,9 @@ pub struct FluidMaterial {
 pub struct ElementForces {
     /// Internal generalized force Q (3×32).
     pub force: ElementCoordinates,
-    /// Stored energy: penalty ½k∫(J−1)² (per the rule) plus the shear stabilization [J].
+    /// Stored energy: penalty ½k∫(J−1)² (per the rule) plus the shear stabilization \[J\].
     pub energy: f64,
-    /// Current volume ∫J dV0 [m³].
+    /// Current volume ∫J dV0 \[m³\].
     pub volume: f64,
     /// Smallest J at the element's quadrature points.
     pub min_jacobian: f64,
@@ -146,7 +146,7 @@ fn add_shear_tangent(stiffness: &mut ElementMatrix, p: &QuadraturePoint, f: &Mat
     }
 }
 
-fn penalty_points<'a>(el: &'a BrickElement, rule: VolumetricRule) -> &'a [QuadraturePoint] {
+fn penalty_points(el: &BrickElement, rule: VolumetricRule) -> &[QuadraturePoint] {
     match rule {
         VolumetricRule::Reduced => &el.reduced_points,
         _ => &el.points,

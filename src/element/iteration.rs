@@ -11,8 +11,8 @@
 //! ```
 //!
 //! The geometric vectors come from three 32×32 products: with (ĝ_a × ĝ_b)_γ = ε_γαβ ĝ_aα ĝ_bβ,
-//! u_ab,k = Σ_q Σ_αβ ĝ_aα W_qk,αβ ĝ_bβ where W_qk = w p Σ_γ F_kγ ε_γ·· = −w p [f_k]× (f_k row k
-//! of F), i.e. U_k = Σ_q Ĝ_q W_qk Ĝ_qᵀ = T_k Gsᵀ with T_k = [Ĝ_q W_qk]_q and Gs = [Ĝ_q]_q
+//! u_ab,k = Σ_q Σ_αβ ĝ_aα W_qk,αβ ĝ_bβ where W_qk = w p Σ_γ F_kγ ε_γ·· = −w p \[f_k\]× (f_k row k
+//! of F), i.e. U_k = Σ_q Ĝ_q W_qk Ĝ_qᵀ = T_k Gsᵀ with T_k = [Ĝ_q W_qk]_q and Gs = \[Ĝ_q\]_q
 //! (32 × 3n_q). Both products run through `linalg::gemm_a_bt` (SIMD kernels); the loop kernel
 //! `fluid::internal_tangent` is the reference they are tested against (`tests.rs`).
 //!
@@ -41,7 +41,7 @@ pub struct IterationTerms {
     /// The shear stabilization's stiffness (the static solve needs it: it alone holds the
     /// vortical modes there).
     pub shear: bool,
-    /// The geometric stiffness of the pressure, −c_K [u_ab]× (the hydrostatic prestress that
+    /// The geometric stiffness of the pressure, −c_K \[u_ab\]× (the hydrostatic prestress that
     /// restores gravity waves). In an implicit step it is of relative size
     /// c_K g·depth / (c_M L²) against the mass term (6e-3 with the default 10 ms step and
     /// mesh) and can be left out of the Newton matrix (`Model::geometric_stiffness_scale`).

@@ -66,7 +66,7 @@ fn legendre_roots(n: usize) -> (Vec<f64>, Vec<f64>) {
     (x, w)
 }
 
-/// Tensor-product rule n×n×n on [0,1]³: (natural coordinates, weight).
+/// Tensor-product rule n×n×n on \[0,1\]³: (natural coordinates, weight).
 pub fn gauss_cube(n: usize) -> Vec<([f64; 3], f64)> {
     let (x, w) = gauss_legendre_01(n);
     let mut out = Vec::with_capacity(n * n * n);

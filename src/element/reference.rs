@@ -49,14 +49,14 @@ fn jacobian_and_derivative(p: &QuadraturePoint, e: &DVector<f64>) -> (f64, DVect
     (j, DVector::from_iterator(ELEMENT_DOFS, dj.iter().copied()))
 }
 
-fn penalty_points<'a>(el: &'a BrickElement, rule: VolumetricRule) -> &'a [QuadraturePoint] {
+fn penalty_points(el: &BrickElement, rule: VolumetricRule) -> &[QuadraturePoint] {
     match rule {
         VolumetricRule::Reduced => &el.reduced_points,
         _ => &el.points,
     }
 }
 
-/// Stored energy: penalty ½k∫(J−1)² per the rule, plus the shear stabilization G∫|dev E|² [J].
+/// Stored energy: penalty ½k∫(J−1)² per the rule, plus the shear stabilization G∫|dev E|² \[J\].
 pub fn penalty_energy(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordinates) -> f64 {
     let ev = flatten(e);
     let shear: f64 = el
@@ -87,7 +87,7 @@ pub fn penalty_energy(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordin
         }
 }
 
-/// Dissipation function of the bulk viscosity ½c∫J̇² (its ė-gradient is Q_TD) [W].
+/// Dissipation function of the bulk viscosity ½c∫J̇² (its ė-gradient is Q_TD) \[W\].
 pub fn bulk_dissipation(
     el: &BrickElement,
     mat: &FluidMaterial,
@@ -115,7 +115,7 @@ pub fn bulk_dissipation(
     }
 }
 
-/// Viscous dissipation function μ∫J d:d dV0 (its ė-gradient is Q_v) [W].
+/// Viscous dissipation function μ∫J d:d dV0 (its ė-gradient is Q_v) \[W\].
 pub fn viscous_dissipation(
     el: &BrickElement,
     mat: &FluidMaterial,

@@ -1,6 +1,6 @@
 //! The 32 scalar shape functions of the ANCF 8-node brick ("3843") and their derivatives.
 //!
-//! Paper eq. 12 (Olshevskiy, Dmitrochenko & Kim 2014), with ξ = x/a, η = y/b, ζ = z/c ∈ [0,1]
+//! Paper eq. 12 (Olshevskiy, Dmitrochenko & Kim 2014), with ξ = x/a, η = y/b, ζ = z/c ∈ \[0,1\]
 //! and (ξ_k, η_k, ζ_k) ∈ {0,1}³ the corner of node k:
 //!
 //! ```text
@@ -53,7 +53,7 @@ fn factors(t: f64, tk: u8) -> Factors {
 }
 
 fn sign(exponent: u8) -> f64 {
-    if exponent % 2 == 0 {
+    if exponent.is_multiple_of(2) {
         1.0
     } else {
         -1.0

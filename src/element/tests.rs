@@ -250,7 +250,7 @@ fn iteration_matrix_products_equal_the_loop_kernel() {
                     (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
                 internal_tangent(&el, &lean, &e, &edot, &mut k, &mut c);
                 let (ck, cc) = (3.1e-5, 6.2e-3);
-                let expected = ck * &*k + cc * &*c;
+                let expected = ck * *k + cc * *c;
                 let mut got = Box::new(ElementMatrix::zeros());
                 iteration_matrix(
                     &el,
@@ -349,9 +349,9 @@ fn iteration_matrix_without_geometric_part_differs_by_the_pressure_term() {
         run(&e, &edot, IterationTerms::PENALTY, &mut work),
         run(&e, &edot, IterationTerms::MATERIAL, &mut work),
     );
-    let geometric = &*full - &*material_only;
+    let geometric = *full - *material_only;
     assert!(geometric.norm() > 1e-6 * full.norm(), "compressed: a geometric stiffness");
-    assert!((&geometric - geometric.transpose()).norm() < 1e-12 * geometric.norm(), "symmetric");
+    assert!((geometric - geometric.transpose()).norm() < 1e-12 * geometric.norm(), "symmetric");
 }
 
 #[test]

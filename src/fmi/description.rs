@@ -20,7 +20,7 @@ use super::variables::{Causality, Initial, Variable, UNITS, VARIABLES};
 use super::{GUID, MODEL_IDENTIFIER, MODEL_NAME};
 use std::fmt::Write;
 
-/// `DefaultExperiment`: startTime, stopTime, stepSize [s].
+/// `DefaultExperiment`: startTime, stopTime, stepSize \[s\].
 pub const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 4.0, 0.01);
 
 /// The `generationTool` attribute.

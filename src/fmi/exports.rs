@@ -2,7 +2,7 @@
 //! §4.2), exported under their plain `fmi2*` names.
 //!
 //! Each export is a thin shim: raw pointers are checked and turned into slices or strings in
-//! one place ([`slice_arg`], [`slice_arg_mut`], [`string_arg`]), then the safe
+//! one place (`slice_arg`, `slice_arg_mut`, `string_arg`), then the safe
 //! [`Instance`] method runs inside the guard ([`with_instance`]: state-machine check and
 //! `catch_unwind`). Functions behind capabilities this FMU does not declare
 //! (`providesDirectionalDerivative`, `maxOutputDerivativeOrder` > 0, asynchronous steps) are

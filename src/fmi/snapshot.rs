@@ -47,13 +47,13 @@ pub const HEADER_LENGTH: usize = 8 + 4 + GUID_LENGTH + 8 + 8;
 pub struct FmuSnapshot {
     /// The FMI-layer state at the time of the snapshot (never [`FmiState::Fatal`]).
     pub mode: FmiState,
-    /// FMU time [s] (the last communication point reached).
+    /// FMU time \[s\] (the last communication point reached).
     pub time: f64,
-    /// `fmi2LastSuccessfulTime` [s].
+    /// `fmi2LastSuccessfulTime` \[s\].
     pub last_successful_time: f64,
-    /// startTime of fmi2SetupExperiment [s].
+    /// startTime of fmi2SetupExperiment \[s\].
     pub start_time: f64,
-    /// stopTime of fmi2SetupExperiment, if defined [s].
+    /// stopTime of fmi2SetupExperiment, if defined \[s\].
     pub stop_time: Option<f64>,
     /// Stored input and parameter values in variable-table order (`None` for outputs).
     pub values: Vec<Option<Value>>,

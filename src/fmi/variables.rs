@@ -168,9 +168,9 @@ pub fn format_real(x: f64) -> String {
 /// The six pose channels and the six velocity inputs of the tank (all world frame).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputChannel {
-    /// `tank.x|y|z`: origin of the tank frame [m]; axis 0, 1, 2.
+    /// `tank.x|y|z`: origin of the tank frame \[m\]; axis 0, 1, 2.
     Position(usize),
-    /// `tank.roll|pitch|yaw` [rad]; 0 roll, 1 pitch, 2 yaw.
+    /// `tank.roll|pitch|yaw` \[rad\]; 0 roll, 1 pitch, 2 yaw.
     Angle(usize),
     /// `tank.vx|vy|vz` [m/s].
     Velocity(usize),
@@ -227,13 +227,13 @@ pub enum ParameterField {
     VelocityInputs,
     /// Not a [`SimulationConfig`] field: the VTK output directory ("" = no output).
     OutputDirectory,
-    /// Not a [`SimulationConfig`] field: time between VTK snapshots [s].
+    /// Not a [`SimulationConfig`] field: time between VTK snapshots \[s\].
     OutputInterval,
     /// Not a [`SimulationConfig`] field: VTK samples per element edge.
     OutputPointsPerEdge,
 }
 
-/// Start value of `output.interval` [s].
+/// Start value of `output.interval` \[s\].
 pub const OUTPUT_INTERVAL_START: f64 = 0.1;
 /// Start value of `output.pointsPerEdge`: 6 keeps the sampled volume within about 0.3 % of
 /// the liquid's on the default mesh (5 straight segments per curved element edge).

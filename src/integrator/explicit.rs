@@ -15,7 +15,7 @@ use crate::model::Model;
 use crate::tank::motion::TankKinematics;
 use nalgebra::DMatrix;
 
-/// Power-iteration estimate of the explicit stability limit at (X, Ẋ) [s], before safety.
+/// Power-iteration estimate of the explicit stability limit at (X, Ẋ) \[s\], before safety.
 pub fn stable_step(
     model: &Model,
     x: &DMatrix<f64>,

@@ -17,13 +17,13 @@ use serde::{Deserialize, Serialize};
 /// Integrator memory that must survive a state save/restore (bit-identical continuation).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct IntegratorMemory {
-    /// Estimated explicit stability limit [s] (0 = not yet estimated).
+    /// Estimated explicit stability limit \[s\] (0 = not yet estimated).
     pub stable_step: f64,
-    /// Time of that estimate [s].
+    /// Time of that estimate \[s\].
     pub stable_step_time: f64,
-    /// Largest penetration when it was estimated [m] (contact stiffens as δ^{1/2}).
+    /// Largest penetration when it was estimated \[m\] (contact stiffens as δ^{1/2}).
     pub stable_step_penetration: f64,
-    /// Step the implicit integrator used last [s].
+    /// Step the implicit integrator used last \[s\].
     pub implicit_step: f64,
     /// Internal steps taken.
     pub steps: u64,

@@ -61,7 +61,7 @@ impl SymmetricBandedCholesky {
         }
         let (mut block_start, mut block_columns, mut block_values) =
             (Vec::new(), Vec::new(), Vec::new());
-        if n % BLOCK == 0 {
+        if n.is_multiple_of(BLOCK) {
             block_start.push(0);
             for bi in 0..n / BLOCK {
                 let mut blocks: Vec<(usize, [f64; BLOCK * BLOCK])> = Vec::new();

@@ -115,6 +115,8 @@ const SOLVE_BLOCK: usize = 4;
 /// columns at a time update the rest of b in one pass (b is read and written once per four
 /// columns instead of once per column: 288×288 in f32 15 → 8 µs). The plain column loop
 /// [`triangular_solves_plain`] is the reference it is tested against.
+// Index loops: the substitutions read as their formulas, b[r] −= L[r, c] y[c].
+#[allow(clippy::needless_range_loop)]
 fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
     assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
     assert_eq!(l.len(), n * n, "DenseCholesky::solve_in_place: factor size");

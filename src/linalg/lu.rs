@@ -110,8 +110,8 @@ fn factorize(n: usize, a: &mut [f64], pivots: &mut [usize]) -> Option<()> {
         }
         for c in (0..k0).chain(k1..n) {
             let col = &mut a[c * n..(c + 1) * n];
-            for j in k0..k1 {
-                col.swap(j, pivots[j]);
+            for (j, &pivot) in pivots.iter().enumerate().take(k1).skip(k0) {
+                col.swap(j, pivot);
             }
         }
         if k1 < n {

@@ -1,4 +1,4 @@
-//! A smooth map of the parameter box [0,1]³ onto the liquid of a partially filled tank.
+//! A smooth map of the parameter box \[0,1\]³ onto the liquid of a partially filled tank.
 //!
 //! Tank frame: origin at the tank centre on its axis, x along the axis, z up. The liquid at
 //! rest fills the tank below the free surface z_f = h − R.
@@ -73,7 +73,7 @@ impl LiquidMap {
         self.head_scale
     }
 
-    /// Free-surface height z_f = h − R in the tank frame [m].
+    /// Free-surface height z_f = h − R in the tank frame \[m\].
     pub fn free_surface(&self) -> f64 {
         self.free_surface
     }
@@ -151,7 +151,7 @@ impl LiquidMap {
         self.section_integral(|p| self.head_profile((p.y * p.y + p.z * p.z) / r2).0)
     }
 
-    /// Area of the liquid cross-section [m²] (by the same quadrature).
+    /// Area of the liquid cross-section \[m²\] (by the same quadrature).
     pub fn section_area(&self) -> f64 {
         self.section_integral(|_| 1.0)
     }

@@ -1,6 +1,6 @@
 //! The liquid of a partially filled tank as a structured mesh of nx × ny × nz ANCF bricks.
 //!
-//! The parameter box [0,1]³ (u along the tank, v across, w vertical) is cut into
+//! The parameter box \[0,1\]³ (u along the tank, v across, w vertical) is cut into
 //! nx × ny × nz equal boxes; node (i, j, k) sits at (i/nx, j/ny, k/nz), and its reference
 //! coordinates are the position and the three parameter-gradients of the smooth map
 //! [`map::LiquidMap`]. Neighbouring elements share nodes — positions and gradients — so the
@@ -18,7 +18,7 @@ use map::LiquidMap;
 use nalgebra::{Matrix3, Vector3};
 
 /// Exact volume of the liquid at rest: circular segment × L plus the liquid in both
-/// semi-ellipsoidal heads (a/R times the spherical cap of height h) [m³].
+/// semi-ellipsoidal heads (a/R times the spherical cap of height h) \[m³\].
 pub fn exact_liquid_volume(tank: &TankParameters, fill_height: f64) -> f64 {
     let r = tank.radius;
     let alpha = ((r - fill_height) / r).clamp(-1.0, 1.0).acos();
@@ -81,10 +81,10 @@ pub struct BoundaryFace {
 pub struct LiquidMesh {
     /// (nx, ny, nz).
     pub counts: [usize; 3],
-    /// Reference coordinates of each node: position, r_u, r_v, r_w (tank frame) [m].
+    /// Reference coordinates of each node: position, r_u, r_v, r_w (tank frame) \[m\].
     pub nodes: Vec<[Vector3<f64>; 4]>,
     pub elements: Vec<MeshElement>,
-    /// Free-surface height in the tank frame, h − R [m].
+    /// Free-surface height in the tank frame, h − R \[m\].
     pub free_surface: f64,
 }
 
@@ -116,7 +116,7 @@ impl LiquidMesh {
         mesh
     }
 
-    /// Reference volume of the interpolated field ∫dV0 (exact 4×4×4 quadrature) [m³].
+    /// Reference volume of the interpolated field ∫dV0 (exact 4×4×4 quadrature) \[m³\].
     pub fn reference_volume(&self) -> f64 {
         (0..self.elements.len())
             .map(|e| {

@@ -38,23 +38,23 @@ pub const POINTS_PER_EDGE_RANGE: std::ops::RangeInclusive<usize> = 3..=16;
 /// The sampled liquid at one instant (tank-frame points, see the module doc).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SampledLiquid {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// Tank origin R, world [m].
+    /// Tank origin R, world \[m\].
     pub tank_position: [f64; 3],
     /// Tank orientation A (tank → world), row-major.
     pub tank_rotation: [[f64; 3]; 3],
-    /// Sample positions, tank frame [m].
+    /// Sample positions, tank frame \[m\].
     pub points: Vec<[f64; 3]>,
-    /// Sample positions, world frame [m].
+    /// Sample positions, world frame \[m\].
     pub world_positions: Vec<[f64; 3]>,
     /// Velocity, world frame [m/s].
     pub velocity: Vec<[f64; 3]>,
     /// Velocity relative to the tank's rigid motion, tank frame [m/s].
     pub relative_velocity: Vec<[f64; 3]>,
-    /// J = det F [1].
+    /// J = det F \[1\].
     pub jacobian: Vec<f64>,
-    /// Penalty pressure −k(J − 1) [Pa].
+    /// Penalty pressure −k(J − 1) \[Pa\].
     pub pressure: Vec<f64>,
 }
 
@@ -237,6 +237,10 @@ impl LiquidSampler {
 
     /// Samples state (x, v) (3×n each, see [`Model`]) with the tank at `tank`, into `out`
     /// (its buffers are reused).
+    // Eight arguments: the state (x, v), the tank and the time it is sampled at, the model
+    // and bulk modulus it is read with, and the output buffer; a struct bundling them would
+    // exist for this one call.
+    #[allow(clippy::too_many_arguments)]
     pub fn sample_into(
         &self,
         model: &Model,
@@ -308,7 +312,7 @@ impl LiquidSampler {
     }
 }
 
-/// Volume of a trilinear hexahedron (VTK_HEXAHEDRON corner order) [m³]: the 2×2×2 Gauss rule
+/// Volume of a trilinear hexahedron (VTK_HEXAHEDRON corner order) \[m³\]: the 2×2×2 Gauss rule
 /// integrates its Jacobian determinant (degree ≤ 2 per direction) exactly.
 pub fn hexahedron_volume(corners: &[[f64; 3]; 8]) -> f64 {
     // (u, v, w) offsets of the VTK corners
@@ -347,7 +351,7 @@ pub fn hexahedron_volume(corners: &[[f64; 3]; 8]) -> f64 {
 }
 
 impl SampledLiquid {
-    /// Volume of the sampled liquid: the sum of its hexahedra [m³].
+    /// Volume of the sampled liquid: the sum of its hexahedra \[m³\].
     pub fn volume(&self, sampler: &LiquidSampler) -> f64 {
         (0..sampler.cell_count())
             .map(|c| {

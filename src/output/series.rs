@@ -33,7 +33,7 @@ pub const TANK_FILE: &str = "tank.vtu";
 pub struct OutputSettings {
     /// Output directory; relative paths are relative to the process's working directory.
     pub directory: PathBuf,
-    /// Time between snapshots [s] (> 0).
+    /// Time between snapshots \[s\] (> 0).
     pub interval: f64,
     /// Samples per element edge.
     pub points_per_edge: usize,

@@ -108,7 +108,7 @@ fn cells(w: &mut impl Write, connectivity: &[Vec<usize>], types: &[u8]) -> io::R
 }
 
 /// Writes the sampled liquid as a `.vtu` (tank-frame points, point data `velocity` (world),
-/// `relativeVelocity` (tank frame), `J`, `pressure` [Pa], `worldPosition`; cell data
+/// `relativeVelocity` (tank frame), `J`, `pressure` \[Pa\], `worldPosition`; cell data
 /// `element`; field data `TimeValue`, `tankPosition`, `tankRotation`).
 pub fn write_liquid(
     w: &mut impl Write,

@@ -33,7 +33,7 @@ pub struct ContactLaw {
     pub damping: f64,
     /// χ [s/m].
     pub hunt_crossley: f64,
-    /// μ_f [1].
+    /// μ_f \[1\].
     pub friction: f64,
     /// v_s [m/s].
     pub slip_speed: f64,
@@ -42,13 +42,13 @@ pub struct ContactLaw {
 /// The contact of one sample point with one wall.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointContact {
-    /// Force on the liquid at the point, world frame [N].
+    /// Force on the liquid at the point, world frame \[N\].
     pub force: Vector3<f64>,
-    /// Where the equal and opposite force acts on the tank (the wall point), world [m].
+    /// Where the equal and opposite force acts on the tank (the wall point), world \[m\].
     pub wall_point: Vector3<f64>,
-    /// Penetration δ [m].
+    /// Penetration δ \[m\].
     pub depth: f64,
-    /// Contact energy A K δ^{5/2}/(5/2) [J].
+    /// Contact energy A K δ^{5/2}/(5/2) \[J\].
     pub energy: f64,
     /// ∂force/∂r_p (world).
     pub stiffness: Matrix3<f64>,

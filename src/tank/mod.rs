@@ -22,18 +22,18 @@ use nalgebra::{Matrix3, Vector3};
 /// The tank's inner surface in its own frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TankShape {
-    /// R [m].
+    /// R \[m\].
     pub radius: f64,
-    /// L/2 [m].
+    /// L/2 \[m\].
     pub half_length: f64,
-    /// a [m] (0 = flat ends).
+    /// a \[m\] (0 = flat ends).
     pub head_depth: f64,
 }
 
 /// A point outside the wall.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Penetration {
-    /// δ > 0 [m].
+    /// δ > 0 \[m\].
     pub depth: f64,
     /// Outward unit normal ν = ∇δ (tank frame).
     pub normal: Vector3<f64>,

@@ -32,7 +32,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-/// Number of pose channels: x, y, z [m], roll, pitch, yaw [rad].
+/// Number of pose channels: x, y, z \[m\], roll, pitch, yaw \[rad\].
 pub const POSE_CHANNELS: usize = 6;
 /// Samples kept for extrapolation (quartic through five points).
 const HISTORY: usize = 5;
@@ -40,9 +40,9 @@ const HISTORY: usize = 5;
 /// What the master gives at a communication point.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TankInput {
-    /// Tank origin in the world [m] (`tank.x`, `tank.y`, `tank.z`).
+    /// Tank origin in the world \[m\] (`tank.x`, `tank.y`, `tank.z`).
     pub position: [f64; 3],
-    /// roll, pitch, yaw [rad] (`tank.roll`, `tank.pitch`, `tank.yaw`), intrinsic z-y-x.
+    /// roll, pitch, yaw \[rad\] (`tank.roll`, `tank.pitch`, `tank.yaw`), intrinsic z-y-x.
     pub angles: [f64; 3],
     /// Velocity of the tank origin, world frame [m/s] (`tank.vx|vy|vz`), when the master
     /// gives velocities (`motion.velocityInputs`).
@@ -147,13 +147,13 @@ pub fn euler_rates_from_angular_velocity(angles: &[f64; 3], omega: &Vector3<f64>
 /// Kinematics of the tank at one instant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TankKinematics {
-    /// Origin R [m], world.
+    /// Origin R \[m\], world.
     pub position: Vector3<f64>,
     /// Velocity Ṙ [m/s], world.
     pub velocity: Vector3<f64>,
     /// Orientation A (tank → world).
     pub rotation: Matrix3<f64>,
-    /// Angular velocity ω [rad/s], world; Ȧ = [ω]× A.
+    /// Angular velocity ω [rad/s], world; Ȧ = \[ω\]× A.
     pub angular_velocity: Vector3<f64>,
 }
 
@@ -175,7 +175,7 @@ impl TankKinematics {
         }
     }
 
-    /// Ȧ = [ω]× A.
+    /// Ȧ = \[ω\]× A.
     pub fn rotation_rate(&self) -> Matrix3<f64> {
         self.angular_velocity.cross_matrix() * self.rotation
     }
@@ -244,8 +244,8 @@ impl MotionSegment {
         }
         let s = ((t - self.t0) / h).clamp(0.0, 1.0);
         let (e00, e10, e01, e11) = (12.0 * s - 6.0, 6.0 * s - 4.0, -12.0 * s + 6.0, 6.0 * s - 2.0);
-        for c in 0..POSE_CHANNELS {
-            acc[c] = (e00 * self.q0[c] + e01 * self.q1[c]) / (h * h)
+        for (c, a) in acc.iter_mut().enumerate() {
+            *a = (e00 * self.q0[c] + e01 * self.q1[c]) / (h * h)
                 + (e10 * self.qdot0[c] + e11 * self.qdot1[c]) / h;
         }
         acc
