@@ -1,0 +1,43 @@
+//! Parameter overrides from the environment, shared by the probing examples: TS_K (bulk
+//! modulus), TS_C (bulk viscosity), TS_KC (contact stiffness), TS_HC (Hunt–Crossley χ),
+//! TS_CD (contact damping C), TS_G (shear stabilization), TS_RHO (ρ∞), TS_H (fill height),
+//! TS_A (head depth), TS_MAXSTEP, TS_TOL (Newton tolerance), TS_PPE (contact points per edge),
+//! TS_MESH ("nx,ny,nz").
+
+use tankslosh::config::{MeshParameters, SimulationConfig};
+
+/// A number from the environment variable `name`, if it is set.
+pub fn env(name: &str) -> Option<f64> {
+    std::env::var(name).ok().map(|s| s.parse().unwrap_or_else(|_| panic!("{name}: a number")))
+}
+
+/// The default configuration with the environment's overrides applied.
+pub fn config_from_env() -> SimulationConfig {
+    let mut c = SimulationConfig::default();
+    let reals: [(&str, &mut f64); 11] = [
+        ("TS_K", &mut c.liquid.bulk_modulus),
+        ("TS_C", &mut c.liquid.bulk_viscosity),
+        ("TS_KC", &mut c.contact.stiffness),
+        ("TS_HC", &mut c.contact.hunt_crossley),
+        ("TS_CD", &mut c.contact.damping),
+        ("TS_G", &mut c.liquid.shear_stabilization),
+        ("TS_RHO", &mut c.solver.rho_infinity),
+        ("TS_H", &mut c.fill_height),
+        ("TS_A", &mut c.tank.head_depth),
+        ("TS_MAXSTEP", &mut c.solver.max_step),
+        ("TS_TOL", &mut c.solver.newton_tolerance),
+    ];
+    for (name, field) in reals {
+        if let Some(v) = env(name) {
+            *field = v;
+        }
+    }
+    if let Some(p) = env("TS_PPE") {
+        c.contact.points_per_edge = p as usize;
+    }
+    if let Ok(m) = std::env::var("TS_MESH") {
+        let n: Vec<usize> = m.split(',').map(|s| s.parse().expect("TS_MESH: nx,ny,nz")).collect();
+        c.mesh = MeshParameters { nx: n[0], ny: n[1], nz: n[2] };
+    }
+    c
+}

@@ -1,0 +1,102 @@
+//! Linear modes of the liquid about its hydrostatic state: solves the static equilibrium,
+//! forms the tangent K and the mass M, solves K φ = ω² M φ and prints, for a rigid tank
+//! translation along x, y and z, every mode whose modal mass fraction
+//! μ_n = (φ_nᵀ M r)² / (m φ_nᵀ M φ_n) exceeds 1e-4 (r: the unit rigid translation), with its
+//! frequency, and the sum of the μ_n of the modes below 5 Hz and of all modes.
+//!
+//! `cargo run --release --example modes -- NX NY NZ`, with overrides from the environment:
+//! TS_K (bulk modulus), TS_KC (contact stiffness), TS_H (fill height), TS_A (head depth),
+//! TS_L (cylinder length), TS_G (shear stabilization), TS_PPE (contact points per edge).
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use tankslosh::config::*;
+use tankslosh::integrator::statics::hydrostatic_equilibrium;
+use tankslosh::model::Model;
+use tankslosh::tank::motion::TankKinematics;
+
+fn env(name: &str) -> Option<f64> {
+    std::env::var(name).ok().map(|s| s.parse().expect(name))
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: Vec<usize> =
+        (1..4).map(|i| args.get(i).map(|s| s.parse().unwrap()).unwrap_or(2)).collect();
+    let mut c = SimulationConfig {
+        mesh: MeshParameters { nx: n[0], ny: n[1], nz: n[2] },
+        ..Default::default()
+    };
+    if let Some(v) = env("TS_K") {
+        c.liquid.bulk_modulus = v;
+    }
+    if let Some(v) = env("TS_KC") {
+        c.contact.stiffness = v;
+    }
+    if let Some(v) = env("TS_H") {
+        c.fill_height = v;
+    }
+    if let Some(v) = env("TS_A") {
+        c.tank.head_depth = v;
+    }
+    if let Some(v) = env("TS_L") {
+        c.tank.cylinder_length = v;
+    }
+    if let Some(v) = env("TS_G") {
+        c.liquid.shear_stabilization = v;
+    }
+    if let Some(v) = env("TS_PPE") {
+        c.contact.points_per_edge = v as usize;
+    }
+    let model = Model::new(&c).unwrap();
+    let tank = TankKinematics::at_rest(&[0.0; 6]);
+    let mut x = model.reference_state();
+    let s = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10);
+    println!("{s:?}");
+    let zero = DMatrix::zeros(3, model.scalar_dofs());
+    let (k, _) = model.tangent(&x, &zero, &tank);
+    let nd = 3 * model.scalar_dofs();
+    // M = M̄ ⊗ I₃ in the DOF order 3a + i, from M̄'s stored entries
+    let mut m = DMatrix::zeros(nd, nd);
+    for (a, b, value) in model.mass.nonzeros() {
+        for i in 0..3 {
+            m[(3 * a + i, 3 * b + i)] = value;
+        }
+    }
+    let ks = 0.5 * (&k + k.transpose());
+    let l = m.clone().cholesky().unwrap().l();
+    let linv = l.clone().try_inverse().unwrap();
+    let e = SymmetricEigen::new(&linv * ks * linv.transpose());
+    let mut idx: Vec<usize> = (0..nd).collect();
+    idx.sort_by(|a, b| e.eigenvalues[*a].partial_cmp(&e.eigenvalues[*b]).unwrap());
+    let negative = idx.iter().filter(|&&i| e.eigenvalues[i] < 0.0).count();
+    println!(
+        "dofs {nd}, negative eigenvalues {negative} (lowest {:.3e}), highest f {:.1} Hz",
+        e.eigenvalues[idx[0]],
+        e.eigenvalues[idx[nd - 1]].max(0.0).sqrt() / std::f64::consts::TAU
+    );
+    for (dir, name) in ["x", "y", "z"].iter().enumerate() {
+        let mut r = DVector::zeros(nd);
+        for node in 0..model.mesh.nodes.len() {
+            r[3 * (4 * node) + dir] = 1.0;
+        }
+        let mr = &m * &r;
+        let mass = r.dot(&mr);
+        let (mut below, mut all) = (0.0, 0.0);
+        println!("direction {name} (rigid mass {mass:.1} kg):");
+        for &i in &idx {
+            // φ = L⁻ᵀ y is M-normalized (φᵀ M φ = yᵀ y = 1)
+            let phi = linv.transpose() * e.eigenvectors.column(i);
+            let mu = phi.dot(&mr).powi(2) / mass;
+            let w2 = e.eigenvalues[i];
+            let f = w2.signum() * w2.abs().sqrt() / std::f64::consts::TAU;
+            all += mu;
+            if f < 5.0 {
+                below += mu;
+            }
+            if mu > 1e-4 {
+                println!("  f {f:10.4} Hz  mu {mu:.5}");
+            }
+        }
+        println!("  sum below 5 Hz {below:.5}, sum of all {all:.5}");
+    }
+}
