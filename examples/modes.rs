@@ -4,49 +4,20 @@
 //! μ_n = (φ_nᵀ M r)² / (m φ_nᵀ M φ_n) exceeds 1e-4 (r: the unit rigid translation), with its
 //! frequency, and the sum of the μ_n of the modes below 5 Hz and of all modes.
 //!
-//! `cargo run --release --example modes -- NX NY NZ`, with overrides from the environment:
-//! TS_K (bulk modulus), TS_KC (contact stiffness), TS_H (fill height), TS_A (head depth),
-//! TS_L (cylinder length), TS_G (shear stabilization), TS_PPE (contact points per edge).
+//! `cargo run --release --example modes`, with the overrides of `common/overrides.rs` from the
+//! environment (TS_MESH, TS_K, TS_KC, TS_H, …).
+
+#[path = "common/overrides.rs"]
+mod overrides;
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
-use tankslosh::config::*;
 use tankslosh::integrator::statics::hydrostatic_equilibrium;
 use tankslosh::model::Model;
 use tankslosh::tank::motion::TankKinematics;
 
-fn env(name: &str) -> Option<f64> {
-    std::env::var(name).ok().map(|s| s.parse().expect(name))
-}
-
 fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let n: Vec<usize> =
-        (1..4).map(|i| args.get(i).map(|s| s.parse().unwrap()).unwrap_or(2)).collect();
-    let mut c = SimulationConfig {
-        mesh: MeshParameters { nx: n[0], ny: n[1], nz: n[2] },
-        ..Default::default()
-    };
-    if let Some(v) = env("TS_K") {
-        c.liquid.bulk_modulus = v;
-    }
-    if let Some(v) = env("TS_KC") {
-        c.contact.stiffness = v;
-    }
-    if let Some(v) = env("TS_H") {
-        c.fill_height = v;
-    }
-    if let Some(v) = env("TS_A") {
-        c.tank.head_depth = v;
-    }
-    if let Some(v) = env("TS_L") {
-        c.tank.cylinder_length = v;
-    }
-    if let Some(v) = env("TS_G") {
-        c.liquid.shear_stabilization = v;
-    }
-    if let Some(v) = env("TS_PPE") {
-        c.contact.points_per_edge = v as usize;
-    }
+    // the mesh from TS_MESH ("nx,ny,nz"), default 1×3×2, like every other override
+    let c = overrides::config_from_env();
     let model = Model::new(&c).unwrap();
     let tank = TankKinematics::at_rest(&[0.0; 6]);
     let mut x = model.reference_state();
