@@ -7,12 +7,12 @@ What it measures (every number in the generated doc comes from the run that wrot
    FMU's default (mesh 1×3×2, implicit generalized-α, maxStep 0.01, quadrature 4, rule 1) —
    on five cases:
 
-   (a) against theory (estimators and reference values of scripts/sloshing.py):
+   (a) against theory (estimators and reference values of tankslosh/sloshing.py):
        ``transverse``   free transverse sloshing, h/D = 0.5: |f / f_theory − 1| of the first mode
        ``long-free``    free longitudinal sloshing, half full: |f / f_theory − 1|
        ``quasi-static`` lateral 0.1 g ramped and held, half full: |Δy / Δy_theory − 1|
    (b) against a converged run of the same model (``--ref-*``: finer mesh, smaller step):
-       ``lateral``, ``longitudinal``: the paper's scenes (scripts/scenes.py). Error = RMS over
+       ``lateral``, ``longitudinal``: the paper's scenes (tankslosh.motion). Error = RMS over
        the run of |Δc − Δc_ref| / RMS |Δc_ref| for the tank-frame centroid shift Δc (from its
        t = 0 value) and likewise for the dynamic force F − F(0) (world frame); the plotted
        error of a scene is the larger of the two.
@@ -66,14 +66,15 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-
-import perf_common as pc  # noqa: E402
-import scenes  # noqa: E402
-import sloshing  # noqa: E402
+import tankslosh as scenes
+from tankslosh import perf as pc
+from tankslosh import sloshing
+from tankslosh.perf import FMI_CALLS, SCENE_OUT, fmpy_split, fmpy_split_lines
 
 DOC = os.path.join(pc.ROOT, "docs", "performance.md")
+#: Sections of docs/performance.md written by other scripts (stress.py, sweep_benchmark.py),
+#: kept when this one regenerates the file.
+KEPT_SECTIONS = ("Stability", "Parameter studies")
 PNG = os.path.join(pc.ROOT, "docs", "performance.png")
 CACHE = os.path.join(pc.ROOT, "out", "benchmark_cache")
 
@@ -152,7 +153,6 @@ F_T = sloshing.transverse_frequency(0.5)
 F_L = sloshing.LONGITUDINAL_FREQUENCY_HALF
 QS_ACCEL = 0.1 * sloshing.G
 QS_REF = sloshing.lateral_shift(H_HALF, QS_ACCEL)[0]
-SCENE_OUT = scenes.CENTROID_TANK + scenes.FORCE
 
 
 def _transverse(fmu, params, comm):
@@ -408,55 +408,6 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
     return best
 
 
-FMI_CALLS = ("instantiate", "setupExperiment", "enterInitializationMode", "exitInitializationMode", "doStep",
-             "getReal", "getInteger", "getBoolean", "setReal", "setInteger", "setBoolean", "terminate", "freeInstance")
-
-
-def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
-    """Runs the default lateral scene through fmpy.simulate_fmu with every FMI call of
-    fmpy.fmi2.FMU2Slave timed; returns the parts of a run [s]: ``total``, one entry per
-    call kind, and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work), of the
-    fastest of the runs; ``median_total`` is the median of their totals."""
-    import fmpy.fmi2 as fmi2
-
-    sums: Dict[str, float] = {}
-    originals = {name: getattr(fmi2.FMU2Slave, name) for name in FMI_CALLS if hasattr(fmi2.FMU2Slave, name)}
-
-    def timed(name, fn):
-        def call(self, *args, **kwargs):
-            start = time.perf_counter()
-            try:
-                return fn(self, *args, **kwargs)
-            finally:
-                sums[name] = sums.get(name, 0.0) + time.perf_counter() - start
-        return call
-
-    runs = []
-    sc = scenes.scene("lateral")
-    params = {"motion.velocityInputs": True}
-    try:
-        for name, fn in originals.items():
-            setattr(fmi2.FMU2Slave, name, timed(name, fn))
-        for _ in range(max(repeats, 9)):
-            sums.clear()
-            start = time.perf_counter()
-            scenes.run_scene(fmu, sc, parameters=params, output=SCENE_OUT)
-            total = time.perf_counter() - start
-            runs.append({"total": total, **sums})
-    finally:
-        for name, fn in originals.items():
-            setattr(fmi2.FMU2Slave, name, fn)
-    # the fastest run: the one the host disturbed least (bursts of noise on a shared machine
-    # slow every part of a run alike); its fixed costs are a lower bound of every run's
-    best = dict(min(runs, key=lambda r: r["total"]))
-    best["fmpy"] = best["total"] - sum(v for k, v in best.items() if k != "total")
-    best["repeats"] = len(runs)
-    best["median_total"] = statistics.median(r["total"] for r in runs)
-    best["simulated"] = sc.stop_time
-    best["steps"] = int(round(sc.stop_time / sc.step))
-    return best
-
-
 # ------------------------------------------------------------------------------------------
 # Report
 # ------------------------------------------------------------------------------------------
@@ -510,42 +461,6 @@ def plot(points: List[Point], path: str, title: str) -> None:
     fig.tight_layout(rect=(0, 0.04 + 0.035 * math.ceil(len(labs) / 5), 1, 0.95))
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-def fmpy_split_lines(f: Dict[str, Any]) -> List[str]:
-    """The report's paragraph and table on where the wall time of the run through fmpy goes."""
-    sim, total = f["simulated"], f["total"]
-    reads = sum(f.get(k, 0.0) for k in ("getReal", "getInteger", "getBoolean"))
-    writes = sum(f.get(k, 0.0) for k in ("setReal", "setInteger", "setBoolean"))
-    init = sum(f.get(k, 0.0) for k in ("instantiate", "setupExperiment", "enterInitializationMode",
-                                        "exitInitializationMode"))
-    steps, fmpy_own = f.get("doStep", 0.0), f["fmpy"]
-    rest = total - steps - reads - writes - init - fmpy_own
-    rows = [["fmpy's own work (model description, input interpolation and writes — fmpy calls fmi2SetReal "
-             "through ctypes directly —, recording)", fmpy_own],
-            ["instantiate, start values, initialization (fmi2ExitInitializationMode: the hydrostatic static solve)",
-             init + writes],
-            [f"{f['steps']} × fmi2DoStep", steps],
-            ["output reads (fmi2GetReal/GetInteger/GetBoolean)", reads],
-            ["terminate, free", max(rest, 0.0)]]
-    fixed = fmpy_own + init + reads + writes + max(rest, 0.0)
-    budget = TARGET_RTF * sim
-    out = ["### Where the wall time of this run goes", "",
-           f"The default lateral run through `fmpy.simulate_fmu` with every FMI call timed (fmpy's `FMU2Slave` "
-           f"methods wrapped; the fastest of {f['repeats']} runs, total {total:.3f} s, median {f['median_total']:.3f} s: "
-           f"the run the shared host disturbed least, so its fixed costs are a lower bound):", "",
-           pc.md_table(["part", "time [s]", "share", "RTF of the part"],
-                       [[k, f"{v:.4f}", f"{100 * v / total:.1f} %", f"{v / sim:.4f}"] for k, v in rows]), "",
-           f"Everything but the steps — fmpy's own work, the initialization and the calls that move inputs and "
-           f"outputs — takes {fixed:.3f} s, i.e. RTF {fixed / sim:.4f} on this {sim:g} s scene, against the "
-           f"{budget:.3f} s that RTF {TARGET_RTF} allows in total"
-           + (f": {100 * fixed / budget:.0f} % of the budget is spent before the liquid is stepped at all, "
-              f"and {1e3 * max(budget - fixed, 0.0) / f['steps']:.3f} ms per step would remain for "
-              f"{f['steps']} steps (they take {1e3 * steps / f['steps']:.3f} ms)." if fixed < budget else
-              f": with steps of zero cost this scene would still run at RTF {fixed / sim:.4f}, above the target.")
-           + f" The steps alone run at RTF {steps / sim:.4f}: the cost of each further simulated second, "
-           f"which a long run approaches.", ""]
-    return out
 
 
 def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, elapsed) -> str:
@@ -736,11 +651,11 @@ def main(argv=None):
     machine["load_end"] = pc.loadavg()
     text = report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, time.time() - started)
     pre, sections = pc.split_sections(text)
-    # rewrite everything but keep an existing Stability section (scripts/stress.py)
+    # rewrite everything but keep the sections other scripts write
     keep = []
     if os.path.exists(args.doc):
         with open(args.doc) as f:
-            keep = [s for s in pc.split_sections(f.read())[1] if s[0].startswith("Stability")]
+            keep = [s for s in pc.split_sections(f.read())[1] if s[0].startswith(KEPT_SECTIONS)]
     body = pre.rstrip() + "\n\n" + "".join(f"## {t}\n{b.rstrip()}\n\n" for t, b in sections + keep)
     os.makedirs(os.path.dirname(args.doc), exist_ok=True)
     with open(args.doc, "w") as f:

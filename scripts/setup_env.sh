@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Creates (or refreshes) the project's Python virtual environment .venv in the repository root
-# and installs the pinned requirements of scripts/requirements.txt into it.
+# Creates (or refreshes) the project's Python virtual environment .venv in the repository root,
+# installs the pinned requirements of scripts/requirements.txt into it, and the package
+# tankslosh (python/) in editable mode, so that `import tankslosh` and its commands
+# (.venv/bin/tankslosh-*) use the checkout's sources.
 #
 # Idempotent and quiet when nothing changed: a stamp file .venv/.requirements.sha256 holds the
-# hash of requirements.txt and of the interpreter's version; when it differs the environment is
-# rebuilt from scratch (so no package that was unpinned meanwhile lingers).
+# hash of requirements.txt, python/pyproject.toml and the interpreter's version; when it
+# differs the environment is rebuilt from scratch (so no package that was unpinned meanwhile
+# lingers).
 #
 # Needs only a Python 3 interpreter (python3, or the one named by $PYTHON) and PyPI. Where
 # `python3 -m venv` cannot bootstrap pip (Debian's python3 without the python3-venv package has
@@ -15,6 +18,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
 REQ="$ROOT/scripts/requirements.txt"
+PROJECT="$ROOT/python/pyproject.toml"
 STAMP="$VENV/.requirements.sha256"
 PY="${PYTHON:-python3}"
 
@@ -26,10 +30,10 @@ if ! command -v "$PY" >/dev/null 2>&1; then
 fi
 
 py_version="$("$PY" -c 'import sys; print(sys.version.split()[0])')"
-want="$( { cat "$REQ"; echo "python $py_version"; } | sha256sum | cut -d' ' -f1)"
+want="$( { cat "$REQ" "$PROJECT"; echo "python $py_version"; } | sha256sum | cut -d' ' -f1)"
 
 if [[ -x "$VENV/bin/python" && -f "$STAMP" && "$(cat "$STAMP")" == "$want" ]] \
-    && "$VENV/bin/python" -c 'import fmpy, numpy, matplotlib, pytest, tqdm, meshio' 2>/dev/null; then
+    && "$VENV/bin/python" -c 'import fmpy, numpy, matplotlib, pytest, tqdm, meshio, pandas, dask.distributed, tankslosh' 2>/dev/null; then
     exit 0 # up to date
 fi
 
@@ -68,5 +72,9 @@ make_venv() {
 log "creating $VENV (Python $py_version) and installing scripts/requirements.txt"
 make_venv
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-input -r "$REQ"
+# the package itself, editable, with the pinned setuptools of requirements.txt (no other build
+# environment, no dependency resolution beyond the pins)
+"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-input --no-deps \
+    --no-build-isolation -e "$ROOT/python"
 echo "$want" >"$STAMP"
 log "ready: $VENV"

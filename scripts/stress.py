@@ -1,7 +1,7 @@
 """Stress tests of TankSlosh's numerical stability through the FMU → the "Stability" section of
 docs/performance.md (generated; the rest of the doc is scripts/benchmark.py's).
 
-Every run steps the FMU itself (scripts/scenes.py's ``Slave``, i.e. fmpy's FMU2Slave), so
+Every run steps the FMU itself (tankslosh's ``Slave``, i.e. fmpy's FMU2Slave), so
 that each fmi2DoStep's status is seen: a run either completes (fmi2OK), or stops at the first
 step the FMU refuses (fmi2Discard, with its logged message), or fails in initialization. Every
 output is checked to be finite at every communication point. Each run is done in a forked
@@ -42,168 +42,27 @@ from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-
-import perf_common as pc  # noqa: E402
-import scenes  # noqa: E402
-import sloshing  # noqa: E402
+import tankslosh as ts
+from tankslosh import motion, sloshing
+from tankslosh import perf as pc
+from tankslosh.fmu import guarded_run
 
 DOC = os.path.join(pc.ROOT, "docs", "performance.md")
 G = 9.81
-RECORD = scenes.CENTROID_TANK + scenes.FORCE + ["liquid.kineticEnergy", "liquid.potentialEnergy",
+RECORD = ts.CENTROID_TANK + ts.FORCE + ["liquid.kineticEnergy", "liquid.potentialEnergy",
                                                 "liquid.volumeError", "liquid.minJacobian", "liquid.mass",
                                                 "contact.maxPenetration", "solver.steps"]
 
 
-# ------------------------------------------------------------------------------------------
-# Motions
-# ------------------------------------------------------------------------------------------
-
-def at_rest(stop: float, step: float = 0.01) -> scenes.Scene:
-    def motion(t):
-        return np.zeros((6, t.size)), np.zeros((6, t.size))
-    return scenes.Scene("rest", stop, step, motion, description="tank at rest")
-
-
-def with_velocity(sc: scenes.Scene, channel: str, v0: float) -> scenes.Scene:
-    """The scene seen from a frame moving at −v0 along ``channel``: adds v0·t and v0."""
-    k = scenes.POSE_INPUTS.index(channel)
-    base = sc.motion
-
-    def motion(t):
-        p, v = base(t)
-        p = p.copy()
-        v = v.copy()
-        p[k] += v0 * t
-        v[k] += v0
-        return p, v
-    return sc.with_(motion=motion, description=f"{sc.description}, from {v0:g} m/s")
-
-
-def pulse(channel: str, peak: float, duration: float, t0: float, stop: float, step: float = 0.01) -> scenes.Scene:
-    """A smooth acceleration pulse a(t) = peak · sin²(π (t − t0)/T) on [t0, t0 + T] (C¹), with
-    the exact velocity and position; velocity change peak · T / 2."""
-    k = scenes.POSE_INPUTS.index(channel)
-    T = duration
-
-    def motion(t):
-        p = np.zeros((6, t.size))
-        v = np.zeros((6, t.size))
-        s = np.clip(t - t0, 0.0, T)
-        w = 2 * math.pi / T
-        v_in = 0.5 * peak * (s - np.sin(w * s) / w)
-        x_in = 0.5 * peak * (s * s / 2 + (np.cos(w * s) - 1) / w ** 2)
-        after = np.maximum(t - t0 - T, 0.0)
-        v[k] = v_in
-        p[k] = x_in + v_in * after * (after > 0)
-        return p, v
-    return scenes.Scene(f"pulse-{channel}", stop, step, motion,
-                        description=f"{channel}: sin² pulse {peak:g} m/s² × {T:g} s (Δv {peak * T / 2:g} m/s)")
-
-
-def random_motion(seed: int, stop: float, step: float = 0.01, a_max: float = 2.0, az_max: float = 0.5,
-                  alpha_max: float = 0.1, angle_max: float = 0.03) -> scenes.Scene:
-    """Smooth random motion: on each pose channel a sum of three sines with random frequencies
-    (0.1 … 1.2 Hz) and phases; amplitudes scaled so that |acceleration| ≤ a_max (x, y),
-    az_max (z) [m/s²], |angular acceleration| ≤ alpha_max [rad/s²] and |angle| ≤ angle_max [rad]
-    per channel. Velocities exact; the world angular velocity from the Euler rates
-    (intrinsic z-y-x: ω = ψ̇ e_z + θ̇ R_z e_y + φ̇ R_z R_y e_x)."""
-    rng = np.random.default_rng(seed)
-    freqs = rng.uniform(0.1, 1.2, size=(6, 3))
-    phases = rng.uniform(0, 2 * math.pi, size=(6, 3))
-    weights = rng.uniform(0.3, 1.0, size=(6, 3))
-    amps = np.zeros((6, 3))
-    for k in range(6):
-        w2 = (2 * math.pi * freqs[k]) ** 2
-        if k < 3:
-            bound = a_max if k < 2 else az_max
-            amps[k] = weights[k] * bound / np.sum(weights[k] * w2)
-        else:
-            amps[k] = weights[k] * min(alpha_max / np.sum(weights[k] * w2), angle_max / np.sum(weights[k]))
-
-    def motion(t):
-        om = 2 * math.pi * freqs[:, :, None]
-        arg = om * t[None, None, :] + phases[:, :, None]
-        # start at the origin: subtract the value at t = 0 (keeps the bounds within 2×)
-        q = np.sum(amps[:, :, None] * (np.sin(arg) - np.sin(phases[:, :, None])), axis=1)
-        qd = np.sum(amps[:, :, None] * om * np.cos(arg), axis=1)
-        vel = np.zeros_like(q)
-        vel[:3] = qd[:3]
-        phi, th, psi = q[3], q[4], q[5]
-        dphi, dth, dpsi = qd[3], qd[4], qd[5]
-        vel[3] = -np.sin(psi) * dth + np.cos(psi) * np.cos(th) * dphi
-        vel[4] = np.cos(psi) * dth + np.sin(psi) * np.cos(th) * dphi
-        vel[5] = dpsi - np.sin(th) * dphi
-        return q, vel
-    return scenes.Scene(f"random-{seed}", stop, step, motion,
-                        description=f"random smooth motion (seed {seed}, |a| ≤ {a_max:g} m/s² lateral/longitudinal, "
-                                    f"{az_max:g} vertical, |α| ≤ {alpha_max:g} rad/s², |angle| ≤ {angle_max:g} rad per channel)")
+def run_guarded(fmu: str, sc: ts.Scene, params: Dict[str, Any], step: Optional[float] = None,
+                progress: bool = True, record_every: int = 1) -> Dict[str, Any]:
+    """tankslosh.guarded_run with this report's recorded outputs."""
+    return guarded_run(fmu, sc, params, step=step, record=RECORD, progress=progress, record_every=record_every)
 
 
 # ------------------------------------------------------------------------------------------
-# One guarded run
+# Isolation of a run (a crash or hang of the FMU ends one case, not the report)
 # ------------------------------------------------------------------------------------------
-
-def guarded_run(fmu: str, sc: scenes.Scene, params: Dict[str, Any], step: Optional[float] = None,
-                record: List[str] = RECORD, progress: bool = True, record_every: int = 1) -> Dict[str, Any]:
-    """Steps the scene through an FMU2Slave. Returns status ('ok', 'discard', 'init failed',
-    'error', 'exception'), the FMU's messages, the time reached, whether every output was
-    finite, the recorded outputs and the wall time of the stepping."""
-    from fmpy.fmi1 import FMICallException
-
-    step = sc.step if step is None else step
-    messages: List[str] = []
-
-    def logger(env, instance, status, category, message):
-        if status >= 2:
-            messages.append(message.decode(errors="replace") if isinstance(message, bytes) else str(message))
-
-    out: Dict[str, Any] = {"status": "ok", "messages": messages, "t_end": 0.0, "finite": True,
-                           "wall": 0.0, "result": None, "nonfinite_at": None}
-    p = dict(params)
-    p.setdefault("motion.velocityInputs", True)
-    n_steps = int(round(sc.stop_time / step))
-    rows = []
-    with scenes.Slave(fmu, unzipdir=fmu if os.path.isdir(fmu) else None, logger=logger) as slave:
-        try:
-            slave.setup(parameters=p, inputs=sc.inputs_at(0.0), start_time=0.0, stop_time=sc.stop_time)
-        except FMICallException as exc:
-            out["status"] = "init failed"
-            out["error"] = str(exc)
-            return out
-        rows.append([0.0] + [float(x) for x in slave.get_many(record)])
-        start = time.perf_counter()
-        t = 0.0
-        with scenes.Progress(sc.stop_time, desc=sc.name, enabled=progress, delay=5.0) as bar:
-            for n in range(1, n_steps + 1):
-                t_next = sc.stop_time if n == n_steps else n * step
-                slave.set(sc.inputs_at(t))
-                try:
-                    slave.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_next - t)
-                except FMICallException as exc:
-                    out["status"] = {2: "discard", 3: "error", 4: "fatal"}.get(exc.status, f"status {exc.status}")
-                    out["error"] = str(exc)
-                    break
-                except Exception as exc:  # noqa: BLE001
-                    out["status"] = "exception"
-                    out["error"] = repr(exc)
-                    break
-                t = t_next
-                vals = [float(x) for x in slave.get_many(record)]
-                if not all(math.isfinite(v) for v in vals):
-                    out["finite"] = False
-                    out["nonfinite_at"] = t
-                    rows.append([t] + vals)
-                    break
-                if n % record_every == 0 or n == n_steps:
-                    rows.append([t] + vals)
-                bar.update(t)
-        out["wall"] = time.perf_counter() - start
-        out["t_end"] = t
-    out["result"] = scenes.result_array(record, rows)
-    return out
-
 
 def _child(conn, fn, args, kwargs):
     try:
@@ -269,7 +128,7 @@ def summary_cols(r: Dict[str, Any]) -> Dict[str, Any]:
     res = r.get("result")
     if res is None or res.size == 0:
         return {}
-    c = np.stack([res[n] for n in scenes.CENTROID_TANK])
+    c = np.stack([res[n] for n in ts.CENTROID_TANK])
     shift = np.abs(c - c[:, :1]).max(axis=1)
     return {"max |Δc_y| [m]": float(shift[1]), "max |Δc_x| [m]": float(shift[0]),
             "max penetration [mm]": 1000 * float(np.nanmax(res["contact.maxPenetration"])),
@@ -288,13 +147,13 @@ def case_rest(fmu, quick) -> Dict[str, Any]:
     lines: List[str] = []
     ok = True
     for step, every in ((0.01, 10), (0.5, 1)):
-        r = isolated(guarded_run, fmu, at_rest(stop, step), {}, record_every=every)
+        r = isolated(run_guarded, fmu, motion.at_rest(stop, step), {}, record_every=every)
         lines += [f"### At rest, {stop:g} s (default configuration, {1000 * step:g} ms communication steps)", ""]
         case_ok = False
         if r["result"] is not None and r["result"].size > 2:
             res = r["result"]
             t = res["time"]
-            c = np.stack([res[n] for n in scenes.CENTROID_TANK])
+            c = np.stack([res[n] for n in ts.CENTROID_TANK])
             drift = np.linalg.norm(c - c[:, :1], axis=0)
             e = res["liquid.kineticEnergy"] + res["liquid.potentialEnergy"]
             half = t >= t[-1] / 2
@@ -319,13 +178,13 @@ def case_rest(fmu, quick) -> Dict[str, Any]:
 
 
 def case_comm(fmu, quick) -> Dict[str, Any]:
-    sc = scenes.scene("lateral")
+    sc = ts.scene("lateral")
     steps = [1e-4, 1e-3, 0.01, 0.1, 0.5] if quick else [1e-4, 1e-3, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5]
     short = 0.3 if quick else 1.0
     runs = {}
     for h in steps:
         s = sc.with_(stop_time=short) if h < 1e-3 else sc
-        runs[h] = isolated(guarded_run, fmu, s, {}, step=h, record_every=max(1, int(round(1e-3 / h))) if h < 1e-3 else 1)
+        runs[h] = isolated(run_guarded, fmu, s, {}, step=h, record_every=max(1, int(round(1e-3 / h))) if h < 1e-3 else 1)
     ref = runs[1e-3]
     tol = 0.02
     rows = []
@@ -337,9 +196,9 @@ def case_comm(fmu, quick) -> Dict[str, Any]:
             res, rr = r["result"], ref["result"]
             idx = np.round(res["time"] / 1e-3).astype(int)
             keep = idx < rr.size
-            c = np.stack([res[n][keep] - res[n][0] for n in scenes.CENTROID_TANK])
-            cr = np.stack([rr[n][idx[keep]] - rr[n][0] for n in scenes.CENTROID_TANK])
-            scale = np.abs(np.stack([rr[n][: idx[keep].max() + 1] - rr[n][0] for n in scenes.CENTROID_TANK])).max()
+            c = np.stack([res[n][keep] - res[n][0] for n in ts.CENTROID_TANK])
+            cr = np.stack([rr[n][idx[keep]] - rr[n][0] for n in ts.CENTROID_TANK])
+            scale = np.abs(np.stack([rr[n][: idx[keep].max() + 1] - rr[n][0] for n in ts.CENTROID_TANK])).max()
             dev = float(np.abs(c - cr).max() / scale)
             if h != 1e-3 and h <= 0.1:
                 worst = max(worst, dev)
@@ -364,7 +223,7 @@ def case_comm(fmu, quick) -> Dict[str, Any]:
 def _table_runs(title: str, entries: List[tuple], fmu: str, note: str = "") -> tuple:
     rows, results = [], []
     for label, sc, params, step in entries:
-        r = isolated(guarded_run, fmu, sc, params, step=step)
+        r = isolated(run_guarded, fmu, sc, params, step=step)
         results.append((label, r))
         s = summary_cols(r)
         rows.append([label, verdict(r), f"{r['t_end']:g}" if r["t_end"] is not None else "—",
@@ -386,11 +245,11 @@ def _limit(name: str, results: List[tuple]) -> str:
 def case_accel(fmu, quick) -> Dict[str, Any]:
     lat = [0.3, 0.5] if quick else [0.1, 0.2, 0.3, 0.4, 0.5]
     stop = 4.0 if quick else 8.0
-    entries = [(f"lateral {a:g} g", sloshing.acceleration_ramp("tank.y", a * G, 2.0, stop), {}, None) for a in lat]
-    brake = with_velocity(sloshing.acceleration_ramp("tank.x", -2.0, 0.2, 5.0 if quick else 9.0), "tank.x", 20.0)
+    entries = [(f"lateral {a:g} g", motion.acceleration_ramp("tank.y", a * G, 2.0, stop), {}, None) for a in lat]
+    brake = motion.with_velocity(motion.acceleration_ramp("tank.x", -2.0, 0.2, 5.0 if quick else 9.0), "tank.x", 20.0)
     entries.append(("braking 2 m/s² from 20 m/s (0.2 s ramp)", brake, {}, None))
-    entries.append(("buffing pulse 1 m/s² peak, 0.1 s", pulse("tank.x", 1.0, 0.1, 0.5, 3.0 if quick else 6.0), {}, None))
-    entries.append(("buffing Δv 1 m/s in 0.1 s (20 m/s² peak)", pulse("tank.x", 20.0, 0.1, 0.5, 3.0 if quick else 6.0), {}, None))
+    entries.append(("buffing pulse 1 m/s² peak, 0.1 s", motion.pulse("tank.x", 1.0, 0.1, 0.5, 3.0 if quick else 6.0), {}, None))
+    entries.append(("buffing Δv 1 m/s in 0.1 s (20 m/s² peak)", motion.pulse("tank.x", 20.0, 0.1, 0.5, 3.0 if quick else 6.0), {}, None))
     lines, results = _table_runs(
         "### Large accelerations", entries, fmu,
         f"Lateral: tank.y acceleration ramped in 2 s (cubic smoothstep) and held, {stop:g} s in all; braking: "
@@ -401,7 +260,7 @@ def case_accel(fmu, quick) -> Dict[str, Any]:
 
 def case_params(fmu, quick) -> Dict[str, Any]:
     stop = 1.0 if quick else 4.0
-    sc = scenes.scene("lateral", stop_time=stop)
+    sc = ts.scene("lateral", stop_time=stop)
     lines, limits, allres = [], [], []
     groups = [
         ("bulk modulus", "liquid.bulkModulus", [1e5, 1e6, 1e7, 1e8], lambda v: f"k = {v:.0e} Pa"),
@@ -422,10 +281,10 @@ def case_params(fmu, quick) -> Dict[str, Any]:
 def case_random(fmu, quick) -> Dict[str, Any]:
     imp_stop = 10.0 if quick else 60.0
     exp_stop = 0.5 if quick else 3.0
-    entries = [(f"implicit, {imp_stop:g} s", random_motion(7, imp_stop), {}, None),
-               (f"explicit, {exp_stop:g} s (shortened: stable step ~4e-5 s)", random_motion(7, exp_stop), {"solver.method": 1}, None)]
+    entries = [(f"implicit, {imp_stop:g} s", motion.random_motion(7, imp_stop), {}, None),
+               (f"explicit, {exp_stop:g} s (shortened: stable step ~4e-5 s)", motion.random_motion(7, exp_stop), {"solver.method": 1}, None)]
     lines, results = _table_runs("### Random smooth pose inputs (both integrators)", entries, fmu,
-                                 random_motion(7, 1.0).description + ". The explicit run is shortened to what is affordable.")
+                                 motion.random_motion(7, 1.0).description + ". The explicit run is shortened to what is affordable.")
     return {"lines": lines, "ok": all(r["finite"] and r["status"] in ("ok", "discard") for _, r in results),
             "limits": [_limit("random inputs", results)]}
 
@@ -436,7 +295,7 @@ CASES = {"rest": case_rest, "comm": case_comm, "accel": case_accel, "params": ca
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="shorter runs and fewer values")
-    ap.add_argument("--fmu", default=scenes.default_fmu_path())
+    ap.add_argument("--fmu", default=ts.default_fmu_path())
     ap.add_argument("--only", nargs="*", choices=list(CASES), default=None)
     ap.add_argument("--doc", default=DOC)
     args = ap.parse_args(argv)
@@ -452,7 +311,7 @@ def main(argv=None):
         tqdm.write(f"{name}: {'ok' if outcomes[name]['ok'] else 'ATTENTION'}", file=sys.stderr)
     machine["load_end"] = pc.loadavg()
     body = ["", "Generated by `scripts/stress.py`. Every run steps the FMU through fmpy's FMU2Slave "
-            "(`scenes.Slave`), checks each step's status and every output for NaN/Inf, in a forked child "
+            "(`tankslosh.Slave`), checks each step's status and every output for NaN/Inf, in a forked child "
             "(a crash or hang would be recorded as CRASH / TIMEOUT).", "",
             *pc.machine_lines(machine),
             f"- runs: **{'QUICK (shortened, for validating the script)' if args.quick else 'full'}**; "

@@ -1,28 +1,22 @@
 """Shared fixtures of the Python (fmpy) tests.
 
 The tests drive the FMU that scripts/build_fmu.sh writes to target/fmu/TankSlosh.fmu
-(or ${CARGO_TARGET_DIR}/fmu/TankSlosh.fmu; $TANKSLOSH_FMU overrides both). scripts/ is put
-on sys.path so that every test uses the one definition of the scenes, scripts/scenes.py.
+(or ${CARGO_TARGET_DIR}/fmu/TankSlosh.fmu; $TANKSLOSH_FMU overrides both), through the
+installed package tankslosh (scripts/setup_env.sh installs it into .venv, editable).
 """
 
 import os
 import shutil
-import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SCRIPTS = os.path.join(ROOT, "scripts")
-if SCRIPTS not in sys.path:
-    sys.path.insert(0, SCRIPTS)
-
-import scenes  # noqa: E402  (needs the sys.path entry above)
+import tankslosh
 
 
 @pytest.fixture(scope="session")
 def fmu_path() -> str:
     """Path of the built FMU; fails (not skips: CI must run these tests) when it is missing."""
-    path = scenes.default_fmu_path()
+    path = tankslosh.default_fmu_path()
     if not os.path.isfile(path):
         pytest.fail(
             f"FMU not found: {path}\n"

@@ -16,12 +16,9 @@ import json
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "scripts"))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import scenes  # noqa: E402
+import tankslosh as scenes
 
 # Communication steps that are exact binary fractions, so that t0 + n·h is the same double
 # whether a run starts at 0 or at a saved time (fmpy computes its grid as start + n·h).

@@ -19,7 +19,7 @@ import math
 
 import pytest
 
-import sloshing
+from tankslosh import sloshing
 
 DEFAULTS = {}  # the FMU's default mesh and solver: nothing overridden
 STIFF = {"liquid.bulkModulus": 1.0e7}  # ten times the default penalty

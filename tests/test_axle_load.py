@@ -1,5 +1,5 @@
-"""Axle loads from the FMU's force and moment (scripts/axle_load.py) and the two-way coupled
-braking example (scripts/train_braking.py), issue 6.
+"""Axle loads from the FMU's force and moment (tankslosh.loads) and the two-way coupled
+braking example (tankslosh.train), issue 6.
 
 1. At rest: the axle (and wheel) loads sum to the total weight (tare + liquid), and the bogie
    split follows the lever arms of the tare and liquid centroids (tank moved forward on the
@@ -18,8 +18,9 @@ import math
 import numpy as np
 import pytest
 
-import axle_load as al
-import train_braking as tb
+from tankslosh import loads as al
+from tankslosh import motion
+from tankslosh import train as tb
 
 # --- Run settings ------------------------------------------------------------------------------
 REST_PARAMETERS = {"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1}
@@ -43,7 +44,7 @@ def test_loads_at_rest_sum_to_weight_and_follow_the_centroids(fmu_path):
     split from the FMU's moment output, the check from its centroid output. No roll moment:
     left and right wheels carry the same load."""
     car = al.TankCar(tank_x=1.0, tare_x=-0.5)
-    sc = al.longitudinal_acc_scene(0.0, stop_time=REST_TIME)
+    sc = motion.at_rest(REST_TIME)
     result, loads, _ = al.run(fmu_path, sc, car, REST_PARAMETERS)
     g = car.gravity
     m_l = float(result["liquid.mass"][0])
@@ -92,7 +93,7 @@ def test_quasi_static_longitudinal_transfer_matches_closed_form(fmu_path):
     few % leaves < 0.1 % of its amplitude)."""
     car = al.TankCar()
     stop = round(QS_RAMP + QS_SETTLE + T1 + 0.05, 2)
-    sc = al.longitudinal_acc_scene(QS_ACC, speed=0.0, ramp=QS_RAMP, stop_time=stop)
+    sc = motion.acceleration_ramp("tank.x", QS_ACC, QS_RAMP, stop)
     result, loads, _ = al.run(fmu_path, sc, car, LONG_PARAMETERS)
     t = loads["time"]
     window = (t >= QS_RAMP + QS_SETTLE) & (t < QS_RAMP + QS_SETTLE + T1)

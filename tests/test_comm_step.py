@@ -19,7 +19,7 @@ Measured on 2026-12-14: 0.05 % (poses only). Before the fix of the lost initial 
 import numpy as np
 import pytest
 
-import scenes
+import tankslosh as scenes
 
 # --- Run settings (coarsen or shorten here if the runs are too slow for CI) --------------------
 # The internal step is pinned to the fine communication step in BOTH runs (solver.maxStep), so

@@ -8,7 +8,7 @@ Units are checked by their dimension (the exponents of the SI base units that
 
 import pytest
 
-import scenes
+import tankslosh as scenes
 
 # SI base-unit exponents of the units used below (kg, m, s); rad is allowed as an extra
 # base unit of angles or left out (both are legal FMI declarations).

@@ -22,12 +22,11 @@ import sys
 import numpy as np
 import pytest
 
-import scenes
+import tankslosh as scenes
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CHILD = os.path.join(HERE, "robustness_child.py")
-sys.path.insert(0, HERE)
-import robustness_child as child  # noqa: E402
+import robustness_child as child  # tests/ is on the path as the test's own folder (pytest's rootdir import)
 
 
 def run_child(mode, fmu_path, tmp_path, state_file=None):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-import scenes
+import tankslosh as scenes
 
 
 def test_paper_scenes_as_in_the_paper():

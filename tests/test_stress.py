@@ -12,9 +12,8 @@ import math
 import numpy as np
 import pytest
 
-import scenes
-import sloshing
-import stress
+import tankslosh as scenes
+from tankslosh import motion, sloshing
 
 REST_TIME = 30.0  # s at rest
 RAMP_G = 0.3  # lateral acceleration [g], ramped over RAMP_TIME and held
@@ -29,7 +28,7 @@ def run(unzipdir, sc, params=None, step=None, record_every=1):
     for extreme fills (h/D 0.05, 0.95) because its Newton matrix left out the shear
     stabilization that alone holds the soft vortical modes; an initialization failure now
     fails the test like any other."""
-    r = stress.guarded_run(unzipdir, sc, params or {}, step=step, progress=False, record_every=record_every)
+    r = scenes.guarded_run(unzipdir, sc, params or {}, step=step, progress=False, record_every=record_every)
     assert r["status"] != "init failed", f"initialization failed for {params}: {r['messages'][-1:]}"
     return r
 
@@ -47,7 +46,7 @@ def assert_clean(r, allow_discard=False):
 def test_rest_no_drift_no_energy_growth(unzipdir, step):
     # 0.5 s communication steps: the settled liquid takes the FMU's long steps at rest
     # (10 × solver.maxStep), which must stay as still and as energy-tight as the short ones
-    r = run(unzipdir, stress.at_rest(REST_TIME, step), record_every=10 if step < 0.1 else 1)
+    r = run(unzipdir, motion.at_rest(REST_TIME, step), record_every=10 if step < 0.1 else 1)
     assert_clean(r)
     if step > 0.1:
         steps = r["result"]["solver.steps"][-1]
@@ -67,7 +66,7 @@ def test_rest_no_drift_no_energy_growth(unzipdir, step):
 
 
 def test_lateral_ramp_0p3g(unzipdir):
-    sc = sloshing.acceleration_ramp("tank.y", RAMP_G * sloshing.G, RAMP_TIME, RAMP_STOP)
+    sc = motion.acceleration_ramp("tank.y", RAMP_G * sloshing.G, RAMP_TIME, RAMP_STOP)
     r = run(unzipdir, sc)
     assert_clean(r, allow_discard=True)
     if r["status"] == "ok":
@@ -108,7 +107,7 @@ def test_contact_stiffness_decades(unzipdir):
 
 
 def test_random_smooth_inputs(unzipdir):
-    sc = stress.random_motion(11, RANDOM_TIME)
+    sc = motion.random_motion(11, RANDOM_TIME)
     r = run(unzipdir, sc)
     assert_clean(r, allow_discard=True)
     res = r["result"]

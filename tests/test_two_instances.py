@@ -8,7 +8,7 @@ parameters, so that they differ in every respect a shared state could leak throu
 
 import numpy as np
 
-import scenes
+import tankslosh as scenes
 
 # --- Run settings (shorten or coarsen here if the runs are too slow for CI) --------------------
 STOP_TIME = 0.5  # [s] of each scene

@@ -26,8 +26,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-import scenes
-import render_frames
+import tankslosh as scenes
+from tankslosh import render as render_frames
 
 # --- Run settings -----------------------------------------------------------------------------
 MESH = {"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1}

@@ -8,17 +8,23 @@ inertia of the liquid) enter through the moment about the tank origin.
 
 Scenes (``--scene``):
 
-- ``lateral``, ``longitudinal``: the paper's harmonic scenes, as defined in scripts/scenes.py;
+- ``lateral``, ``longitudinal``: the paper's harmonic scenes (:data:`tankslosh.motion.SCENES`);
 - ``braking``: the car runs at ``--speed`` and decelerates, the deceleration ramped smoothly
-  (C¹ smoothstep 3u² − 2u³) from 0 to ``--decel`` over ``--ramp`` seconds, then held;
-- ``curve``: the uncompensated lateral acceleration of a curve (to the left, +y), ramped the
-  same way to ``--lateral-acc`` and held. It is applied as a lateral translation of the tank
-  with that acceleration: the car's yaw rate in the curve (V/R_curve, ~0.02 rad/s) and the
-  cant are not modelled; the liquid sees the same steady load in the car's frame.
+  (C¹ smoothstep 3u² − 2u³) from 0 to ``--decel`` over ``--ramp`` seconds, held until the car
+  stops, and the car then stands (the surge after standstill is in the run);
+- ``buffing``: a buffing impact, the car slowed by ``--delta-v`` in 0.3 s;
+- ``curve``: entry into a curve to the left with cant (``--cant``, default 100 mm) through a
+  transition of ``--ramp`` s at ``--speed``: heading, centripetal acceleration and the roll of
+  the cant (:func:`tankslosh.motion.curve_entry`); the radius is ``--radius``, or the one that
+  gives the uncompensated lateral acceleration ``--lateral-acc`` (default 0.65 m/s²);
+- ``irregularity``: lateral and vertical track irregularity (ERRI B176, ``--quality``,
+  ``--seed``) at ``--speed``;
+- ``--motion MODULE:FUNCTION`` (or ``FILE.py:FUNCTION``): the user's own scene; in Python,
+  :func:`run` and :func:`loads_from_result` take any :class:`~tankslosh.motion.Scene`.
 
 Frames and symbols (all vectors in the car-body frame = the tank frame: x forward along the
-track, y to the left, z up; for the scenes here the tank does not rotate, so it is also the
-world frame):
+track, y to the left, z up; when the tank rotates (curves, irregularity) the FMU's tank-frame
+outputs, the acceleration and gravity are all taken to the car frame):
 
     C = (0, 0, 0)          car centre in the rail plane (midway between the bogie centres)
     O = (x_O, 0, h_O)      tank origin (tank centre on its axis), h_O above the rail
@@ -32,7 +38,7 @@ world frame):
     g = (0, 0, −g)         gravity; a = acceleration of the car body (from the scene or the
                            master), the same for every point of the (translating) car
     F_e at r_e             further external forces on the car body (e.g. the coupler force at
-                           buffer height in scripts/train_braking.py)
+                           buffer height in tankslosh.train)
 
 Quasi-static equilibrium of the car body (d'Alembert: the tare's inertia −m_T a acts at G;
 the liquid's inertia is inside F and M_O, which the FMU computes dynamically). The rails
@@ -102,30 +108,33 @@ Defaults: typical values for a 4-axle bogie tank wagon for the paper's tank (2.8
 
 Usage:
 
-    .venv/bin/python scripts/axle_load.py --scene longitudinal
-    .venv/bin/python scripts/axle_load.py --scene braking --decel 1.0 --param mesh.nx=4
-    .venv/bin/python scripts/axle_load.py --scene curve --lateral-acc 0.65 --stop-time 10
+    .venv/bin/tankslosh-axle-load --scene longitudinal
+    .venv/bin/tankslosh-axle-load --scene braking --decel 1.0 --param mesh.nx=4
+    .venv/bin/tankslosh-axle-load --scene curve --lateral-acc 0.65 --stop-time 10
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
+import importlib.util
 import os
 import sys
 import time
 from dataclasses import dataclass
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import scenes  # noqa: E402
+from . import motion
+from .fmu import REPO_ROOT, default_fmu_path, parse_params, result_array, run_scene, write_csv
+from .motion import Scene, euler_matrix
+from .variables import CENTROID, CENTROID_TANK, FORCE, FORCE_TANK, MOMENT, MOMENT_TANK
 
-G_STD = 9.81  # [m/s²] the FMU's default gravity
+G_STD = motion.G_STD  # [m/s²] the FMU's default gravity
 
 #: The FMU outputs the load computation needs (tank frame = car frame).
-LOAD_OUTPUTS = scenes.FORCE_TANK + scenes.MOMENT_TANK + scenes.CENTROID_TANK + \
-    scenes.FORCE + scenes.MOMENT + scenes.CENTROID + ["liquid.mass", "liquid.volumeError"]
+LOAD_OUTPUTS = FORCE_TANK + MOMENT_TANK + CENTROID_TANK + FORCE + MOMENT + CENTROID + ["liquid.mass", "liquid.volumeError"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -230,9 +239,17 @@ def rigid_liquid(mass: float, centroid_tank, acceleration, gravity=(0.0, 0.0, -G
 
 
 def transfer_ratios(loads: Mapping[str, np.ndarray], i0: int = 0) -> Dict[str, float]:
-    """Peak bogie-load change ΔP/P_static (either bogie, against its own static load), the
-    front–rear transfer alone |Δ(P1 − P2)/2| / P_static (P_static the mean static bogie load),
-    and the wheel-unloading ratio ΔQ/Q (static: sample i0)."""
+    """The load-transfer ratios of a load history (static: sample i0), each with the index of
+    its peak (``<key>.index``):
+
+    - ``dP/P``: peak bogie-load change, either bogie against its own static load (``dP/P.bogie``
+      names it);
+    - ``front_rear``: the front–rear transfer alone, |Δ(P1 − P2)/2| / P_static (P_static the
+      mean static bogie load): the pitch part, without the common vertical change;
+    - ``left_right``: the left–right transfer alone, |Δ(ΣQ_left − ΣQ_right)/2| / (ΣQ_static/2):
+      the roll part;
+    - ``dQ/Q``: the wheel-unloading ratio, max over wheels of (Q_static − Q)/Q_static
+      (``dQ/Q.wheel`` names the wheel)."""
     out: Dict[str, float] = {}
     best, where = 0.0, (None, 0)
     for name in ("P1", "P2"):
@@ -248,8 +265,14 @@ def transfer_ratios(loads: Mapping[str, np.ndarray], i0: int = 0) -> Dict[str, f
     half = 0.5 * (loads["P1"] - loads["P2"])
     p_static = 0.5 * (loads["P1"][i0] + loads["P2"][i0])
     r = np.abs(half - half[i0]) / p_static
-    out["transfer"] = float(np.max(r))
-    out["transfer.index"] = int(np.argmax(r))
+    out["front_rear"] = float(np.max(r))
+    out["front_rear.index"] = int(np.argmax(r))
+    left = sum(loads[w] for w in WHEELS if w.endswith(".L"))
+    right = sum(loads[w] for w in WHEELS if w.endswith(".R"))
+    diff = 0.5 * (left - right)
+    r = np.abs(diff - diff[i0]) / (0.5 * (left[i0] + right[i0]))
+    out["left_right"] = float(np.max(r))
+    out["left_right.index"] = int(np.argmax(r))
     best, where = -np.inf, (None, 0)
     for name in WHEELS:
         Q = loads[name]
@@ -264,128 +287,60 @@ def transfer_ratios(loads: Mapping[str, np.ndarray], i0: int = 0) -> Dict[str, f
 
 
 # --------------------------------------------------------------------------------------------
-# Scenes (the paper's from scenes.py, and two of this module)
+# Scenes of the command line (laws of tankslosh.motion)
 # --------------------------------------------------------------------------------------------
 
-def smoothstep_profile(amplitude: float, ramp: float):
-    """Acceleration a(t) = amplitude · s(t/ramp), s(u) = 3u² − 2u³ on [0, 1], 1 after; and its
-    first and second integrals (from 0). Returns a function t -> (∫∫a, ∫a, a)."""
-
-    def f(t: np.ndarray):
-        t = np.asarray(t, dtype=float)
-        if ramp <= 0.0:
-            return 0.5 * amplitude * t ** 2, amplitude * t, np.full_like(t, amplitude)
-        u = np.clip(t / ramp, 0.0, 1.0)
-        tail = np.maximum(t - ramp, 0.0)
-        acc = amplitude * (3 * u ** 2 - 2 * u ** 3)
-        vel = amplitude * (ramp * (u ** 3 - 0.5 * u ** 4) + tail)
-        pos = amplitude * (ramp ** 2 * (0.25 * u ** 4 - 0.1 * u ** 5) + ramp * 0.5 * tail + 0.5 * tail ** 2)
-        return pos, vel, acc
-
-    return f
+def curve_radius(speed: float, lateral_acc: float, cant: float,
+                 contact_spacing: float = motion.CONTACT_SPACING) -> float:
+    """The curve radius [m] at which a car at ``speed`` with ``cant`` has the uncompensated
+    lateral acceleration ``lateral_acc``: V²/R − g · cant / 2b = a."""
+    return speed ** 2 / (lateral_acc + G_STD * cant / contact_spacing)
 
 
-def longitudinal_acc_motion(acc: float, speed: float, ramp: float):
-    """tank.x(t) = speed·t + ∫∫a, a ramped smoothly (smoothstep) from 0 to ``acc`` over ``ramp``."""
-    prof = smoothstep_profile(acc, ramp)
-
-    def motion(t):
-        pose, vel = np.zeros((6, t.size)), np.zeros((6, t.size))
-        x, v, _ = prof(t)
-        pose[0] = speed * t + x
-        vel[0] = speed + v
-        return pose, vel
-
-    return motion
-
-
-def longitudinal_acc_scene(acc: float, speed: float = 0.0, ramp: float = 3.0, stop_time: float = 15.0,
-                           step: float = 0.01, name: str = "acceleration") -> scenes.Scene:
-    """The car runs at ``speed`` [m/s] along +x and accelerates (acc > 0) or brakes (acc < 0):
-    acceleration ramped smoothly to ``acc`` [m/s²] over ``ramp`` [s], then held."""
-    return scenes.Scene(name=name, stop_time=stop_time, step=step,
-                        motion=longitudinal_acc_motion(acc, speed, ramp),
-                        description=f"{name}: {speed:g} m/s, acceleration ramped to {acc:g} m/s² in {ramp:g} s",
-                        source="scripts/axle_load.py")
+def load_motion(spec: str) -> Callable[..., Scene]:
+    """A user's scene factory from ``module:function`` or ``path/to/file.py:function``: a
+    callable that returns a :class:`~tankslosh.motion.Scene` (called with ``stop_time`` when
+    the command line gives one)."""
+    target, sep, name = spec.rpartition(":")
+    if not sep or not target or not name:
+        raise ValueError(f"--motion {spec!r}: expected MODULE:FUNCTION or FILE.py:FUNCTION")
+    if target.endswith(".py"):
+        module_spec = importlib.util.spec_from_file_location("user_motion", os.path.abspath(target))
+        module = importlib.util.module_from_spec(module_spec)
+        module_spec.loader.exec_module(module)
+    else:
+        module = importlib.import_module(target)
+    return getattr(module, name)
 
 
-def braking_scene(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, stop_time: float = 15.0,
-                  step: float = 0.01) -> scenes.Scene:
-    """The car runs at ``speed`` [m/s] along +x and brakes: deceleration ramped smoothly to
-    ``decel`` [m/s²] over ``ramp`` [s], then held (the car must not reach standstill)."""
-    if decel > 0 and speed - decel * (max(stop_time - ramp, 0.0) + 0.5 * min(ramp, stop_time)) <= 0.0:
-        t_stop = ramp / 2 + speed / decel
-        raise ValueError(f"the car stops at t ≈ {t_stop:.1f} s: shorten the run or raise the speed")
-    sc = longitudinal_acc_scene(-decel, speed, ramp, stop_time, step, name="braking")
-    return sc.with_(description=f"braking: {speed:g} m/s, deceleration ramped to {decel:g} m/s² in {ramp:g} s")
-
-
-def curve_scene(lateral_acc: float = 0.65, ramp: float = 3.0, stop_time: float = 10.0,
-                step: float = 0.01) -> scenes.Scene:
-    """Uncompensated lateral acceleration of a curve to the left (+y) [m/s²], ramped smoothly
-    over ``ramp`` [s] and held, as a lateral translation of the tank (no yaw, no cant).
-    0.65 m/s² ≈ g · 100 mm / 1500 mm, i.e. 100 mm cant deficiency."""
-    prof = smoothstep_profile(lateral_acc, ramp)
-
-    def motion(t):
-        pose, vel = np.zeros((6, t.size)), np.zeros((6, t.size))
-        y, v, _ = prof(t)
-        pose[1] = y
-        vel[1] = v
-        return pose, vel
-
-    return scenes.Scene(name="curve", stop_time=stop_time, step=step, motion=motion,
-                        description=f"curve: lateral acceleration ramped to {lateral_acc:g} m/s² in {ramp:g} s",
-                        source="scripts/axle_load.py")
-
-
-def scene_acceleration(sc: scenes.Scene, t: np.ndarray, dt: float = 1e-4) -> np.ndarray:
-    """World acceleration of the tank origin (n, 3), by central differences of the scene's
-    velocity law (exact to O(dt²) for the smooth laws here)."""
-    vp = sc.velocity(t + dt)[:3]
-    vm = sc.velocity(t - dt)[:3]
-    return ((vp - vm) / (2 * dt)).T
-
-
-def euler_matrix(roll, pitch, yaw) -> np.ndarray:
-    """A = R_z(yaw) R_y(pitch) R_x(roll) (tank to world), shape (n, 3, 3)."""
-    roll, pitch, yaw = (np.atleast_1d(np.asarray(q, dtype=float)) for q in (roll, pitch, yaw))
-    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
-    A = np.empty((roll.size, 3, 3))
-    A[:, 0, 0] = cy * cp
-    A[:, 0, 1] = cy * sp * sr - sy * cr
-    A[:, 0, 2] = cy * sp * cr + sy * sr
-    A[:, 1, 0] = sy * cp
-    A[:, 1, 1] = sy * sp * sr + cy * cr
-    A[:, 1, 2] = sy * sp * cr - cy * sr
-    A[:, 2, 0] = -sp
-    A[:, 2, 1] = cp * sr
-    A[:, 2, 2] = cp * cr
-    return A
-
-
-def make_scene(name: str, args=None) -> scenes.Scene:
-    """A scene by name, with the CLI's options (decel, speed, ramp, lateral_acc, stop_time)."""
+def make_scene(name: str, args=None) -> Scene:
+    """A scene by name, with the CLI's options (decel, speed, ramp, lateral_acc, radius, cant,
+    seed, quality, delta_v, stop_time)."""
     stop = getattr(args, "stop_time", None)
-    if name in scenes.SCENES:
-        return scenes.scene(name, stop_time=stop) if stop else scenes.scene(name)
+
+    def opt(key, default):
+        value = getattr(args, key, None)
+        return default if value is None else value
+
+    if name in motion.SCENES:
+        return motion.scene(name, stop_time=stop) if stop else motion.scene(name)
     if name == "braking":
-        kw = {}
-        for k in ("decel", "speed", "ramp"):
-            if getattr(args, k, None) is not None:
-                kw[k] = getattr(args, k)
-        return braking_scene(stop_time=stop or 15.0, **kw)
+        return motion.braking(decel=opt("decel", 1.5), speed=opt("speed", 25.0), ramp=opt("ramp", 3.0),
+                              stop_time=stop or 15.0)
+    if name == "buffing":
+        return motion.buffing(delta_v=opt("delta_v", 1.0), speed=opt("speed", 0.0), stop_time=stop or 10.0)
     if name == "curve":
-        kw = {}
-        if getattr(args, "lateral_acc", None) is not None:
-            kw["lateral_acc"] = args.lateral_acc
-        if getattr(args, "ramp", None) is not None:
-            kw["ramp"] = args.ramp
-        return curve_scene(stop_time=stop or 10.0, **kw)
+        speed, cant = opt("speed", 20.0), opt("cant", 0.1)
+        radius = opt("radius", None) or curve_radius(speed, opt("lateral_acc", 0.65), cant)
+        return motion.curve_entry(speed=speed, radius=radius, cant=cant, transition=opt("ramp", 3.0),
+                                  stop_time=stop or 10.0)
+    if name == "irregularity":
+        return motion.track_irregularity(seed=opt("seed", 0), speed=opt("speed", 25.0),
+                                         quality=opt("quality", "low"), stop_time=stop or 10.0)
     raise KeyError(f"unknown scene {name!r}; known: {', '.join(SCENE_NAMES)}")
 
 
-SCENE_NAMES = tuple(scenes.SCENES) + ("braking", "curve")
+SCENE_NAMES = tuple(motion.SCENES) + ("braking", "buffing", "curve", "irregularity")
 
 
 # --------------------------------------------------------------------------------------------
@@ -395,16 +350,18 @@ SCENE_NAMES = tuple(scenes.SCENES) + ("braking", "curve")
 DEFAULT_PARAMETERS = {"motion.velocityInputs": True}
 
 
-def loads_from_result(car: TankCar, result: np.ndarray, sc: scenes.Scene,
+def loads_from_result(car: TankCar, result: np.ndarray, sc: Scene,
                       tare_inertia: bool = True) -> Dict[str, np.ndarray]:
-    """The loads of a recorded FMU run of scene ``sc`` (outputs LOAD_OUTPUTS)."""
+    """The loads of a recorded FMU run of scene ``sc`` (outputs LOAD_OUTPUTS), any motion law:
+    the car's acceleration and orientation come from the scene, taken to the car (tank)
+    frame."""
     t = np.asarray(result["time"], dtype=float)
-    F = np.column_stack([result[c] for c in scenes.FORCE_TANK])
-    M = np.column_stack([result[c] for c in scenes.MOMENT_TANK])
-    pose = sc.pose(t)
+    F = np.column_stack([result[c] for c in FORCE_TANK])
+    M = np.column_stack([result[c] for c in MOMENT_TANK])
+    pose, _, accel = sc.evaluate(t)
     A = euler_matrix(pose[3], pose[4], pose[5])  # tank -> world
     At = np.transpose(A, (0, 2, 1))
-    acc = np.einsum("nij,nj->ni", At, scene_acceleration(sc, t))
+    acc = np.einsum("nij,nj->ni", At, accel[:3].T)
     grav = np.einsum("nij,j->ni", At, np.array([0.0, 0.0, -car.gravity]))
     out = car_loads(car, F, M, acceleration=acc, gravity=grav, tare_inertia=tare_inertia)
     out["time"] = t
@@ -412,7 +369,7 @@ def loads_from_result(car: TankCar, result: np.ndarray, sc: scenes.Scene,
     return out
 
 
-def run(fmu_path: str, sc: scenes.Scene, car: Optional[TankCar] = None,
+def run(fmu_path: str, sc: Scene, car: Optional[TankCar] = None,
         parameters: Optional[Mapping] = None, progress: bool = False):
     """Runs the scene through the FMU and returns (result, loads, loads_liquid_only)."""
     car = car or TankCar()
@@ -420,7 +377,7 @@ def run(fmu_path: str, sc: scenes.Scene, car: Optional[TankCar] = None,
     params.update(parameters or {})
     if "gravity" in params:
         car.gravity = float(params["gravity"])
-    result = scenes.run_scene(fmu_path, sc, parameters=params, output=LOAD_OUTPUTS, progress=progress)
+    result = run_scene(fmu_path, sc, parameters=params, output=LOAD_OUTPUTS, progress=progress)
     return result, loads_from_result(car, result, sc), loads_from_result(car, result, sc, tare_inertia=False)
 
 
@@ -429,7 +386,7 @@ def loads_table(loads: Mapping[str, np.ndarray], result: np.ndarray) -> np.ndarr
     names = ["acc.x", "acc.y", "acc.z", "sumQ", "P1", "P2", *AXLES, *WHEELS, "Rx", "Ry", "MCx", "MCy"]
     extra = [n for n in result.dtype.names if n != "time"]
     cols = [loads[n] for n in names] + [np.asarray(result[n], dtype=float) for n in extra]
-    return scenes.result_array(names + extra, zip(loads["time"], *cols))
+    return result_array(names + extra, zip(loads["time"], *cols))
 
 
 def plot(path: str, loads: Mapping[str, np.ndarray], title: str) -> None:
@@ -507,37 +464,51 @@ def main(argv=None) -> int:
                     "ΔP/P and wheel-unloading ratio ΔQ/Q; writes CSV and PNG.",
         epilog="Car defaults: typical values for a 4-axle tank wagon, sources in the module docstring.")
     p.add_argument("--scene", choices=SCENE_NAMES, default="longitudinal",
-                   help="lateral/longitudinal: the paper's (scripts/scenes.py); braking; curve "
-                        "(default %(default)s)")
+                   help="lateral/longitudinal: the paper's; braking (to a stop and held); buffing; curve "
+                        "(entry with cant and roll); irregularity (track spectra) (default %(default)s)")
+    p.add_argument("--motion", default=None, metavar="MODULE:FUNCTION",
+                   help="your own scene instead of --scene: a function returning a tankslosh.motion.Scene "
+                        "(MODULE:FUNCTION or FILE.py:FUNCTION; called with stop_time= when --stop-time is given)")
     p.add_argument("--stop-time", type=float, default=None,
-                   help="run length [s] (default: the scene's; braking 15, curve 10)")
+                   help="run length [s] (default: the scene's; braking 15, curve, buffing, irregularity 10)")
     p.add_argument("--decel", type=float, default=None, help="braking deceleration [m/s²] (default 1.5)")
-    p.add_argument("--speed", type=float, default=None, help="braking: initial speed [m/s] (default 25)")
+    p.add_argument("--speed", type=float, default=None,
+                   help="speed [m/s] (default: braking 25, curve 20, irregularity 25, buffing 0)")
     p.add_argument("--ramp", type=float, default=None,
-                   help="braking/curve: ramp time of the acceleration [s] (default 3; UIC 540 P-position "
-                        "brake build-up is 3–5 s; a curve transition takes a few seconds)")
+                   help="braking: build-up of the deceleration [s], curve: transition time [s] (default 3; "
+                        "UIC 540 P-position brake build-up is 3–5 s)")
     p.add_argument("--lateral-acc", type=float, default=None,
-                   help="curve: uncompensated lateral acceleration [m/s²] (default 0.65 ≈ 100 mm cant "
-                        "deficiency)")
+                   help="curve: uncompensated lateral acceleration [m/s²] that fixes the radius (default "
+                        "0.65 ≈ 100 mm cant deficiency)")
+    p.add_argument("--radius", type=float, default=None, help="curve: radius [m] (overrides --lateral-acc)")
+    p.add_argument("--cant", type=float, default=None, help="curve: cant [m] (default 0.1)")
+    p.add_argument("--delta-v", type=float, default=None, help="buffing: speed change [m/s] (default 1)")
+    p.add_argument("--seed", type=int, default=None, help="irregularity: seed of the realization (default 0)")
+    p.add_argument("--quality", choices=sorted(motion.TRACK_SPECTRA), default=None,
+                   help="irregularity: ERRI B176 track quality (default low)")
     add_car_arguments(p)
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="FMU parameter (repeatable), e.g. --param mesh.nx=4 (motion.velocityInputs=true is "
                         "set by default)")
     p.add_argument("--fmu", default=None, help="the FMU (default: $TANKSLOSH_FMU or target/fmu/TankSlosh.fmu)")
-    p.add_argument("--out", default=os.path.join(scenes.REPO_ROOT, "out"), help="output folder (default %(default)s)")
+    p.add_argument("--out", default=os.path.join(REPO_ROOT or os.getcwd(), "out"), help="output folder (default %(default)s)")
     p.add_argument("--smooth", type=float, default=0.5,
                    help="also print the peaks of the loads smoothed by a centred moving average of this "
                         "length [s] (0: off); the FMU's force carries some 5–20 Hz content; default %(default)g)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
 
-    fmu = args.fmu or scenes.default_fmu_path()
+    fmu = args.fmu or default_fmu_path()
     try:
-        sc = make_scene(args.scene, args)
-    except ValueError as e:
+        if args.motion:
+            factory = load_motion(args.motion)
+            sc = factory(stop_time=args.stop_time) if args.stop_time else factory()
+        else:
+            sc = make_scene(args.scene, args)
+    except (ValueError, ImportError, AttributeError) as e:
         p.error(str(e))
     car = car_from_args(args)
-    params = scenes.parse_params(args.param)
+    params = parse_params(args.param)
     t0 = time.time()
     result, loads, liquid_only = run(fmu, sc, car, params, progress=not args.no_progress)
     wall = time.time() - t0
@@ -553,8 +524,10 @@ def main(argv=None) -> int:
         f"P2 {loads['P2'][0] / 1e3:.1f} kN; static wheel load {loads['axle1.L'][0] / 1e3:.2f} kN",
         f"peak bogie-load transfer ΔP/P_static = {100 * r['dP/P']:.2f} % ({r['dP/P.bogie']} at t = "
         f"{t[r['dP/P.index']]:.2f} s); liquid alone (no tare inertia): {100 * rl['dP/P']:.2f} %",
-        f"  front–rear part |Δ(P1 − P2)/2|/P_static = {100 * r['transfer']:.2f} % (t = {t[r['transfer.index']]:.2f} s); "
-        f"liquid alone: {100 * rl['transfer']:.2f} %",
+        f"  front–rear part |Δ(P1 − P2)/2|/P_static = {100 * r['front_rear']:.2f} % "
+        f"(t = {t[r['front_rear.index']]:.2f} s); liquid alone: {100 * rl['front_rear']:.2f} %",
+        f"  left–right part |Δ(ΣQ_L − ΣQ_R)/2|/(ΣQ/2) = {100 * r['left_right']:.2f} % "
+        f"(t = {t[r['left_right.index']]:.2f} s); liquid alone: {100 * rl['left_right']:.2f} %",
         f"peak wheel unloading ΔQ/Q = {100 * r['dQ/Q']:.2f} % ({r['dQ/Q.wheel']} at t = {t[r['dQ/Q.index']]:.2f} s); "
         f"liquid alone: {100 * rl['dQ/Q']:.2f} %",
     ]
@@ -562,7 +535,7 @@ def main(argv=None) -> int:
         n = max(1, int(round(args.smooth / sc.step)))
         rs = transfer_ratios({k: (moving_average(v, n) if k != "time" else v) for k, v in loads.items()})
         lines.append(f"smoothed over {args.smooth:g} s: ΔP/P_static = {100 * rs['dP/P']:.2f} %, front–rear part "
-                     f"{100 * rs['transfer']:.2f} %, ΔQ/Q = {100 * rs['dQ/Q']:.2f} %")
+                     f"{100 * rs['front_rear']:.2f} %, left–right part {100 * rs['left_right']:.2f} %, ΔQ/Q = {100 * rs['dQ/Q']:.2f} %")
     lines += [
         f"max |liquid.volumeError| {np.max(np.abs(result['liquid.volumeError'])):.2e}; "
         f"run {wall:.1f} s wall for {sc.stop_time:g} s simulated",
@@ -570,7 +543,7 @@ def main(argv=None) -> int:
     print("\n".join(lines))
     csv = os.path.join(args.out, f"axle_{sc.name}.csv")
     png = os.path.join(args.out, f"axle_{sc.name}.png")
-    scenes.write_csv(csv, loads_table(loads, result))
+    write_csv(csv, loads_table(loads, result))
     plot(png, loads, f"{sc.title}: ΔP/P = {100 * r['dP/P']:.1f} %, ΔQ/Q = {100 * r['dQ/Q']:.1f} %")
     with open(os.path.join(args.out, f"axle_{sc.name}.txt"), "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -65,7 +65,7 @@ estimate m_a of the liquid's instantaneous mass on the left, (m_T + m_a) a_n = F
 + m_a a_{n−1}, which is the same equation to O(h) (``--added-mass``, default 0 = off).
 ``--step`` lets you check the step dependence.
 
-Bogie loads come from scripts/axle_load.py's equilibrium of the car body, with the FMU's
+Bogie loads come from tankslosh.loads's equilibrium of the car body, with the FMU's
 force and moment (sloshing) or a rigid liquid at its initial centroid (frozen), the tare's
 inertia −m_T ẍ_W at its centroid, and the coupler force at buffer height (``--buffer-height``,
 default 1.0 m: within the 940–1065 mm buffer-height range of UIC 527-1 / TSI WAG).
@@ -77,8 +77,8 @@ mass overshoot and hit the front head about T1/2 after the braking sets in.
 
 Usage:
 
-    .venv/bin/python scripts/train_braking.py                      # defaults, writes out/train_braking.*
-    .venv/bin/python scripts/train_braking.py --decel 1.0 --stop-time 25 --param mesh.nx=4
+    .venv/bin/tankslosh-train-braking                      # defaults, writes out/train_braking.*
+    .venv/bin/tankslosh-train-braking --decel 1.0 --stop-time 25 --param mesh.nx=4
 """
 
 from __future__ import annotations
@@ -92,9 +92,10 @@ from typing import Dict, Mapping, Optional
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import scenes  # noqa: E402
-import axle_load as al  # noqa: E402
+from . import loads as al
+from . import motion
+from .fmu import REPO_ROOT, Progress, Slave, default_fmu_path, parse_params, result_array, write_csv
+from .variables import FORCE_TANK, MOMENT_TANK
 
 F1_REFERENCE = 0.1348  # [Hz] first longitudinal sloshing mode, 12 m flat-ended tank half full (potential flow)
 
@@ -112,14 +113,12 @@ class Train:
     added_mass: float = 0.0  # m_a of the added-mass correction [kg] (0: plain explicit coupling)
 
     def loco(self, t):
-        """(x_L, v_L, a_L) of the locomotive at t (x_L(0) = 0)."""
-        x, v, a = al.smoothstep_profile(-self.decel, self.ramp)(np.asarray(t, dtype=float))
-        return self.speed * np.asarray(t, dtype=float) + x, self.speed + v, a
-
-    def check(self, stop_time: float) -> None:
-        if self.speed - self.decel * (max(stop_time - self.ramp, 0.0) + 0.5 * min(self.ramp, stop_time)) <= 0:
-            raise ValueError(f"the train stops at t ≈ {self.ramp / 2 + self.speed / self.decel:.1f} s: "
-                             f"shorten the run or raise the speed")
+        """(x_L, v_L, a_L) of the locomotive at t (x_L(0) = 0): the braking law of
+        :func:`tankslosh.motion.braking`, to a stop and held if the run is long enough."""
+        law = motion.braking(self.decel, self.speed, self.ramp).motion
+        pose, vel, acc = law(np.atleast_1d(np.asarray(t, dtype=float)))
+        shape = np.shape(t)
+        return pose[0].reshape(shape), vel[0].reshape(shape), acc[0].reshape(shape)
 
 
 def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: float, step: float = 0.01,
@@ -130,7 +129,6 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
     Returns a structured array with time, loco and wagon states, the coupler force Fc, the
     wagon's acceleration acc (the one the integrator used over the step that starts at t),
     and (sloshing) the FMU outputs force.*, moment.*, centroid.*, *Tank.*, liquid.mass."""
-    train.check(stop_time)
     n_steps = int(round(stop_time / step))
     if n_steps < 1 or abs(n_steps * step - stop_time) > 1e-9 * max(1.0, stop_time):
         raise ValueError(f"stop time {stop_time} s is not a multiple of the step {step} s")
@@ -141,7 +139,7 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
         if fmu_path is not None:
             params = dict(al.DEFAULT_PARAMETERS)
             params.update(parameters or {})
-            slave = scenes.Slave(fmu_path, instance_name="wagon")
+            slave = Slave(fmu_path, instance_name="wagon")
             slave.setup(parameters=params, inputs={"tank.x": 0.0, "tank.vx": train.speed}, start_time=0.0,
                         stop_time=stop_time)
             vals = dict(zip(outputs, slave.get_many(outputs)))
@@ -155,7 +153,7 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
         x, v = 0.0, train.speed
         a_prev = 0.0
         rows = []
-        with scenes.Progress(stop_time, desc="train_braking" + ("" if slave else " (frozen)"),
+        with Progress(stop_time, desc="train_braking" + ("" if slave else " (frozen)"),
                              enabled=progress) as bar:
             for n in range(n_steps + 1):
                 t = n * step if n < n_steps else stop_time
@@ -189,7 +187,7 @@ def simulate(fmu_path: Optional[str], train: Train, car: al.TankCar, stop_time: 
             slave.close()
     names = ["loco.x", "loco.v", "loco.a", "wagon.x", "wagon.v", "wagon.a", "coupler.F"] + (
         list(outputs) if fmu_path is not None else [])
-    res = scenes.result_array(names, rows)
+    res = result_array(names, rows)
     # the last row has no step after it: its acceleration from the forces at t_N
     last = -1
     fx_last = res["force.x"][last] if fmu_path is not None else 0.0
@@ -221,8 +219,8 @@ def bogie_loads(res: np.ndarray, car: al.TankCar, buffer_height: float, frozen_c
     height. frozen_centroid (tank frame) and liquid_mass: the rigid-liquid case."""
     acc = np.column_stack([res["wagon.a"], np.zeros(res.size), np.zeros(res.size)])
     if frozen_centroid is None:
-        F = np.column_stack([res[c] for c in scenes.FORCE_TANK])
-        M = np.column_stack([res[c] for c in scenes.MOMENT_TANK])
+        F = np.column_stack([res[c] for c in FORCE_TANK])
+        M = np.column_stack([res[c] for c in MOMENT_TANK])
     else:
         F, M = al.rigid_liquid(liquid_mass, frozen_centroid, acc, (0.0, 0.0, -car.gravity))
     fe = np.column_stack([res["coupler.F"], np.zeros(res.size), np.zeros(res.size)])
@@ -350,21 +348,17 @@ def main(argv=None) -> int:
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="FMU parameter (repeatable), e.g. --param mesh.nx=4")
     p.add_argument("--fmu", default=None, help="the FMU (default: $TANKSLOSH_FMU or target/fmu/TankSlosh.fmu)")
-    p.add_argument("--out", default=os.path.join(scenes.REPO_ROOT, "out"), help="output folder (default %(default)s)")
+    p.add_argument("--out", default=os.path.join(REPO_ROOT or os.getcwd(), "out"), help="output folder (default %(default)s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
 
     train = Train(speed=args.speed, decel=args.decel, ramp=args.ramp, k=args.k, c=args.c,
                   buffer_height=args.buffer_height, added_mass=args.added_mass)
-    try:
-        train.check(args.stop_time)
-    except ValueError as e:
-        p.error(str(e))
     car = al.car_from_args(args)
-    params = scenes.parse_params(args.param)
+    params = parse_params(args.param)
     if "gravity" in params:
         car.gravity = float(params["gravity"])
-    fmu = args.fmu or scenes.default_fmu_path()
+    fmu = args.fmu or default_fmu_path()
     t0 = time.time()
     slosh = simulate(fmu, train, car, args.stop_time, args.step, params, progress=not args.no_progress)
     wall = time.time() - t0
@@ -407,7 +401,7 @@ def main(argv=None) -> int:
                                                  "frozen.coupler.F", "frozen.P1", "frozen.P2",
                                                  "coupler.impulse", "momentum.change"]
     csv = os.path.join(args.out, "train_braking.csv")
-    scenes.write_csv(csv, scenes.result_array(header, zip(slosh["time"], *cols)))
+    write_csv(csv, result_array(header, zip(slosh["time"], *cols)))
     png = os.path.join(args.out, "train_braking.png")
     plot(png, slosh, frozen, loads_s, loads_f, s,
          f"loco braking {train.decel:g} m/s² from {train.speed:g} m/s: coupler peak "

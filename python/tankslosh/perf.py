@@ -1,10 +1,11 @@
-"""Shared helpers of scripts/benchmark.py and scripts/stress.py: the machine record, timed and
-guarded runs through fmpy, and the sectioned docs/performance.md.
+"""What the report generators (scripts/benchmark.py, stress.py, accuracy.py, sweep_benchmark.py,
+make_reference.py) share: the machine record, timed and guarded runs through fmpy, the split of
+a run's wall time over fmpy's FMI calls, and the sectioned docs/performance.md.
 
 - :func:`machine_info` records what the numbers depend on (CPU model and flags from
   /proc/cpuinfo, cores, load average, date, git commit, command line);
-- :func:`timed_simulate` wraps ``fmpy.simulate_fmu`` so that every call made by
-  ``scenes.run_scene`` or ``sloshing.*`` is timed (wall time of the simulate call only), the
+- :func:`measuring` wraps ``fmpy.simulate_fmu`` so that every call made by
+  ``run_scene`` or ``sloshing.*`` is timed (wall time of the simulate call only), the
   FMU's log messages of status Discard or worse are kept, and a run whose time stops
   advancing (fmpy retries a discarded step forever, since the FMU does not ask to terminate)
   is stopped and reported instead of hanging;
@@ -29,10 +30,12 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+from . import motion
+from .fmu import REPO_ROOT, run_scene
+from .variables import CENTROID_TANK, FORCE
+
+#: The checkout the reports are written into (the working directory outside one).
+ROOT = REPO_ROOT or os.getcwd()
 
 
 # ------------------------------------------------------------------------------------------
@@ -107,6 +110,7 @@ def machine_info() -> Dict[str, Any]:
         "commit": git_commit(),
         "command": " ".join(shlex.quote(a) for a in [os.path.relpath(sys.argv[0], ROOT)] + sys.argv[1:]),
         "python": platform.python_version(),
+        "uname": " ".join(platform.uname()),
     }
 
 
@@ -253,3 +257,97 @@ def fmt_g(x: Optional[float], digits: int = 3) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "—"
     return f"{x:.{digits}g}"
+
+
+# ------------------------------------------------------------------------------------------
+# Where the wall time of a run through fmpy goes
+# ------------------------------------------------------------------------------------------
+
+#: Every FMI call of fmpy.fmi2.FMU2Slave that :func:`fmpy_split` times.
+FMI_CALLS = ("instantiate", "setupExperiment", "enterInitializationMode", "exitInitializationMode", "doStep",
+             "getReal", "getInteger", "getBoolean", "setReal", "setInteger", "setBoolean", "terminate", "freeInstance")
+#: The outputs recorded by the timed scene runs.
+SCENE_OUT = CENTROID_TANK + FORCE
+
+
+def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
+    """Runs the default lateral scene through fmpy.simulate_fmu with every FMI call of
+    fmpy.fmi2.FMU2Slave timed; returns the parts of a run [s]: ``total``, one entry per
+    call kind, and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work), of the
+    fastest of the runs; ``median_total`` is the median of their totals."""
+    import statistics
+
+    import fmpy.fmi2 as fmi2
+
+    sums: Dict[str, float] = {}
+    originals = {name: getattr(fmi2.FMU2Slave, name) for name in FMI_CALLS if hasattr(fmi2.FMU2Slave, name)}
+
+    def timed(name, fn):
+        def call(self, *args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return fn(self, *args, **kwargs)
+            finally:
+                sums[name] = sums.get(name, 0.0) + time.perf_counter() - start
+        return call
+
+    runs = []
+    sc = motion.scene("lateral")
+    params = {"motion.velocityInputs": True}
+    try:
+        for name, fn in originals.items():
+            setattr(fmi2.FMU2Slave, name, timed(name, fn))
+        for _ in range(max(repeats, 9)):
+            sums.clear()
+            start = time.perf_counter()
+            run_scene(fmu, sc, parameters=params, output=SCENE_OUT)
+            total = time.perf_counter() - start
+            runs.append({"total": total, **sums})
+    finally:
+        for name, fn in originals.items():
+            setattr(fmi2.FMU2Slave, name, fn)
+    # the fastest run: the one the host disturbed least (bursts of noise on a shared machine
+    # slow every part of a run alike); its fixed costs are a lower bound of every run's
+    best = dict(min(runs, key=lambda r: r["total"]))
+    best["fmpy"] = best["total"] - sum(v for k, v in best.items() if k != "total")
+    best["repeats"] = len(runs)
+    best["median_total"] = statistics.median(r["total"] for r in runs)
+    best["simulated"] = sc.stop_time
+    best["steps"] = int(round(sc.stop_time / sc.step))
+    return best
+
+
+def fmpy_split_lines(f: Dict[str, Any]) -> List[str]:
+    """The report's paragraph and table on where the wall time of the run through fmpy goes."""
+    sim, total = f["simulated"], f["total"]
+    reads = sum(f.get(k, 0.0) for k in ("getReal", "getInteger", "getBoolean"))
+    writes = sum(f.get(k, 0.0) for k in ("setReal", "setInteger", "setBoolean"))
+    init = sum(f.get(k, 0.0) for k in ("instantiate", "setupExperiment", "enterInitializationMode",
+                                        "exitInitializationMode"))
+    steps, fmpy_own = f.get("doStep", 0.0), f["fmpy"]
+    rest = total - steps - reads - writes - init - fmpy_own
+    rows = [["fmpy's own work (model description, input interpolation and writes — fmpy calls fmi2SetReal "
+             "through ctypes directly —, recording)", fmpy_own],
+            ["instantiate, start values, initialization (fmi2ExitInitializationMode: the hydrostatic static solve)",
+             init + writes],
+            [f"{f['steps']} × fmi2DoStep", steps],
+            ["output reads (fmi2GetReal/GetInteger/GetBoolean)", reads],
+            ["terminate, free", max(rest, 0.0)]]
+    fixed = fmpy_own + init + reads + writes + max(rest, 0.0)
+    budget = TARGET_RTF * sim
+    out = ["### Where the wall time of this run goes", "",
+           f"The default lateral run through `fmpy.simulate_fmu` with every FMI call timed (fmpy's `FMU2Slave` "
+           f"methods wrapped; the fastest of {f['repeats']} runs, total {total:.3f} s, median {f['median_total']:.3f} s: "
+           f"the run the shared host disturbed least, so its fixed costs are a lower bound):", "",
+           md_table(["part", "time [s]", "share", "RTF of the part"],
+                       [[k, f"{v:.4f}", f"{100 * v / total:.1f} %", f"{v / sim:.4f}"] for k, v in rows]), "",
+           f"Everything but the steps — fmpy's own work, the initialization and the calls that move inputs and "
+           f"outputs — takes {fixed:.3f} s, i.e. RTF {fixed / sim:.4f} on this {sim:g} s scene, against the "
+           f"{budget:.3f} s that RTF {TARGET_RTF} allows in total"
+           + (f": {100 * fixed / budget:.0f} % of the budget is spent before the liquid is stepped at all, "
+              f"and {1e3 * max(budget - fixed, 0.0) / f['steps']:.3f} ms per step would remain for "
+              f"{f['steps']} steps (they take {1e3 * steps / f['steps']:.3f} ms)." if fixed < budget else
+              f": with steps of zero cost this scene would still run at RTF {fixed / sim:.4f}, above the target.")
+           + f" The steps alone run at RTF {steps / sim:.4f}: the cost of each further simulated second, "
+           f"which a long run approaches.", ""]
+    return out

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Pictures of the liquid in the tank, like figures 3-5 of Shi, Wang & Wu (2018): for chosen
 times, one PNG with three orthographic views of the liquid inside the outline of the tank,
 
@@ -15,9 +14,9 @@ percentiles); the dashed line is the free surface at rest (snapshot 0). Optional
 animated GIF of the whole series (matplotlib's Pillow writer).
 
 Usage:
-    .venv/bin/python scripts/render_frames.py --scene lateral --times 1 2 3 4 --out out/frames
-    .venv/bin/python scripts/render_frames.py --scene longitudinal --param mesh.nx=4 --gif
-    .venv/bin/python scripts/render_frames.py --from-vtk out/vtk/lateral --times 2 4 --out out
+    .venv/bin/tankslosh-render --scene lateral --times 1 2 3 4 --out out/frames
+    .venv/bin/tankslosh-render --scene longitudinal --param mesh.nx=4 --gif
+    .venv/bin/tankslosh-render --from-vtk out/vtk/lateral --times 2 4 --out out
         (render an existing series without running the FMU)
 
 Running a scene writes its VTK series to <out>/vtk/<scene>/ (ParaView: open liquid.pvd and
@@ -33,13 +32,10 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import scenes  # noqa: E402
+from . import motion
+from .fmu import REPO_ROOT, default_fmu_path, parse_params, run_scene
 
 #: Files of a series (src/output/series.rs).
 COLLECTION_FILE = "liquid.pvd"
@@ -326,7 +322,7 @@ def clear_series(directory: str) -> None:
             os.remove(os.path.join(directory, name))
 
 
-def default_interval(sc: "scenes.Scene", snapshots: int = 40) -> float:
+def default_interval(sc: "motion.Scene", snapshots: int = 40) -> float:
     """About `snapshots` snapshots over the scene, on whole communication steps."""
     steps = max(1, int(round(sc.stop_time / snapshots / sc.step)))
     return steps * sc.step
@@ -338,26 +334,26 @@ def run_and_render(fmu: str, scene_name: str, out_dir: str, times: Optional[Sequ
                    progress: bool = True) -> List[str]:
     """Runs a scene through the FMU with VTK output into `vtk_dir` (default
     <out_dir>/vtk/<scene>) and renders its frames into `out_dir`."""
-    sc = scenes.scene(scene_name)
+    sc = motion.scene(scene_name)
     if stop_time is not None:
         sc = sc.with_(stop_time=stop_time)
     vtk_dir = vtk_dir or os.path.join(out_dir, "vtk", sc.name)
     params = dict(parameters or {})
     params.update(vtk_parameters(vtk_dir, interval or default_interval(sc), params.pop("output.pointsPerEdge", None)))
     clear_series(vtk_dir)
-    scenes.run_scene(fmu, sc, parameters=params, progress=progress, output=["liquid.volumeError"])
+    run_scene(fmu, sc, parameters=params, progress=progress, output=["liquid.volumeError"])
     return render_series(vtk_dir, times, out_dir, sc.name, title=sc.title, gif=gif, progress=progress)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--scene", action="append", choices=list(scenes.SCENES),
+    parser.add_argument("--scene", action="append", choices=list(motion.SCENES),
                         help="scene to run (repeatable; default: the paper's two)")
     parser.add_argument("--times", type=float, nargs="+", help="times of the frames [s] (default: T/4, T/2, 3T/4, T)")
-    parser.add_argument("--out", default=os.path.join(scenes.REPO_ROOT, "out", "frames"),
+    parser.add_argument("--out", default=os.path.join(REPO_ROOT or os.getcwd(), "out", "frames"),
                         help="folder of the PNG files (default: %(default)s)")
-    parser.add_argument("--fmu", default=scenes.default_fmu_path(), help="the FMU (default: %(default)s)")
+    parser.add_argument("--fmu", default=default_fmu_path(), help="the FMU (default: %(default)s)")
     parser.add_argument("--stop-time", type=float, help="shorter or longer runs [s]")
     parser.add_argument("--interval", type=float, help="time between snapshots [s] (default: about 40 per run)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
@@ -366,7 +362,7 @@ def main(argv=None):
     parser.add_argument("--from-vtk", metavar="DIR", help="render an existing series (liquid.pvd, tank.vtu in DIR)")
     args = parser.parse_args(argv)
 
-    parameters = scenes.parse_params(args.param)
+    parameters = parse_params(args.param)
     if args.from_vtk:
         prefix = os.path.basename(os.path.normpath(args.from_vtk))
         written = render_series(args.from_vtk, args.times, args.out, prefix, gif=args.gif)
@@ -374,7 +370,7 @@ def main(argv=None):
         if not os.path.isfile(args.fmu):
             sys.exit(f"FMU not found: {args.fmu}: build it with `bash scripts/build_fmu.sh`")
         written = []
-        for name in args.scene or scenes.PAPER_SCENES:
+        for name in args.scene or motion.PAPER_SCENES:
             print(f"running {name} with VTK output ...", flush=True)
             written += run_and_render(args.fmu, name, args.out, args.times, parameters, args.stop_time,
                                       args.interval, args.gif)

@@ -1,34 +1,20 @@
-"""The paper's scenes, and how to drive TankSlosh.fmu through them: the ONE definition used by
-the tests, the main job and the benchmarks.
+"""The FMU wrapper: how to drive TankSlosh.fmu (through fmpy) along a motion of the library.
 
-Scenes (Shi, Wang & Wu 2018, "Liquid sloshing simulating in railway tank car based on total
-Lagrangian approach", J. Dynamics and Control, DOI 10.6052/1672-6553-2018-008, §5.1 and §5.2):
-
-- ``lateral``: harmonic lateral displacement of the tank, tank.y = A sin(2π f t),
-  f = 0.5 Hz, A = 0.1 m, 4 s (paper §5.1);
-- ``longitudinal``: harmonic longitudinal displacement, tank.x = A sin(2π f t),
-  f = 0.1 Hz, A = 1 m, 20 s (paper §5.2).
-
-Tank and liquid of both scenes are the FMU's defaults (R = 1.4 m, cylinder length 12 m, half
-full, water): the scenes only prescribe the motion. The displacement starts at zero with the
-velocity 2π f A (0.314 m/s lateral, 0.628 m/s longitudinal): the tank is already moving at
-t = 0. The input tables therefore always carry the velocity columns too: the FMU reads the
-velocity inputs at initialization as the tank's initial velocity and starts the liquid moving
-with it, and with ``motion.velocityInputs = true`` it uses them at every communication point.
-
-World frame: x along the track, y lateral (left), z up. Orientation inputs are intrinsic
-z-y-x Euler angles (yaw, then pitch, then roll); the velocity inputs are world-frame.
-
-Driving the FMU:
-
-- :func:`input_table` builds the structured array that ``fmpy.simulate_fmu(input=...)`` takes;
+- :func:`locate_fmu` / :func:`default_fmu_path`: the FMU built by scripts/build_fmu.sh, or any
+  path the user gives;
+- :func:`input_table` builds the structured array that ``fmpy.simulate_fmu(input=...)`` takes,
+  on a fixed time grid (:func:`time_grid`);
 - :func:`run_scene` runs a scene with ``fmpy.simulate_fmu``;
-- :class:`Slave` wraps ``fmpy.fmi2.FMU2Slave`` for masters that step the FMU themselves
-  (coupled simulations, robustness tests), and :func:`drive` / :func:`run_scene_slave` step a
-  scene through it.
+- :class:`Slave` wraps ``fmpy.fmi2.FMU2Slave`` (variables by name) for masters that step the
+  FMU themselves; :class:`SceneStepper`, :func:`drive` and :func:`run_scene_slave` step a scene
+  through it on a fixed grid, several instances side by side if wanted (one extracted folder
+  shared: :func:`extract`);
+- :func:`guarded_run` steps a scene and reports a refused step or initialization as a status
+  instead of raising (what stress tests and parameter sweeps need).
 
 Every runner returns the same kind of result as fmpy: a structured numpy array with a ``time``
-column and one column per recorded variable.
+column and one column per recorded variable; :func:`to_dataframe` turns it into a pandas
+DataFrame indexed by time.
 """
 
 from __future__ import annotations
@@ -37,50 +23,14 @@ import math
 import os
 import shutil
 import sys
-from dataclasses import dataclass, field, replace
+import time as _time
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-# --------------------------------------------------------------------------------------------
-# The FMU's interface (names are fixed; see README.md, "Variables")
-# --------------------------------------------------------------------------------------------
-
-#: The pose inputs: position of the tank origin [m] and intrinsic z-y-x angles [rad].
-POSE_INPUTS: List[str] = ["tank.x", "tank.y", "tank.z", "tank.roll", "tank.pitch", "tank.yaw"]
-#: The velocity inputs (used when motion.velocityInputs = true): world frame [m/s], [rad/s].
-VELOCITY_INPUTS: List[str] = ["tank.vx", "tank.vy", "tank.vz", "tank.wx", "tank.wy", "tank.wz"]
-#: All inputs, in this order in every input table.
-INPUTS: List[str] = POSE_INPUTS + VELOCITY_INPUTS
-
-AXES = ("x", "y", "z")
-FORCE: List[str] = [f"force.{a}" for a in AXES]
-MOMENT: List[str] = [f"moment.{a}" for a in AXES]
-CENTROID: List[str] = [f"centroid.{a}" for a in AXES]
-FORCE_TANK: List[str] = [f"forceTank.{a}" for a in AXES]
-MOMENT_TANK: List[str] = [f"momentTank.{a}" for a in AXES]
-CENTROID_TANK: List[str] = [f"centroidTank.{a}" for a in AXES]
-LIQUID: List[str] = [
-    "liquid.mass",
-    "liquid.volumeError",
-    "liquid.kineticEnergy",
-    "liquid.potentialEnergy",
-    "liquid.volume",
-    "liquid.minJacobian",
-    "contact.maxPenetration",
-    "liquid.maxRelativeSpeed",
-]
-#: The force of the liquid on the tank averaged over the last communication step (its impulse
-#: divided by the step, world frame): what a coupled master feeds back to conserve momentum.
-FORCE_MEAN: List[str] = [f"forceMean.{a}" for a in AXES]
-#: Every Real output of the FMU.
-OUTPUTS: List[str] = FORCE + MOMENT + CENTROID + FORCE_TANK + MOMENT_TANK + CENTROID_TANK + LIQUID + FORCE_MEAN
-
-#: The FMU's model identifier and where scripts/build_fmu.sh writes it (relative to the
-#: cargo target directory, by default <repo>/target).
-MODEL_IDENTIFIER = "TankSlosh"
-REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
+from .motion import Scene
+from .variables import (CENTROID_TANK, FORCE, INPUTS, MODEL_IDENTIFIER, MOMENT, OUTPUTS, POSE_INPUTS,
+                        VELOCITY_INPUTS)
 
 def parse_value(text: str):
     """A NAME=VALUE value from a command line: true/false, an integer, a float, else the string."""
@@ -107,136 +57,56 @@ def parse_params(items: Iterable[str]) -> Dict[str, Any]:
     return out
 
 
+def repository_root() -> Optional[str]:
+    """The TankSlosh checkout this package runs from (an editable install), or the nearest
+    one above the working directory; None outside a checkout."""
+    for start in (os.path.dirname(os.path.abspath(__file__)), os.getcwd()):
+        d = start
+        while True:
+            if os.path.isfile(os.path.join(d, "Cargo.toml")) and os.path.isdir(os.path.join(d, "modelDescription")):
+                return d
+            parent = os.path.dirname(d)
+            if parent == d:
+                break
+            d = parent
+    return None
+
+
+#: The checkout's root (None when the package is installed outside one): where reports and
+#: out/ are written by default.
+REPO_ROOT = repository_root()
+
+
 def default_fmu_path() -> str:
-    """The FMU built by scripts/build_fmu.sh: $TANKSLOSH_FMU if set, else
-    ${CARGO_TARGET_DIR:-<repo>/target}/fmu/TankSlosh.fmu."""
+    """Where the FMU is looked for: $TANKSLOSH_FMU if set, else the file scripts/build_fmu.sh
+    writes, ${CARGO_TARGET_DIR:-<checkout>/target}/fmu/TankSlosh.fmu (relative to the working
+    directory outside a checkout). The file need not exist; :func:`locate_fmu` checks."""
     env = os.environ.get("TANKSLOSH_FMU")
     if env:
         return os.path.abspath(env)
     # cargo resolves a relative CARGO_TARGET_DIR against the directory it runs in, which for
     # scripts/build_fmu.sh is the repository root
-    target = os.path.join(REPO_ROOT, os.environ.get("CARGO_TARGET_DIR") or "target")
+    root = REPO_ROOT or os.getcwd()
+    target = os.path.join(root, os.environ.get("CARGO_TARGET_DIR") or "target")
     return os.path.join(target, "fmu", MODEL_IDENTIFIER + ".fmu")
 
 
-# --------------------------------------------------------------------------------------------
-# Scenes
-# --------------------------------------------------------------------------------------------
-
-#: A motion law: time array [s] -> (pose, velocity), each an array of shape (6, len(t)) in the
-#: order of POSE_INPUTS and VELOCITY_INPUTS.
-MotionLaw = Callable[[np.ndarray], "tuple[np.ndarray, np.ndarray]"]
-
-
-@dataclass(frozen=True)
-class Scene:
-    """A prescribed tank motion.
-
-    name:       short name (``lateral``, ``longitudinal``, ...)
-    stop_time:  end of the run [s] (the run starts at 0)
-    step:       communication step the scene is run with by default [s]
-    motion:     the motion law, see :data:`MotionLaw`
-    description: one line for summaries and plot titles (without the duration, see ``title``)
-    source:     where the scene comes from
-    axis, amplitude, frequency: for harmonic scenes, the moving pose channel (``tank.x`` ...),
-                its amplitude [m or rad] and frequency [Hz]; None otherwise
-    """
-
-    name: str
-    stop_time: float
-    step: float
-    motion: MotionLaw = field(repr=False, compare=False)
-    description: str = ""
-    source: str = ""
-    axis: Optional[str] = None
-    amplitude: Optional[float] = None
-    frequency: Optional[float] = None
-
-    def pose(self, t) -> np.ndarray:
-        """Pose channels (tank.x, y, z [m], roll, pitch, yaw [rad]) at time(s) t, shape (6, n)."""
-        return self.motion(np.atleast_1d(np.asarray(t, dtype=float)))[0]
-
-    def velocity(self, t) -> np.ndarray:
-        """Velocity inputs (tank.vx, vy, vz [m/s], wx, wy, wz [rad/s], world) at t, shape (6, n)."""
-        return self.motion(np.atleast_1d(np.asarray(t, dtype=float)))[1]
-
-    def inputs_at(self, t: float) -> Dict[str, float]:
-        """All twelve input values at one time t, by variable name."""
-        pose, vel = self.motion(np.array([float(t)]))
-        values = np.concatenate([pose[:, 0], vel[:, 0]])
-        return {name: float(v) for name, v in zip(INPUTS, values)}
-
-    @property
-    def title(self) -> str:
-        """The description with the run's duration, for summaries and plot titles."""
-        return f"{self.description}, {self.stop_time:g} s"
-
-    def with_(self, **changes) -> "Scene":
-        """A copy with some fields changed, e.g. ``scene('lateral').with_(stop_time=1.0)``."""
-        return replace(self, **changes)
+def locate_fmu(path: Optional[str] = None) -> str:
+    """The FMU to use: ``path`` if given (a .fmu file or an extracted folder), else
+    :func:`default_fmu_path`. Raises FileNotFoundError, saying how to build it, when missing."""
+    found = os.path.abspath(path) if path else default_fmu_path()
+    if not os.path.exists(found):
+        raise FileNotFoundError(f"FMU not found: {found}: build it with `bash scripts/build_fmu.sh`, "
+                                "set $TANKSLOSH_FMU or pass its path")
+    return found
 
 
-def harmonic_motion(channel: str, amplitude: float, frequency: float) -> MotionLaw:
-    """q(t) = amplitude · sin(2π frequency t) on one pose channel, all others at 0.
+def extract(fmu_path: str) -> str:
+    """The FMU unzipped into a fresh temporary folder (fmpy.extract); a folder is returned as
+    is. Pass it as ``unzipdir`` to run several instances from one extraction."""
+    import fmpy
 
-    For a rotation channel (roll, pitch, yaw) the world angular velocity is the angle rate
-    about the corresponding axis (exact for a single nonzero angle)."""
-    k = POSE_INPUTS.index(channel)
-    omega = 2.0 * math.pi * frequency
-
-    def motion(t: np.ndarray):
-        pose = np.zeros((6, t.size))
-        vel = np.zeros((6, t.size))
-        pose[k] = amplitude * np.sin(omega * t)
-        vel[k] = amplitude * omega * np.cos(omega * t)
-        return pose, vel
-
-    return motion
-
-
-def harmonic_scene(name: str, channel: str, amplitude: float, frequency: float, stop_time: float,
-                   step: float = 0.01, description: str = "", source: str = "") -> Scene:
-    """A scene with a harmonic displacement of one pose channel (see :func:`harmonic_motion`)."""
-    return Scene(
-        name=name,
-        stop_time=stop_time,
-        step=step,
-        motion=harmonic_motion(channel, amplitude, frequency),
-        description=description or f"{channel} = {amplitude:g} · sin(2π · {frequency:g} Hz · t)",
-        source=source,
-        axis=channel,
-        amplitude=amplitude,
-        frequency=frequency,
-    )
-
-
-PAPER = "Shi, Wang & Wu (2018), J. Dynamics and Control, DOI 10.6052/1672-6553-2018-008"
-
-#: The paper's scenes by name. Default communication step 10 ms (the FMU sub-steps internally).
-SCENES: Dict[str, Scene] = {
-    "lateral": harmonic_scene(
-        "lateral", "tank.y", amplitude=0.1, frequency=0.5, stop_time=4.0, step=0.01,
-        description="lateral: tank.y = 0.1 m · sin(2π · 0.5 Hz · t)",
-        source=PAPER + ", §5.1",
-    ),
-    "longitudinal": harmonic_scene(
-        "longitudinal", "tank.x", amplitude=1.0, frequency=0.1, stop_time=20.0, step=0.01,
-        description="longitudinal: tank.x = 1 m · sin(2π · 0.1 Hz · t)",
-        source=PAPER + ", §5.2",
-    ),
-}
-#: The paper's two scenes, in the paper's order.
-PAPER_SCENES = ("lateral", "longitudinal")
-
-
-def scene(name: str, **changes) -> Scene:
-    """The scene called ``name`` (see :data:`SCENES`), optionally with fields changed:
-    ``scene("lateral", stop_time=1.0, step=0.005)``."""
-    try:
-        s = SCENES[name]
-    except KeyError:
-        raise KeyError(f"unknown scene {name!r}; known: {', '.join(SCENES)}") from None
-    return s.with_(**changes) if changes else s
+    return fmu_path if os.path.isdir(fmu_path) else fmpy.extract(fmu_path)
 
 
 # --------------------------------------------------------------------------------------------
@@ -264,7 +134,7 @@ def input_table(sc: Scene, dt: Optional[float] = None) -> np.ndarray:
     that divides the communication step so that the FMU sees exact samples."""
     dt = sc.step if dt is None else dt
     t = time_grid(sc.stop_time, dt)
-    pose, vel = sc.motion(t)
+    pose, vel, _ = sc.motion(t)
     table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in INPUTS])
     table["time"] = t
     for i, name in enumerate(POSE_INPUTS):
@@ -625,4 +495,84 @@ def summary(result: np.ndarray) -> Dict[str, float]:
         out["min liquid.minJacobian"] = float(np.min(result["liquid.minJacobian"]))
     if "liquid.mass" in names:
         out["liquid.mass"] = float(result["liquid.mass"][0])
+    return out
+
+
+def to_dataframe(result: np.ndarray):
+    """A result array as a pandas DataFrame indexed by ``time``, one column per variable."""
+    import pandas as pd
+
+    frame = pd.DataFrame({name: np.asarray(result[name]) for name in result.dtype.names})
+    return frame.set_index("time") if "time" in frame.columns else frame
+
+
+# --------------------------------------------------------------------------------------------
+# A guarded run: refusals are a status, not an exception
+# --------------------------------------------------------------------------------------------
+
+def guarded_run(fmu: str, sc: Scene, params: Mapping[str, Any], step: Optional[float] = None,
+                record: Sequence[str] = OUTPUTS, progress: bool = True, record_every: int = 1,
+                unzipdir: Optional[str] = None) -> Dict[str, Any]:
+    """Steps the scene through an FMU2Slave (inputs from the motion law at every communication
+    point, ``motion.velocityInputs = true`` unless given). Returns a dict with ``status``
+    ('ok', 'init failed', 'discard', 'error', 'fatal', 'exception'), ``error`` (the reason when
+    not ok), ``messages`` (the FMU's log of status Discard or worse), ``t_end`` (time reached),
+    ``finite`` (every output finite), ``nonfinite_at``, ``result`` (the recorded outputs) and
+    ``wall`` (wall time of the stepping [s]).
+
+    ``unzipdir`` (or an extracted folder as ``fmu``) reuses one extraction."""
+    from fmpy.fmi1 import FMICallException
+
+    step = sc.step if step is None else step
+    record = list(record)
+    messages: List[str] = []
+
+    def logger(env, instance, status, category, message):
+        if status >= 2:
+            messages.append(message.decode(errors="replace") if isinstance(message, bytes) else str(message))
+
+    out: Dict[str, Any] = {"status": "ok", "error": "", "messages": messages, "t_end": 0.0, "finite": True,
+                           "wall": 0.0, "result": None, "nonfinite_at": None}
+    p = dict(params)
+    p.setdefault("motion.velocityInputs", True)
+    n_steps = int(round(sc.stop_time / step))
+    rows = []
+    folder = unzipdir or (fmu if os.path.isdir(fmu) else None)
+    with Slave(fmu, unzipdir=folder, logger=logger) as slave:
+        try:
+            slave.setup(parameters=p, inputs=sc.inputs_at(0.0), start_time=0.0, stop_time=sc.stop_time)
+        except FMICallException as exc:
+            out["status"] = "init failed"
+            out["error"] = (messages[-1] if messages else str(exc))
+            return out
+        rows.append([0.0] + [float(x) for x in slave.get_many(record)])
+        start = _time.perf_counter()
+        t = 0.0
+        with Progress(sc.stop_time, desc=sc.name, enabled=progress, delay=5.0) as bar:
+            for n in range(1, n_steps + 1):
+                t_next = sc.stop_time if n == n_steps else n * step
+                slave.set(sc.inputs_at(t))
+                try:
+                    slave.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=t_next - t)
+                except FMICallException as exc:
+                    out["status"] = {2: "discard", 3: "error", 4: "fatal"}.get(exc.status, f"status {exc.status}")
+                    out["error"] = messages[-1] if messages else str(exc)
+                    break
+                except Exception as exc:  # noqa: BLE001  (reported in the result, not raised)
+                    out["status"] = "exception"
+                    out["error"] = repr(exc)
+                    break
+                t = t_next
+                vals = [float(x) for x in slave.get_many(record)]
+                if not all(math.isfinite(v) for v in vals):
+                    out["finite"] = False
+                    out["nonfinite_at"] = t
+                    rows.append([t] + vals)
+                    break
+                if n % record_every == 0 or n == n_steps:
+                    rows.append([t] + vals)
+                bar.update(t)
+        out["wall"] = _time.perf_counter() - start
+        out["t_end"] = t
+    out["result"] = result_array(record, rows)
     return out

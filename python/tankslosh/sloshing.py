@@ -1,6 +1,8 @@
-"""Sloshing measurements through the FMU: the excitations, the estimators and the reference
-values of linear potential flow and statics. Used by tests/test_accuracy.py and by
-scripts/accuracy.py (docs/accuracy.md), so that the tests and the report measure the same way.
+"""Sloshing measurements: the estimators (frequency and damping from a record, sloshing mass,
+quasi-static shift), the runs through the FMU that feed them, and the reference values of
+linear potential flow and statics. Used by tests/test_accuracy.py and by scripts/accuracy.py
+(docs/accuracy.md), so that the tests and the report measure the same way; the excitations are
+laws of :mod:`tankslosh.motion`.
 
 Reference values (copied from the project's method notes, §6, "linear potential flow and
 statics, R = 1.4 m, g = 9.81 m/s²"; computed and cross-checked there, the quasi-static ones
@@ -48,7 +50,9 @@ from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
-import scenes
+from . import motion
+from .fmu import run_scene
+from .variables import CENTROID_TANK, FORCE
 
 G = 9.81
 R = 1.4
@@ -94,65 +98,6 @@ def longitudinal_shift(h: float, accel: float, length: float = L, radius: float 
     b = 2 * radius * math.sin(a)
     area = radius ** 2 * (a - math.sin(a) * math.cos(a))
     return -b * length ** 2 * (accel / g) / (12 * area)
-
-
-# ------------------------------------------------------------------------------------------
-# Excitations (scenes.Scene objects with exact poses and velocities)
-# ------------------------------------------------------------------------------------------
-
-def smoothstep(tau):
-    """Quintic smoothstep s(τ) = 6τ⁵ − 15τ⁴ + 10τ³ on [0, 1] (C², zero rates at both ends),
-    its first and second derivatives."""
-    tau = np.clip(tau, 0.0, 1.0)
-    s = tau ** 3 * (10 - 15 * tau + 6 * tau ** 2)
-    ds = 30 * tau ** 2 * (1 - tau) ** 2
-    dds = 60 * tau * (1 - tau) * (1 - 2 * tau)
-    return s, ds, dds
-
-
-def displacement_step(channel: str, distance: float, duration: float, stop_time: float, step: float = 0.01):
-    """The tank moves by ``distance`` along ``channel`` (tank.x or tank.y) in ``duration`` s
-    with a quintic smoothstep and then stands still."""
-    k = scenes.POSE_INPUTS.index(channel)
-
-    def motion(t):
-        pose = np.zeros((6, t.size))
-        vel = np.zeros((6, t.size))
-        s, ds, _ = smoothstep(t / duration)
-        pose[k] = distance * s
-        vel[k] = distance * ds / duration
-        return pose, vel
-
-    return scenes.Scene(name=f"step-{channel}", stop_time=stop_time, step=step, motion=motion,
-                        description=f"{channel}: smooth step of {distance:g} m in {duration:g} s, then still")
-
-
-def acceleration_ramp(channel: str, accel: float, ramp: float, stop_time: float, step: float = 0.01):
-    """The tank's acceleration along ``channel`` rises smoothly (cubic smoothstep 3τ² − 2τ³)
-    to ``accel`` in ``ramp`` s and is held; poses and velocities are the exact integrals."""
-    k = scenes.POSE_INPUTS.index(channel)
-
-    def motion(t):
-        pose = np.zeros((6, t.size))
-        vel = np.zeros((6, t.size))
-        tt = np.minimum(t, ramp)
-        tau = tt / ramp
-        v_ramp = accel * ramp * (tau ** 3 - 0.5 * tau ** 4)
-        x_ramp = accel * ramp ** 2 * (0.25 * tau ** 4 - 0.1 * tau ** 5)
-        extra = np.maximum(t - ramp, 0.0)
-        vel[k] = v_ramp + accel * extra
-        pose[k] = x_ramp + 0.5 * accel * ramp * extra + 0.5 * accel * extra ** 2
-        return pose, vel
-
-    return scenes.Scene(name=f"ramp-{channel}", stop_time=stop_time, step=step, motion=motion,
-                        description=f"{channel}: acceleration ramped to {accel:g} m/s² in {ramp:g} s, held")
-
-
-def acceleration_of(sc: scenes.Scene, t: np.ndarray, channel: str) -> np.ndarray:
-    """Ÿ(t) of a scene's channel by differentiating its velocity law (central differences)."""
-    k = scenes.POSE_INPUTS.index(channel)
-    e = 1e-5
-    return (sc.velocity(t + e)[k] - sc.velocity(t - e)[k]) / (2 * e)
 
 
 # ------------------------------------------------------------------------------------------
@@ -209,6 +154,34 @@ def fit_damped_sinusoid(t: np.ndarray, y: np.ndarray, f_guess: float, t0: float)
                      rms_residual=float(np.sqrt(np.mean(resid ** 2))) / max(amp, 1e-300))
 
 
+def dominant_frequency(t: np.ndarray, y: np.ndarray) -> float:
+    """The frequency [Hz] of the largest peak of the spectrum of y − mean(y) (uniform samples;
+    zero-padded 8× and refined by a parabola through the peak's three bins)."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float) - np.mean(y)
+    dt = float(np.median(np.diff(t)))
+    n = 8 * y.size
+    spec = np.abs(np.fft.rfft(y * np.hanning(y.size), n))
+    spec[0] = 0.0
+    k = int(np.argmax(spec))
+    if 0 < k < spec.size - 1:
+        a, b, c = spec[k - 1], spec[k], spec[k + 1]
+        k = k + 0.5 * (a - c) / (a - 2 * b + c)
+    return float(k / (n * dt))
+
+
+def frequency_damping(t, y, t0: Optional[float] = None, f_guess: Optional[float] = None) -> DampedFit:
+    """Frequency and damping ratio of a free decay recorded as (t, y), e.g. a centroid or force
+    channel after the excitation has stopped: a damped sinusoid plus offset fitted by least
+    squares (:func:`fit_damped_sinusoid`), its frequency started from the record's spectrum
+    unless ``f_guess`` is given; amplitude and phase refer to ``t0`` (default: the first
+    sample). ``.frequency`` [Hz] and ``.zeta`` [1] are the answers."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    guess = f_guess if f_guess is not None else dominant_frequency(t, y)
+    return fit_damped_sinusoid(t, y, guess, float(t[0]) if t0 is None else t0)
+
+
 @dataclass
 class FreeSloshing:
     """Outcome of a free-sloshing run."""
@@ -229,10 +202,10 @@ def free_sloshing(fmu_path: str, axis: str, parameters: Mapping[str, Any], f_gue
     channel = f"tank.{axis}"
     duration = 0.5 / f_guess
     stop = round((duration + periods / f_guess) / step) * step
-    sc = displacement_step(channel, distance, duration, stop, step)
+    sc = motion.displacement_step(channel, distance, duration, stop, step)
     params = dict(parameters)
     params.setdefault("motion.velocityInputs", True)
-    res = scenes.run_scene(fmu_path, sc, parameters=params, step=step, progress=progress,
+    res = run_scene(fmu_path, sc, parameters=params, step=step, progress=progress,
                            output=[f"centroidTank.{axis}", f"force.{axis}", "liquid.mass"])
     t = res["time"]
     keep = t >= duration + 1e-9
@@ -240,7 +213,7 @@ def free_sloshing(fmu_path: str, axis: str, parameters: Mapping[str, Any], f_gue
     fit = fit_damped_sinusoid(t[keep], res[f"centroidTank.{axis}"][keep], f_guess, t0)
     # X_s = |∫ Ÿ e^{−iωτ} dτ| / ω for the oscillator driven by the tank's acceleration
     tau = np.linspace(0.0, duration, 2001)
-    accel = acceleration_of(sc, tau, channel)
+    accel = sc.acceleration(tau)[motion.POSE_INPUTS.index(channel)]
     spectrum = np.trapezoid(accel * np.exp(-1j * fit.omega * tau), tau)
     x_s = abs(spectrum) / fit.omega
     return FreeSloshing(frequency=fit.frequency, damping_ratio=fit.zeta,
@@ -263,13 +236,13 @@ def quasi_static(fmu_path: str, axis: str, accel: float, parameters: Mapping[str
     ramp = ramp_periods * period
     t_avg0 = ramp + 0.5 * period
     stop = round((t_avg0 + hold_periods * period) / step) * step
-    sc = acceleration_ramp(channel, accel, ramp, stop, step)
+    sc = motion.acceleration_ramp(channel, accel, ramp, stop, step)
     params = dict(parameters)
     params.setdefault("motion.velocityInputs", True)
-    res = scenes.run_scene(fmu_path, sc, parameters=params, step=step, progress=progress,
-                           output=scenes.CENTROID_TANK + scenes.FORCE)
+    res = run_scene(fmu_path, sc, parameters=params, step=step, progress=progress,
+                           output=CENTROID_TANK + FORCE)
     t = res["time"]
     window = (t > stop - hold_periods * period + 1e-9)
-    c = np.stack([res[n] for n in scenes.CENTROID_TANK])
+    c = np.stack([res[n] for n in CENTROID_TANK])
     shift = c[:, window].mean(axis=1) - c[:, 0]
     return QuasiStatic(shift=shift, result=res)
