@@ -69,7 +69,7 @@ import numpy as np
 import tankslosh as scenes
 from tankslosh import perf as pc
 from tankslosh import sloshing
-from tankslosh.perf import FMI_CALLS, SCENE_OUT, fmpy_split, fmpy_split_lines
+from tankslosh.perf import FMI_CALLS, SCENE_OUT, TARGET_RTF, fmpy_split, fmpy_split_lines
 
 DOC = os.path.join(pc.ROOT, "docs", "performance.md")
 #: Sections of docs/performance.md written by other scripts (stress.py, sweep_benchmark.py),
@@ -79,7 +79,6 @@ PNG = os.path.join(pc.ROOT, "docs", "performance.png")
 CACHE = os.path.join(pc.ROOT, "out", "benchmark_cache")
 
 DEFAULT_MESH = (1, 3, 2)
-TARGET_RTF = 0.01
 
 
 # ------------------------------------------------------------------------------------------

@@ -622,3 +622,40 @@ def track_irregularity(seed: int = 0, speed: float = 25.0, quality: str = "low",
                  source="ERRI B176 track spectra, tankslosh.motion.track_irregularity",
                  description=f"track irregularity ({quality} disturbance, seed {seed}, {speed:g} m/s, "
                              f"λ {wavelengths[0]:g}–{wavelengths[1]:g} m)")
+
+
+# --------------------------------------------------------------------------------------------
+# Scenes by name (parameter studies, command lines)
+# --------------------------------------------------------------------------------------------
+
+def _paper(name: str) -> Callable[..., Scene]:
+    def factory(stop_time: Optional[float] = None, step: Optional[float] = None) -> Scene:
+        changes = {k: v for k, v in (("stop_time", stop_time), ("step", step)) if v is not None}
+        return scene(name, **changes)
+
+    factory.__doc__ = f"The paper's {name} scene, optionally shortened or with another step."
+    return factory
+
+
+#: Scene factories by name: keyword arguments -> Scene.
+FACTORIES: Dict[str, Callable[..., Scene]] = {
+    "lateral": _paper("lateral"),
+    "longitudinal": _paper("longitudinal"),
+    "rest": at_rest,
+    "braking": braking,
+    "buffing": buffing,
+    "curve": curve_entry,
+    "irregularity": track_irregularity,
+    "ramp": acceleration_ramp,
+    "step": displacement_step,
+    "pulse": pulse,
+}
+
+
+def make(name: str, **kwargs) -> Scene:
+    """The scene ``name`` of :data:`FACTORIES` built with ``kwargs``."""
+    try:
+        factory = FACTORIES[name]
+    except KeyError:
+        raise KeyError(f"unknown scene {name!r}; known: {', '.join(FACTORIES)}") from None
+    return factory(**kwargs)

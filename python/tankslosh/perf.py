@@ -266,6 +266,8 @@ def fmt_g(x: Optional[float], digits: int = 3) -> str:
 #: Every FMI call of fmpy.fmi2.FMU2Slave that :func:`fmpy_split` times.
 FMI_CALLS = ("instantiate", "setupExperiment", "enterInitializationMode", "exitInitializationMode", "doStep",
              "getReal", "getInteger", "getBoolean", "setReal", "setInteger", "setBoolean", "terminate", "freeInstance")
+#: The project's real-time-factor target (wall time / simulated time) of the default lateral run.
+TARGET_RTF = 0.01
 #: The outputs recorded by the timed scene runs.
 SCENE_OUT = CENTROID_TANK + FORCE
 
