@@ -1,0 +1,48 @@
+"""The FMU wrapper of tankslosh.fmu: the locator, variables by name, the fixed grid, results as
+numpy structured arrays and pandas DataFrames, and guarded runs that report a refused
+parameter instead of raising. Runs of 0.2 s on the 1×1×1 mesh."""
+
+import os
+
+import numpy as np
+import pytest
+
+import tankslosh as ts
+
+SMALL = {"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1, "motion.velocityInputs": True}
+
+
+def test_locator(fmu_path, tmp_path, monkeypatch):
+    assert ts.locate_fmu() == fmu_path
+    assert ts.locate_fmu(fmu_path) == fmu_path
+    with pytest.raises(FileNotFoundError, match="build_fmu.sh"):
+        ts.locate_fmu(str(tmp_path / "missing.fmu"))
+    monkeypatch.setenv("TANKSLOSH_FMU", str(tmp_path / "elsewhere.fmu"))
+    assert ts.default_fmu_path() == str(tmp_path / "elsewhere.fmu")
+
+
+def test_run_scene_results_as_array_and_dataframe(fmu_path):
+    sc = ts.scene("lateral", stop_time=0.2)
+    res = ts.run_scene(fmu_path, sc, parameters=SMALL, output=["force.y", "centroidTank.y"])
+    np.testing.assert_allclose(res["time"], ts.time_grid(0.2, 0.01), rtol=0, atol=1e-12)
+    frame = ts.to_dataframe(res)
+    assert list(frame.columns) == ["force.y", "centroidTank.y"] and frame.index.name == "time"
+    np.testing.assert_array_equal(frame["force.y"].to_numpy(), res["force.y"])
+
+
+def test_slave_by_name_on_a_fixed_grid(fmu_path):
+    with ts.Slave(fmu_path, instance_name="car") as s:
+        s.setup(parameters=SMALL, inputs={"tank.y": 0.0})
+        assert s.get("liquid.mass") > 1000.0
+        assert s.get_many(["mesh.nx", "motion.velocityInputs"]) == [1, True]
+        times = [s.step_on_grid(0.01) for _ in range(3)]
+        assert times == [0.01, 0.02, 0.03]
+        with pytest.raises(KeyError, match="no variable"):
+            s.get("no.such.variable")
+
+
+def test_guarded_run_reports_a_refused_parameter(fmu_path):
+    r = ts.guarded_run(fmu_path, ts.scene("lateral", stop_time=0.1), {**SMALL, "fill.height": -1.0}, progress=False)
+    assert r["status"] == "init failed" and "fill.height" in r["error"]
+    ok = ts.guarded_run(fmu_path, ts.scene("lateral", stop_time=0.1), SMALL, progress=False)
+    assert ok["status"] == "ok" and ok["t_end"] == pytest.approx(0.1) and ok["result"].size == 11
