@@ -3,7 +3,7 @@ quadrature and (J − 1) rule, the first transverse and longitudinal sloshing fr
 the sloshing masses and the quasi-static load shift match linear potential flow and statics,
 and a ten times stiffer penalty does not lock.
 
-Reference values and estimators: scripts/sloshing.py (values copied from the project's method
+Reference values and estimators: tankslosh.sloshing (values copied from the project's method
 notes §6, with their source there). Tolerances are the issue's: frequencies 2 %, sloshing
 masses 10 %, lateral quasi-static shift 3 %, longitudinal 5 %, locking 1 %, damping ratio of
 the first transverse mode below 2 %.

@@ -1,7 +1,7 @@
 """Quick stress tests of numerical stability through the FMU (issue "Fast", item 4). The long
 versions are scripts/stress.py (reported in docs/performance.md, "Stability").
 
-Each run steps the FMU with fmpy's FMU2Slave (scripts/stress.py's ``guarded_run``): every
+Each run steps the FMU with fmpy's FMU2Slave (tankslosh's ``guarded_run``): every
 fmi2DoStep status is seen, a refused step must be an fmi2Discard with a logged message, and
 every output is checked to be finite at every communication point. Default configuration
 (mesh 1×3×2, implicit) unless stated. The whole file runs in well under 3 minutes.

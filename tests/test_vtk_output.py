@@ -14,7 +14,7 @@
   mass/density. The test checks both parts.
 - With ``output.directory`` empty (the default) nothing is written (run in an empty working
   directory: it stays empty). A relative directory is relative to the working directory.
-- ``scripts/render_frames.py`` writes non-empty PNG files for both paper scenes.
+- ``tankslosh.render`` writes non-empty PNG files for both paper scenes.
 
 Runs are short (a few tenths of a second simulated) on the coarsest mesh: the whole file takes
 well under a minute.

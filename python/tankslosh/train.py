@@ -215,7 +215,7 @@ def momentum_balance(res: np.ndarray, tare_mass: float) -> Dict[str, np.ndarray]
 
 def bogie_loads(res: np.ndarray, car: al.TankCar, buffer_height: float, frozen_centroid=None,
                 liquid_mass: Optional[float] = None) -> Dict[str, np.ndarray]:
-    """Bogie/axle/wheel loads of a run (axle_load.car_loads), the coupler force at buffer
+    """Bogie/axle/wheel loads of a run (tankslosh.loads.car_loads), the coupler force at buffer
     height. frozen_centroid (tank frame) and liquid_mass: the rigid-liquid case."""
     acc = np.column_stack([res["wagon.a"], np.zeros(res.size), np.zeros(res.size)])
     if frozen_centroid is None:
