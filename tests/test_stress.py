@@ -21,6 +21,8 @@ RAMP_TIME = 3.0
 RAMP_STOP = 4.0
 SHORT = 1.0  # s of the lateral scene for the fill and contact-stiffness runs
 RANDOM_TIME = 5.0
+#: Every output and the FMU's internal step count (the long steps at rest are checked by it).
+RECORD = scenes.OUTPUTS + ["solver.steps"]
 
 
 def run(unzipdir, sc, params=None, step=None, record_every=1):
@@ -28,7 +30,8 @@ def run(unzipdir, sc, params=None, step=None, record_every=1):
     for extreme fills (h/D 0.05, 0.95) because its Newton matrix left out the shear
     stabilization that alone holds the soft vortical modes; an initialization failure now
     fails the test like any other."""
-    r = scenes.guarded_run(unzipdir, sc, params or {}, step=step, progress=False, record_every=record_every)
+    r = scenes.guarded_run(unzipdir, sc, params or {}, step=step, record=RECORD, progress=False,
+                           record_every=record_every)
     assert r["status"] != "init failed", f"initialization failed for {params}: {r['messages'][-1:]}"
     return r
 
