@@ -14,7 +14,7 @@
   mass/density. The test checks both parts.
 - With ``output.directory`` empty (the default) nothing is written (run in an empty working
   directory: it stays empty). A relative directory is relative to the working directory.
-- ``scripts/render_frames.py`` writes non-empty PNG files for both paper scenes.
+- ``tankslosh.render`` writes non-empty PNG files for both paper scenes.
 
 Runs are short (a few tenths of a second simulated) on the coarsest mesh: the whole file takes
 well under a minute.
@@ -26,8 +26,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-import scenes
-import render_frames
+import tankslosh as scenes
+from tankslosh import render as render_frames
 
 # --- Run settings -----------------------------------------------------------------------------
 MESH = {"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1}
