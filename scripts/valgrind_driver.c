@@ -1,76 +1,47 @@
 /* A small FMI master in C for scripts/valgrind_check.sh: loads the FMU's shared library with
- * dlopen, as fmpy does, and runs short lives of instances on the 1x1x1 mesh through every
- * kind of call (values, steps, states, refusals, a discarded step, reset), then unloads it.
+ * dlopen (scripts/fmi2_host.h), as fmpy does, and runs short lives of instances on the 1x1x1
+ * mesh through every kind of call (values, steps, states, refusals, a discarded step, reset),
+ * then unloads it.
  * Usage: valgrind_driver path/to/TankSlosh.so GUID
  * Exit status 0 when every call returned what it should. */
-#include <dlfcn.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef int fmi2Status;
-typedef struct {
-    void (*logger)(void *, const char *, fmi2Status, const char *, const char *, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(void *, fmi2Status);
-    void *componentEnvironment;
-} fmi2CallbackFunctions;
+#include "fmi2_host.h"
 
-static int log_count = 0;
-static void logger(void *env, const char *name, fmi2Status status, const char *category, const char *format, ...) {
-    char text[2048];
-    va_list args;
-    va_start(args, format);
-    vsnprintf(text, sizeof text, format, args);
-    va_end(args);
-    (void)env; (void)name; (void)status; (void)category;
-    log_count++;
-}
-
-static void *lib;
-static void *sym(const char *name) {
-    void *p = dlsym(lib, name);
-    if (!p) { fprintf(stderr, "missing symbol %s\n", name); exit(2); }
-    return p;
-}
 static int failures = 0;
 #define EXPECT(call, want) do { fmi2Status s_ = (call); if (s_ != (want)) { \
     fprintf(stderr, "line %d: %s returned %d, expected %d\n", __LINE__, #call, s_, (want)); failures++; } } while (0)
 
 int main(int argc, char **argv) {
     if (argc < 3) { fprintf(stderr, "usage: %s library.so GUID\n", argv[0]); return 2; }
-    lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
-    if (!lib) { fprintf(stderr, "dlopen: %s\n", dlerror()); return 2; }
+    host_load(argv[1]);
     const char *guid = argv[2];
-    fmi2Component (*instantiate)(const char *, int, const char *, const char *, const fmi2CallbackFunctions *, int, int) = sym("fmi2Instantiate");
-    void (*free_instance)(fmi2Component) = sym("fmi2FreeInstance");
-    fmi2Status (*setup)(fmi2Component, int, double, double, int, double) = sym("fmi2SetupExperiment");
-    fmi2Status (*enter)(fmi2Component) = sym("fmi2EnterInitializationMode");
-    fmi2Status (*exit_init)(fmi2Component) = sym("fmi2ExitInitializationMode");
-    fmi2Status (*terminate)(fmi2Component) = sym("fmi2Terminate");
-    fmi2Status (*reset)(fmi2Component) = sym("fmi2Reset");
-    fmi2Status (*set_real)(fmi2Component, const fmi2ValueReference *, size_t, const double *) = sym("fmi2SetReal");
-    fmi2Status (*get_real)(fmi2Component, const fmi2ValueReference *, size_t, double *) = sym("fmi2GetReal");
-    fmi2Status (*set_integer)(fmi2Component, const fmi2ValueReference *, size_t, const int *) = sym("fmi2SetInteger");
-    fmi2Status (*get_string)(fmi2Component, const fmi2ValueReference *, size_t, const char **) = sym("fmi2GetString");
-    fmi2Status (*set_string)(fmi2Component, const fmi2ValueReference *, size_t, const char **) = sym("fmi2SetString");
-    fmi2Status (*do_step)(fmi2Component, double, double, int) = sym("fmi2DoStep");
-    fmi2Status (*get_state)(fmi2Component, fmi2FMUstate *) = sym("fmi2GetFMUstate");
-    fmi2Status (*set_state)(fmi2Component, fmi2FMUstate) = sym("fmi2SetFMUstate");
-    fmi2Status (*free_state)(fmi2Component, fmi2FMUstate *) = sym("fmi2FreeFMUstate");
-    fmi2Status (*state_size)(fmi2Component, fmi2FMUstate, size_t *) = sym("fmi2SerializedFMUstateSize");
-    fmi2Status (*serialize)(fmi2Component, fmi2FMUstate, char *, size_t) = sym("fmi2SerializeFMUstate");
-    fmi2Status (*deserialize)(fmi2Component, const char *, size_t, fmi2FMUstate *) = sym("fmi2DeSerializeFMUstate");
-    fmi2Status (*debug_logging)(fmi2Component, int, size_t, const char **) = sym("fmi2SetDebugLogging");
-    fmi2Status (*real_status)(fmi2Component, int, double *) = sym("fmi2GetRealStatus");
+    fmi2Component (*instantiate)(const char *, int, const char *, const char *, const fmi2CallbackFunctions *, int, int) = host_sym("fmi2Instantiate");
+    void (*free_instance)(fmi2Component) = host_sym("fmi2FreeInstance");
+    fmi2Status (*setup)(fmi2Component, int, double, double, int, double) = host_sym("fmi2SetupExperiment");
+    fmi2Status (*enter)(fmi2Component) = host_sym("fmi2EnterInitializationMode");
+    fmi2Status (*exit_init)(fmi2Component) = host_sym("fmi2ExitInitializationMode");
+    fmi2Status (*terminate)(fmi2Component) = host_sym("fmi2Terminate");
+    fmi2Status (*reset)(fmi2Component) = host_sym("fmi2Reset");
+    fmi2Status (*set_real)(fmi2Component, const fmi2ValueReference *, size_t, const double *) = host_sym("fmi2SetReal");
+    fmi2Status (*get_real)(fmi2Component, const fmi2ValueReference *, size_t, double *) = host_sym("fmi2GetReal");
+    fmi2Status (*set_integer)(fmi2Component, const fmi2ValueReference *, size_t, const int *) = host_sym("fmi2SetInteger");
+    fmi2Status (*get_string)(fmi2Component, const fmi2ValueReference *, size_t, const char **) = host_sym("fmi2GetString");
+    fmi2Status (*set_string)(fmi2Component, const fmi2ValueReference *, size_t, const char **) = host_sym("fmi2SetString");
+    fmi2Status (*do_step)(fmi2Component, double, double, int) = host_sym("fmi2DoStep");
+    fmi2Status (*get_state)(fmi2Component, fmi2FMUstate *) = host_sym("fmi2GetFMUstate");
+    fmi2Status (*set_state)(fmi2Component, fmi2FMUstate) = host_sym("fmi2SetFMUstate");
+    fmi2Status (*free_state)(fmi2Component, fmi2FMUstate *) = host_sym("fmi2FreeFMUstate");
+    fmi2Status (*state_size)(fmi2Component, fmi2FMUstate, size_t *) = host_sym("fmi2SerializedFMUstateSize");
+    fmi2Status (*serialize)(fmi2Component, fmi2FMUstate, char *, size_t) = host_sym("fmi2SerializeFMUstate");
+    fmi2Status (*deserialize)(fmi2Component, const char *, size_t, fmi2FMUstate *) = host_sym("fmi2DeSerializeFMUstate");
+    fmi2Status (*debug_logging)(fmi2Component, int, size_t, const char **) = host_sym("fmi2SetDebugLogging");
+    fmi2Status (*real_status)(fmi2Component, int, double *) = host_sym("fmi2GetRealStatus");
 
-    fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, NULL};
+    fmi2CallbackFunctions callbacks = {host_logger, NULL, NULL, NULL, NULL};
     const fmi2ValueReference y = 2, fy = 1002, mesh[3] = {202, 203, 204}, dir = 401;
     const int ones[3] = {1, 1, 1};
     const char *categories[] = {"logEvents", "logCalls"};
@@ -131,7 +102,7 @@ int main(int argc, char **argv) {
     }
     /* an instance freed with a state still allocated is the master's leak, not the FMU's:
        not tried here. dlclose as fmpy does after fmi2FreeInstance. */
-    dlclose(lib);
-    printf("valgrind_driver: %d failures, %d log messages\n", failures, log_count);
+    host_unload();
+    printf("valgrind_driver: %d failures, %d log messages\n", failures, host_log_count);
     return failures ? 1 : 0;
 }

@@ -3,13 +3,16 @@
 //! ```text
 //! modelDescription.xml              the committed modelDescription/modelDescription.xml
 //! binaries/linux64/TankSlosh.so     cargo's libtankslosh.so of the release build, renamed
+//! binaries/win64/TankSlosh.dll      tankslosh.dll of the x86_64-pc-windows-gnu release build
 //! documentation/index.html          generated from the variable table
 //! ```
 //!
 //! Written to `<target dir>/fmu/TankSlosh.fmu`, where the target dir is `CARGO_TARGET_DIR` or
 //! `target/` of the crate. Zip entries use `/` separators, Deflate (set explicitly), no zip64,
-//! no symlinks, and a fixed timestamp (reproducible archives). Build the library first
-//! (`cargo build --release --lib`, or `scripts/build_fmu.sh` for both steps).
+//! no symlinks, and a fixed timestamp (reproducible archives). Build the libraries first
+//! (`cargo build --release --lib` and `cargo build --release --lib --target
+//! x86_64-pc-windows-gnu`, or `scripts/build_fmu.sh` for all steps). `package-fmu
+//! --linux64-only` leaves the win64 binary out.
 //!
 //! `package-fmu --write-model-description` instead regenerates
 //! `modelDescription/modelDescription.xml` from `src/fmi/variables.rs`.
@@ -17,7 +20,7 @@
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::ExitCode;
 use tankslosh::fmi::description::model_description_xml;
 use tankslosh::fmi::documentation::index_html;
 use tankslosh::fmi::MODEL_IDENTIFIER;
@@ -86,13 +89,29 @@ fn target_dir() -> Result<PathBuf, String> {
     }
 }
 
-/// The glibc version of this machine (the one the library was linked against), from `ldd`.
-fn glibc_version() -> Option<String> {
-    let out = Command::new("ldd").arg("--version").output().ok()?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    let first = text.lines().next()?;
-    let version = first.split_whitespace().last()?;
-    Some(format!("GNU libc (glibc) {version}"))
+/// The rustc target of the win64 binary (MinGW-w64 ABI: cross-links with Debian's mingw-w64).
+const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
+
+/// The newest glibc symbol version the library references (`GLIBC_2.34` gives `"2.34"`): the
+/// oldest glibc that can load it. The version names a library needs are strings of its dynamic
+/// string table (what `objdump -T` shows after each symbol); `GLIBC_PRIVATE` and other
+/// non-numeric names are not versions.
+fn glibc_required(library: &[u8]) -> Option<String> {
+    const PREFIX: &[u8] = b"GLIBC_";
+    let mut newest: Option<Vec<u32>> = None;
+    for (start, window) in library.windows(PREFIX.len()).enumerate() {
+        if window != PREFIX || (start > 0 && library[start - 1] != 0) {
+            continue;
+        }
+        let rest = &library[start + PREFIX.len()..];
+        let end = rest.iter().position(|&b| b == 0).unwrap_or(rest.len());
+        let Ok(text) = std::str::from_utf8(&rest[..end]) else { continue };
+        let version: Result<Vec<u32>, _> = text.split('.').map(str::parse::<u32>).collect();
+        if let Ok(version) = version {
+            newest = newest.max(Some(version));
+        }
+    }
+    newest.map(|v| v.iter().map(u32::to_string).collect::<Vec<_>>().join("."))
 }
 
 /// Checks that the library names every required FMI function (they appear in its dynamic
@@ -123,13 +142,24 @@ fn write_model_description() -> Result<PathBuf, String> {
     Ok(path)
 }
 
-fn package() -> Result<PathBuf, String> {
+fn read_library(path: &Path, build: &str) -> Result<Vec<u8>, String> {
+    let library =
+        fs::read(path).map_err(|e| format!("{}: {e} (build it first: {build})", path.display()))?;
+    check_symbols(&library).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(library)
+}
+
+fn package(with_win64: bool) -> Result<PathBuf, String> {
     let target = target_dir()?;
     let library_path = target.join("release").join("libtankslosh.so");
-    let library = fs::read(&library_path).map_err(|e| {
-        format!("{}: {e} (build it first: cargo build --release --lib)", library_path.display())
-    })?;
-    check_symbols(&library)?;
+    let library = read_library(&library_path, "cargo build --release --lib")?;
+    let windows_library = if with_win64 {
+        let path = target.join(WINDOWS_TARGET).join("release").join("tankslosh.dll");
+        let build = format!("cargo build --release --lib --target {WINDOWS_TARGET}");
+        Some(read_library(&path, &build)?)
+    } else {
+        None
+    };
 
     let description_path = model_description_path();
     let description = fs::read_to_string(&description_path)
@@ -140,40 +170,51 @@ fn package() -> Result<PathBuf, String> {
             description_path.display()
         ));
     }
-    let documentation = index_html(glibc_version().as_deref());
+    let glibc = glibc_required(&library).map(|v| {
+        format!(
+            "the symbol versions of GNU libc (glibc) {v} (GLIBC_{v} is the newest it references)"
+        )
+    });
+    let documentation = index_html(glibc.as_deref());
 
     let out_dir = target.join("fmu");
     fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let fmu_path = out_dir.join(format!("{MODEL_IDENTIFIER}.fmu"));
     let partial_path = out_dir.join(format!("{MODEL_IDENTIFIER}.fmu.partial"));
-    write_archive(&partial_path, description.as_bytes(), &library, documentation.as_bytes())?;
+    let mut binaries = vec![(format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), library)];
+    if let Some(dll) = windows_library {
+        binaries.push((format!("binaries/win64/{MODEL_IDENTIFIER}.dll"), dll));
+    }
+    write_archive(&partial_path, description.as_bytes(), &binaries, documentation.as_bytes())?;
     fs::rename(&partial_path, &fmu_path).map_err(|e| format!("{}: {e}", fmu_path.display()))?;
     Ok(fmu_path)
 }
 
+/// Writes the archive: `binaries` are (path in the archive, bytes) of each platform's library.
 fn write_archive(
     path: &Path,
     description: &[u8],
-    library: &[u8],
+    binaries: &[(String, Vec<u8>)],
     documentation: &[u8],
 ) -> Result<(), String> {
     let file = fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = ZipWriter::new(file);
     let options =
         SimpleFileOptions::default().large_file(false).last_modified_time(DateTime::default());
-    // the binary is stored, not deflated: importers such as fmpy unzip the FMU at every
+    // the binaries are stored, not deflated: importers such as fmpy unzip the FMU at every
     // simulation, and inflating the 1.3 MB library took 9 ms of each run (stored: see the
     // commit); "stored" and "deflated" are the two methods FMI allows
-    let entries: [(String, &[u8], u32, CompressionMethod); 3] = [
-        ("modelDescription.xml".to_string(), description, 0o644, CompressionMethod::Deflated),
-        (
-            format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
-            library,
-            0o755,
-            CompressionMethod::Stored,
-        ),
-        ("documentation/index.html".to_string(), documentation, 0o644, CompressionMethod::Deflated),
-    ];
+    let mut entries: Vec<(String, &[u8], u32, CompressionMethod)> =
+        vec![("modelDescription.xml".to_string(), description, 0o644, CompressionMethod::Deflated)];
+    for (name, bytes) in binaries {
+        entries.push((name.clone(), bytes.as_slice(), 0o755, CompressionMethod::Stored));
+    }
+    entries.push((
+        "documentation/index.html".to_string(),
+        documentation,
+        0o644,
+        CompressionMethod::Deflated,
+    ));
     for (name, bytes, mode, method) in entries {
         zip.start_file(name.as_str(), options.compression_method(method).unix_permissions(mode))
             .map_err(|e| format!("{name}: {e}"))?;
@@ -184,8 +225,10 @@ fn write_archive(
 }
 
 fn main() -> ExitCode {
-    let write_description = std::env::args().skip(1).any(|a| a == "--write-model-description");
-    let result = if write_description { write_model_description() } else { package() };
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let write_description = args.iter().any(|a| a == "--write-model-description");
+    let with_win64 = !args.iter().any(|a| a == "--linux64-only");
+    let result = if write_description { write_model_description() } else { package(with_win64) };
     match result {
         Ok(path) => {
             println!("{}", path.display());
@@ -195,5 +238,19 @@ fn main() -> ExitCode {
             eprintln!("package-fmu: {message}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::glibc_required;
+
+    #[test]
+    fn glibc_required_is_the_newest_numeric_version_name() {
+        let dynstr =
+            b"\0libc.so.6\0GLIBC_2.2.5\0GLIBC_2.34\0GLIBC_PRIVATE\0GLIBC_2.3.4\0xGLIBC_9.9\0";
+        assert_eq!(glibc_required(dynstr).as_deref(), Some("2.34"));
+        assert_eq!(glibc_required(b"\0GLIBC_2.2.5\0GLIBC_2.2\0").as_deref(), Some("2.2.5"));
+        assert_eq!(glibc_required(b"\0GLIBC_PRIVATE\0").as_deref(), None);
     }
 }
