@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (README: "Tests"; .ci/run runs exactly this): the Python environment,
-# the release build and the FMU, every Rust test, then the Python (fmpy) tests against the
-# built FMU. Stops at the first failing stage and exits non-zero; pytest collecting no test
-# (exit code 5) counts as a failure.
+# the release build and the FMU (linux64 and win64), every Rust test, the leak check, the win64
+# binary under wine64, then the Python (fmpy) tests against the built FMU. Stops at the first
+# failing stage and exits non-zero; pytest collecting no test (exit code 5) counts as a failure.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -13,7 +13,7 @@ stage() { printf '\n=== %s (%ds elapsed)\n' "$*" "$((SECONDS - START))"; }
 stage "Python environment (scripts/setup_env.sh)"
 bash scripts/setup_env.sh
 
-stage "release build and FMU (cargo build --release, scripts/build_fmu.sh)"
+stage "release build and FMU, linux64 and win64 (cargo build --release, scripts/build_fmu.sh)"
 cargo build --release
 bash scripts/build_fmu.sh
 
@@ -26,6 +26,9 @@ if command -v valgrind >/dev/null; then
 else
     echo "test.sh: valgrind is not installed; skipping the leak check" >&2
 fi
+
+stage "win64 binary: exports, and the lateral scene under wine64 against linux64 (scripts/win64_check.sh)"
+bash scripts/win64_check.sh
 
 stage "Python tests (pytest tests/)"
 status=0
