@@ -17,8 +17,11 @@ if [[ ${TANKSLOSH_WIN64:-1} == 0 ]]; then
     package_args+=(--linux64-only)
 else
     bash scripts/install_windows_tools.sh >&2
-    # rustc's default linker for this target is x86_64-w64-mingw32-gcc (Debian's mingw-w64)
-    cargo build --release --lib --target x86_64-pc-windows-gnu
+    # rustc's default linker for this target is x86_64-w64-mingw32-gcc (Debian's mingw-w64).
+    # strip=symbols: the COFF symbol table is a quarter of the DLL and no Windows tool needs it
+    # (importers unzip the FMU at every run); the exports are a table of their own and stay.
+    CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS="-C strip=symbols" \
+        cargo build --release --lib --target x86_64-pc-windows-gnu
 fi
 fmu_path="$(cargo run --release --quiet --bin package-fmu -- "${package_args[@]}")"
 echo "$fmu_path"
