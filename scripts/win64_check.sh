@@ -106,6 +106,8 @@ wine_start=$SECONDS
 dll_windows="Z:${dll//\//\\}"
 # msvcrt writes CR LF to a file: dropped for the comparison
 { echo "$header"; "$WINE64" "$work/scene_master.exe" "$dll_windows" "${args[@]}" | tr -d '\r'; } >"$work/wine.csv"
+# the wine server of this private prefix would linger a few seconds: stopped now
+/usr/lib/wine/wineserver64 -k || true
 echo "win64_check: wine64 run (with wine's start and, the first time, its prefix) took $((SECONDS - wine_start)) s"
 
 # per output: scale = max |linux|, diff = max |linux - wine|, spread = max |linux - perturbed|
