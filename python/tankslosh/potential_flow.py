@@ -495,39 +495,40 @@ def _condense(kss, b, d, e) -> np.ndarray:
     and adds Bt_m^T Dt_m^-1 Bt_m to B^T K_ii^-1 B; last the middle block, which got both
     sides' updates. Bt_m is non-zero only in the columns of the free-surface nodes coupled
     to the blocks already eliminated, which the two sweeps keep to about half of them.
+    The arrays may carry leading batch dimensions (several problems of one mesh):
+    kss (..., nfs, nfs), b (..., n_blk, nb, nfs), d and e (..., n_blk, nb, nb).
     """
-    n_blk, nb, nfs = b.shape
+    n_blk, nb, nfs = b.shape[-3:]
     p = n_blk // 2
-    cols = [np.flatnonzero(np.any(b[m] != 0.0, axis=0)) for m in range(n_blk)]
+    nonzero = np.any(b != 0.0, axis=tuple(range(b.ndim - 3)) + (b.ndim - 2,))
+    cols = [np.flatnonzero(nonzero[m]) for m in range(n_blk)]
     acc = np.zeros_like(kss)
 
-    def eliminate(dt, bt, lo, hi, coupling):
-        """Eliminate a block (Dt, Bt with its non-zero columns lo:hi) coupled to the next
-        block by `coupling` (K_m,next): its contribution to acc and to the next block."""
-        x = np.linalg.solve(dt, np.concatenate([coupling, bt[:, lo:hi]], axis=1))
-        xe, xb = x[:, :nb], x[:, nb:]
-        acc[lo:hi, lo:hi] += bt[:, lo:hi].T @ xb
-        return coupling.T @ xe, coupling.T @ xb
+    def t(x):
+        return np.swapaxes(x, -1, -2)
 
     def sweep(order, couple):
-        dt, bt = d[order[0]], b[order[0]]
+        dt, bt = d[..., order[0], :, :], b[..., order[0], :, :]
         lo, hi = nfs, 0
         for m, q in zip(order[:-1], order[1:]):
             if len(cols[m]):
                 lo, hi = min(lo, cols[m][0]), max(hi, cols[m][-1] + 1)
             lo_, hi_ = min(lo, hi), hi
-            dd, db = eliminate(dt, bt, lo_, hi_, couple(m, q))
-            dt = d[q] - dd
-            bt = b[q].copy()
-            bt[:, lo_:hi_] -= db
+            c = couple(m, q)  # K_m,q
+            x = np.linalg.solve(dt, np.concatenate([c, bt[..., lo_:hi_]], axis=-1))
+            xe, xb = x[..., :nb], x[..., nb:]
+            acc[..., lo_:hi_, lo_:hi_] += t(bt[..., lo_:hi_]) @ xb
+            dt = d[..., q, :, :] - t(c) @ xe
+            bt = b[..., q, :, :].copy()
+            bt[..., lo_:hi_] -= t(c) @ xb
         return dt, bt
 
-    dl, bl = sweep(list(range(0, p + 1)), lambda m, q: e[m])
-    dr, br = sweep(list(range(n_blk - 1, p - 1, -1)), lambda m, q: e[q].T)
-    dp, bp = dl + dr - d[p], bl + br - b[p]
-    acc += bp.T @ np.linalg.solve(dp, bp)
+    dl, bl = sweep(list(range(0, p + 1)), lambda m, q: e[..., m, :, :])
+    dr, br = sweep(list(range(n_blk - 1, p - 1, -1)), lambda m, q: t(e[..., q, :, :]))
+    dp, bp = dl + dr - d[..., p, :, :], bl + br - b[..., p, :, :]
+    acc += t(bp) @ np.linalg.solve(dp, bp)
     s = kss - acc
-    return 0.5 * (s + s.T)
+    return 0.5 * (s + t(s))
 
 
 def generalized_eigh(s: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -536,8 +537,8 @@ def generalized_eigh(s: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarr
     lambda ascending."""
     c = np.linalg.cholesky(m)
     ci = np.linalg.solve(c, np.eye(len(m)))
-    a = ci @ s @ ci.T
-    lam, u = np.linalg.eigh(0.5 * (a + a.T))
+    a = ci @ s @ ci.T  # s may be a stack (..., n, n)
+    lam, u = np.linalg.eigh(0.5 * (a + np.swapaxes(a, -1, -2)))
     return lam, ci.T @ u
 
 
@@ -559,19 +560,25 @@ class Steklov:
         self.mass = free_surface_mass(self.y)
         self.mirror = np.arange(len(self.y))[::-1]
 
-    def dtn(self, k: float = 0.0) -> np.ndarray:
-        """Discrete Dirichlet-to-Neumann matrix S(k) on the free-surface nodes."""
-        k2 = float(k) ** 2
+    def dtn(self, k=0.0) -> np.ndarray:
+        """Discrete Dirichlet-to-Neumann matrix S(k) on the free-surface nodes; for an array
+        of wavenumbers, the stack of them (k.shape + (nfs, nfs))."""
+        k2 = np.asarray(k, dtype=float) ** 2
         kb, mb = self._k, self._m
-        return _condense(kb.kss + k2 * mb.kss, kb.b + k2 * mb.b, kb.d + k2 * mb.d,
-                         kb.e + k2 * mb.e)
 
-    def modes(self, k: float = 0.0):
+        def at(a, b, rank):
+            return a + k2.reshape(k2.shape + (1,) * rank) * b
+
+        return _condense(at(kb.kss, mb.kss, 2), at(kb.b, mb.b, 3), at(kb.d, mb.d, 3),
+                         at(kb.e, mb.e, 3))
+
+    def modes(self, k=0.0):
         """(lambda, V, parity, S): eigenvalues ascending, M-orthonormal free-surface mode
-        shapes (columns), parity +1 (even in y) or -1 (odd) and the DtN matrix."""
+        shapes (columns), parity +1 (even in y) or -1 (odd) and the DtN matrix; stacked
+        along leading dimensions for an array k."""
         s = self.dtn(k)
         lam, v = generalized_eigh(s, self.mass)
-        parity = np.einsum("ia,ij,ja->a", v, self.mass, v[self.mirror])
+        parity = np.einsum("...ia,ij,...ja->...a", v, self.mass, v[..., self.mirror, :])
         return lam, v, parity, s
 
 
@@ -706,16 +713,24 @@ def longitudinal_modes(fill: float, radius: float = RADIUS, length: float = LENG
         raise ValueError(f"length must be positive, got {length}")
     tails = longitudinal_tail_bounds(seg, length)
     j_max = int(np.flatnonzero(tails <= 0.5 * tol)[0])
-    ones = np.ones(len(st.y))
-    m1 = st.mass @ ones
+    # Only the y-even modes are excited: solve in the even subspace, v = P u with
+    # P = (e_i + e_mirror(i)) / sqrt(2) (the middle node: e_i), half the size.
+    nfs = len(st.y)
+    half = nfs // 2
+    p_even = np.zeros((nfs, half + 1))
+    p_even[np.arange(half), np.arange(half)] = math.sqrt(0.5)
+    p_even[st.mirror[:half], np.arange(half)] = math.sqrt(0.5)
+    p_even[half, half] = 1.0
+    m_even = p_even.T @ st.mass @ p_even
+    ones = np.ones(nfs)
+    m1 = p_even.T @ (st.mass @ ones)
     omega, mu, jj, nn = [], [], [], []
     total = float(tails[j_max])
     for j in range(1, j_max + 1):
         k = (2 * j - 1) * math.pi / length
-        lam, v, parity, s = st.modes(k)
+        s = st.dtn(k)
+        lam, v = generalized_eigh(p_even.T @ s @ p_even, m_even)
         c = 8.0 / (k**4 * length**2 * seg.area)
-        even = parity > 0
-        lam, v = lam[even], v[:, even]
         omega.append(np.sqrt(G * np.maximum(lam, 0.0)))
         mu.append(c * lam * (v.T @ m1) ** 2)
         jj.append(np.full(len(lam), j))
