@@ -1,5 +1,5 @@
 //! Per-call costs (force evaluation, tangent, LU) and the time split of a 4 s lateral run
-//! from `Model::profile`. `cargo run --release --example timing -- NX NY NZ`.
+//! from `Simulation::profile`. `cargo run --release --example timing -- NX NY NZ`.
 
 use nalgebra::DMatrix;
 use std::time::Instant;
@@ -107,16 +107,9 @@ fn main() {
     let tc32 = t.elapsed().as_secs_f64() / 10.0;
     println!("contact samples {}", model.samples.len());
     println!("dofs {} forces {:.3} ms tangent {:.3} ms lu (nalgebra) {:.3} ms lu (blocked) {:.3} ms cholesky (blocked) {:.3} ms, in f32 {:.3} ms", 3 * model.scalar_dofs(), tf * 1e3, tt * 1e3, tl * 1e3, tb * 1e3, tc * 1e3, tc32 * 1e3);
-    // a 4 s lateral run; the counters are reset first so that the split is that of the run
-    // (the static solve of Simulation::new is excluded, as it is from the wall time)
+    // a 4 s lateral run; the profile counts the advances only (the static solve of
+    // Simulation::new is excluded, as it is from the wall time)
     let mut sim = sim;
-    {
-        let p = &sim.model().profile;
-        for c in [&p.element_forces, &p.contact, &p.tangent, &p.factorization, &p.solves] {
-            c.set(0.0);
-        }
-        p.force_evaluations.set(0);
-    }
     let t = Instant::now();
     for i in 1..=400 {
         let time = i as f64 * 0.01;
@@ -131,7 +124,7 @@ fn main() {
         "4 s lateral: {:.3} s wall, steps {} newton {} factorizations {}",
         wall, o.steps, o.newton_iterations, st.integrator.factorizations
     );
-    let p = &sim.model().profile;
+    let p = sim.profile();
     println!("split of the run (static solve excluded): element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, solves {:.3} s, force evaluations {}",
-        p.element_forces.get(), p.contact.get(), p.tangent.get(), p.factorization.get(), p.solves.get(), p.force_evaluations.get());
+        p.element_forces, p.contact, p.tangent, p.factorization, p.solves, p.force_evaluations);
 }

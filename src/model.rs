@@ -25,7 +25,6 @@ use crate::tank::contact::{ContactLaw, PointContact, WallFrame};
 use crate::tank::motion::TankKinematics;
 use crate::tank::{Penetration, TankShape};
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use std::cell::Cell;
 use std::time::Instant;
 
 /// A contact sample point on the liquid's boundary.
@@ -61,35 +60,17 @@ pub struct ForceEvaluation {
     pub max_penetration: f64,
 }
 
-/// Wall time spent in each part of the work (for the performance report; not part of the
-/// simulation state, and never read by the solver).
-#[derive(Debug, Default)]
-pub struct Profile {
+/// Wall time of the two parts of a force evaluation \[s\] (for the performance report).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ForceTimes {
     /// Element internal forces \[s\].
-    pub element_forces: Cell<f64>,
+    pub element_forces: f64,
     /// Contact search and forces \[s\].
-    pub contact: Cell<f64>,
-    /// Tangent assembly (elements and contact) \[s\].
-    pub tangent: Cell<f64>,
-    /// Factorizations of the iteration matrix \[s\].
-    pub factorization: Cell<f64>,
-    /// Linear solves (mass matrix and iteration matrix) \[s\].
-    pub solves: Cell<f64>,
-    /// Number of force evaluations.
-    pub force_evaluations: Cell<u64>,
-}
-
-impl Profile {
-    /// Adds the time since `start` to a counter.
-    pub fn add(counter: &Cell<f64>, start: Instant) {
-        counter.set(counter.get() + start.elapsed().as_secs_f64());
-    }
+    pub contact: f64,
 }
 
 /// The assembled model.
 pub struct Model {
-    /// Where the time goes.
-    pub profile: Profile,
     pub mesh: LiquidMesh,
     pub elements: Vec<BrickElement>,
     pub material: FluidMaterial,
@@ -177,7 +158,6 @@ impl Model {
         let force_kernel = (material.rule == VolumetricRule::Full)
             .then(|| MeshForceKernel::new(&elements, config.solver.quadrature));
         Ok(Model {
-            profile: Profile::default(),
             mesh,
             elements,
             material,
@@ -208,7 +188,7 @@ impl Model {
     /// the liquid's depth 2R (at most) and L the shortest element edge: the hydrostatic
     /// pressure ρ g depth over an element's size. An implicit step's Newton matrix leaves the
     /// geometric stiffness out while c_K times this stays below 1 % of c_M
-    /// (`integrator::implicit`).
+    /// (`integrator::liquid`).
     pub fn geometric_stiffness_scale(&self) -> f64 {
         let shortest = self.elements.iter().flat_map(|el| el.size).fold(f64::INFINITY, f64::min);
         self.gravity.norm() * 2.0 * self.shape.radius / (shortest * shortest)
@@ -268,10 +248,8 @@ impl Model {
 
     /// Solves M̄ Aᵀ = Qᵀ: the accelerations of a force (3×n).
     pub fn accelerations(&self, q: &DMatrix<f64>) -> DMatrix<f64> {
-        let start = Instant::now();
         let mut rhs = q.transpose();
         self.mass.solve_in_place(&mut rhs);
-        Profile::add(&self.profile.solves, start);
         rhs.transpose()
     }
 
@@ -282,6 +260,17 @@ impl Model {
         v: &DMatrix<f64>,
         tank: &TankKinematics,
     ) -> ForceEvaluation {
+        self.forces_timed(x, v, tank).0
+    }
+
+    /// [`Model::forces`] and the wall time of its element and contact parts.
+    pub fn forces_timed(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+    ) -> (ForceEvaluation, ForceTimes) {
+        let mut time = ForceTimes::default();
         let n = self.scalar_dofs();
         let mut total = DMatrix::zeros(3, n);
         for (a, m) in self.first_moment.iter().enumerate() {
@@ -299,7 +288,6 @@ impl Model {
             min_jacobian: f64::INFINITY,
             max_penetration: 0.0,
         };
-        self.profile.force_evaluations.set(self.profile.force_evaluations.get() + 1);
         let frame = WallFrame::new(tank);
         let mut walls: Vec<Penetration> = Vec::with_capacity(2);
         let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
@@ -314,7 +302,7 @@ impl Model {
                 .map(|e| internal_forces(&self.elements[e], &self.material, &ex[e], &ev[e]))
                 .collect(),
         };
-        Profile::add(&self.profile.element_forces, start);
+        time.element_forces = start.elapsed().as_secs_f64();
         for f in &internal {
             eval.penalty_energy += f.energy;
             eval.volume += f.volume;
@@ -351,8 +339,8 @@ impl Model {
             }
             self.scatter_add(e, &q_el, &mut eval.total);
         }
-        Profile::add(&self.profile.contact, start);
-        eval
+        time.contact = start.elapsed().as_secs_f64();
+        (eval, time)
     }
 
     /// Adds an element's 3×32 generalized force to the global one.
@@ -442,7 +430,6 @@ impl Model {
         c_c: f64,
         terms: IterationTerms,
     ) -> DMatrix<f64> {
-        let start = Instant::now();
         let dofs = 3 * self.scalar_dofs();
         let mut jac = DMatrix::zeros(dofs, dofs);
         let mut el_matrix = Box::new(ElementMatrix::zeros());
@@ -471,7 +458,6 @@ impl Model {
                 jac[(3 * a + i, 3 * b + i)] += c_m * m;
             }
         }
-        Profile::add(&self.profile.tangent, start);
         jac
     }
 
@@ -482,7 +468,6 @@ impl Model {
         v: &DMatrix<f64>,
         tank: &TankKinematics,
     ) -> (DMatrix<f64>, DMatrix<f64>) {
-        let start = Instant::now();
         let dofs = 3 * self.scalar_dofs();
         let mut k_global = DMatrix::zeros(dofs, dofs);
         let mut c_global = DMatrix::zeros(dofs, dofs);
@@ -499,7 +484,6 @@ impl Model {
             add_point_tangent(&mut k_global, brick, &s.shape, &c.stiffness);
             add_point_tangent(&mut c_global, brick, &s.shape, &c.damping);
         });
-        Profile::add(&self.profile.tangent, start);
         (k_global, c_global)
     }
 }

@@ -12,11 +12,15 @@
 //! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
 use crate::config::{IntegratorKind, ParameterError, SimulationConfig};
-use crate::integrator::implicit::{GeneralizedAlpha, JacobianCache};
+use crate::integrator::explicit::{self, MAX_SUBSTEPS};
+use crate::integrator::implicit::{self, JacobianAnchor};
+use crate::integrator::liquid::TankLiquid;
 use crate::integrator::statics::hydrostatic_equilibrium;
-use crate::integrator::{explicit, implicit, IntegratorMemory, StepFailure};
+use crate::integrator::{Failure, Profile, State, StepFailure, StepReport};
 use crate::model::{column3, set_column3, ForceEvaluation, Model};
-use crate::tank::motion::{rotation_from_angles, MotionTracker, TankInput, TankKinematics};
+use crate::tank::motion::{
+    rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics,
+};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -145,35 +149,91 @@ pub struct SimulationState {
     pub integrator: IntegratorMemory,
 }
 
-/// Smallest implicit step, as a fraction of `solver.maxStep`, before Newton failure is final.
-const MIN_STEP_FRACTION: f64 = 1.0 / 256.0;
-/// Most internal steps one advance may take (explicit integrator) before it gives up.
-const MAX_SUBSTEPS: usize = 2_000_000;
-/// Adaptive steps at rest: while the tank stands still and the liquid has settled (nodes
-/// slower than `SETTLED_SPEED` relative to the tank), the implicit step may grow to
-/// `REST_STEP_FACTOR` × `solver.maxStep` (it never exceeds the communication step). Settled
-/// sloshing of < 1 mm/s has an amplitude below 1 mm, where the larger step's period error
-/// (≈ (ωh)²/12 ≈ 0.7 % at h = 0.1 s) and numerical damping do not matter; the penalty and
-/// contact modes are damped by the implicit integrator at any step.
-const REST_STEP_FACTOR: f64 = 10.0;
-/// Largest relative node speed [m/s] of a settled liquid (see `REST_STEP_FACTOR`).
+/// The integrator's part of a saved state: the totals since the start and the memory of the
+/// configured method (the other method's part stays at its default).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct IntegratorMemory {
+    /// Internal steps taken.
+    pub steps: u64,
+    /// Newton iterations taken (implicit steps and the static solve).
+    pub newton_iterations: u64,
+    /// Factorizations of the implicit iteration matrix.
+    pub factorizations: u64,
+    /// The explicit scheme's stable step.
+    pub explicit: explicit::Memory,
+    /// Where the implicit scheme's current iteration matrix was formed.
+    pub jacobian_anchor: Option<SavedJacobianAnchor>,
+}
+
+/// [`JacobianAnchor`] as plain numbers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SavedJacobianAnchor {
+    pub h: f64,
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Tank position, velocity, rotation (column-major), angular velocity.
+    pub tank: Vec<f64>,
+}
+
+impl SavedJacobianAnchor {
+    fn new(anchor: &JacobianAnchor<TankKinematics>) -> Self {
+        let tank = &anchor.drive;
+        let mut t = Vec::with_capacity(18);
+        t.extend_from_slice(tank.position.as_slice());
+        t.extend_from_slice(tank.velocity.as_slice());
+        t.extend_from_slice(tank.rotation.as_slice());
+        t.extend_from_slice(tank.angular_velocity.as_slice());
+        SavedJacobianAnchor {
+            h: anchor.h,
+            x: anchor.x.as_slice().to_vec(),
+            v: anchor.v.as_slice().to_vec(),
+            tank: t,
+        }
+    }
+
+    /// The anchor of a 3×n state; the lengths are checked by [`Simulation::set_state`].
+    fn anchor(&self, n: usize) -> JacobianAnchor<TankKinematics> {
+        let t = &self.tank;
+        JacobianAnchor {
+            h: self.h,
+            x: DMatrix::from_column_slice(3, n, &self.x),
+            v: DMatrix::from_column_slice(3, n, &self.v),
+            drive: TankKinematics {
+                position: Vector3::from_column_slice(&t[0..3]),
+                velocity: Vector3::from_column_slice(&t[3..6]),
+                rotation: Matrix3::from_column_slice(&t[6..15]),
+                angular_velocity: Vector3::from_column_slice(&t[15..18]),
+            },
+        }
+    }
+}
+
+/// Adaptive steps at rest: the liquid has settled when its nodes move slower than this
+/// relative to the tank [m/s]; with the tank standing still the implicit step may then grow
+/// (`integrator::implicit::REST_STEP_FACTOR`).
 const SETTLED_SPEED: f64 = 1e-3;
 /// Relative time tolerance: a requested time this close to the current one is "now".
 const TIME_TOLERANCE: f64 = 1e-12;
+
+/// The configured integrator with its memory.
+// One per simulation, so the size of the larger variant does not matter.
+#[allow(clippy::large_enum_variant)]
+enum Method {
+    Explicit(explicit::Memory),
+    Implicit(implicit::Memory<TankKinematics>),
+}
 
 /// A running simulation of the liquid in one tank.
 pub struct Simulation {
     config: SimulationConfig,
     model: Model,
-    time: f64,
-    x: DMatrix<f64>,
-    v: DMatrix<f64>,
-    a: DMatrix<f64>,
-    q: DMatrix<f64>,
+    state: State,
     tracker: MotionTracker,
-    memory: IntegratorMemory,
+    /// Steps, Newton iterations and factorizations since the start.
+    totals: StepReport,
+    method: Method,
     outputs: Outputs,
-    cache: JacobianCache,
+    profile: Profile,
 }
 
 impl Simulation {
@@ -211,20 +271,20 @@ impl Simulation {
         let v = rigid_velocity(&x, &moving);
         let eval = model.forces(&x, &v, &moving);
         let a = model.accelerations(&eval.total);
-        let memory =
-            IntegratorMemory { newton_iterations: solve.iterations as u64, ..Default::default() };
+        let state = State { time: start_time, x, v, a, q: eval.total.clone() };
+        let method = match config.solver.method {
+            IntegratorKind::Explicit => Method::Explicit(explicit::Memory::default()),
+            IntegratorKind::Implicit => Method::Implicit(implicit::Memory::default()),
+        };
         let mut sim = Simulation {
-            q: eval.total.clone(),
             config,
             model,
-            time: start_time,
-            x,
-            v,
-            a,
+            state,
             tracker,
-            memory,
+            totals: StepReport { newton_iterations: solve.iterations as u64, ..Default::default() },
+            method,
             outputs: Outputs::default(),
-            cache: JacobianCache::new(),
+            profile: Profile::default(),
         };
         sim.update_outputs(&eval, &moving, 0.0, eval.force_on_tank);
         Ok(sim)
@@ -242,12 +302,12 @@ impl Simulation {
 
     /// Current time \[s\].
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
 
     /// Current coordinates (3×n, see `model`) and velocities.
     pub fn coordinates(&self) -> (&DMatrix<f64>, &DMatrix<f64>) {
-        (&self.x, &self.v)
+        (&self.state.x, &self.state.v)
     }
 
     /// The tank's kinematics at the current time.
@@ -255,12 +315,17 @@ impl Simulation {
         self.tracker.current()
     }
 
+    /// Where the wall time of the advances went (not part of the state).
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
     /// Sets the tank input at the current time (a communication point).
     pub fn set_input(&mut self, input: &TankInput) -> Result<(), SimError> {
         if let Some((name, value)) = input.first_non_finite() {
             return Err(SimError::Input { name, value });
         }
-        self.tracker.record(self.time, input);
+        self.tracker.record(self.state.time, input);
         Ok(())
     }
 
@@ -272,33 +337,30 @@ impl Simulation {
     /// Advances to exactly t (t > time), sub-stepping internally. Transactional: on error the
     /// state of the call's start is kept.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
-        let span = t - self.time;
-        if !(span > TIME_TOLERANCE * self.time.abs().max(1.0)) {
-            return Err(SimError::TimeNotAhead { now: self.time, requested: t });
+        let span = t - self.state.time;
+        if !(span > TIME_TOLERANCE * self.state.time.abs().max(1.0)) {
+            return Err(SimError::TimeNotAhead { now: self.state.time, requested: t });
         }
-        let saved =
-            (self.x.clone(), self.v.clone(), self.a.clone(), self.q.clone(), self.memory.clone());
-        let momentum_start = self.model.momentum(&self.v);
-        let t_start = self.time;
+        let saved = (self.state.clone(), self.integrator_memory());
+        let momentum_start = self.model.momentum(&self.state.v);
+        let t_start = self.state.time;
         let segment = self.tracker.segment_to(t);
-        let result = match self.config.solver.method {
-            IntegratorKind::Explicit => self.advance_explicit(&segment, t),
-            IntegratorKind::Implicit => self.advance_implicit(&segment, t),
-        };
-        match result {
-            Ok((eval, h)) => {
+        match self.integrate(&segment, t) {
+            Ok((report, eval)) => {
+                self.totals.steps += report.steps;
+                self.totals.newton_iterations += report.newton_iterations;
+                self.totals.factorizations += report.factorizations;
                 self.tracker.finish_segment(&segment);
-                self.time = t;
                 let tank = segment.kinematics_at(t);
                 let mean = self.model.total_mass * self.model.gravity
-                    - (self.model.momentum(&self.v) - momentum_start) / (t - t_start);
-                self.update_outputs(&eval, &tank, h, mean);
+                    - (self.model.momentum(&self.state.v) - momentum_start) / (t - t_start);
+                self.update_outputs(&eval, &tank, report.last_step, mean);
                 Ok(())
             }
-            Err(failure) => {
-                (self.x, self.v, self.a, self.q, self.memory) = saved;
-                self.cache.restore(self.memory.jacobian_anchor.clone());
-                Err(match failure {
+            Err(Failure { reason, .. }) => {
+                self.state = saved.0;
+                self.restore_integrator_memory(&saved.1);
+                Err(match reason {
                     StepFailure::NonFinite { time } => SimError::NonFinite { time },
                     StepFailure::NewtonFailed { time, iterations, residual } => {
                         SimError::NewtonFailed { time, iterations, residual }
@@ -311,148 +373,29 @@ impl Simulation {
         }
     }
 
-    /// Number of equal sub-steps of at most `h_max` that cover `span`, robust to a span a few
-    /// ulps longer than a multiple of h_max (fmi-notes: never ceil() a 1-ulp-long step).
-    fn substeps(span: f64, h_max: f64) -> usize {
-        ((span / h_max) * (1.0 - 1e-9)).ceil().max(1.0) as usize
-    }
-
-    fn advance_explicit(
+    /// Runs the configured integrator along `segment` to t.
+    fn integrate(
         &mut self,
-        segment: &crate::tank::motion::MotionSegment,
-        t_end: f64,
-    ) -> Result<(ForceEvaluation, f64), StepFailure> {
-        let t0 = self.time;
-        let pen_now = self.outputs.max_penetration;
-        let stale = self.memory.stable_step <= 0.0
-            || pen_now > 1.3 * self.memory.stable_step_penetration
-            || t0 - self.memory.stable_step_time > 1.0;
-        if stale {
-            let tank = segment.kinematics_at(t0);
-            let h = explicit::stable_step(&self.model, &self.x, &self.v, &tank);
-            self.memory.stable_step = h * self.config.solver.explicit_safety;
-            self.memory.stable_step_time = t0;
-            self.memory.stable_step_penetration = pen_now.max(1e-6);
-        }
-        let h_max = self.memory.stable_step.min(self.config.solver.max_step);
-        let n = Self::substeps(t_end - t0, h_max);
-        if n > MAX_SUBSTEPS {
-            // a degenerate stable step (a stiff state, or a crafted one) would hang the master
-            return Err(StepFailure::TooManySteps { time: t0, steps: n });
-        }
-        let h = (t_end - t0) / n as f64;
-        let mut last = None;
-        for i in 1..=n {
-            let ti = if i == n { t_end } else { t0 + h * i as f64 };
-            let tank = segment.kinematics_at(ti);
-            let eval =
-                explicit::step(&self.model, &mut self.x, &mut self.v, &mut self.a, h, &tank, ti)?;
-            self.memory.steps += 1;
-            last = Some(eval);
-        }
-        let eval = last.expect("at least one step");
-        self.q = eval.total.clone();
-        Ok((eval, h))
-    }
-
-    fn advance_implicit(
-        &mut self,
-        segment: &crate::tank::motion::MotionSegment,
-        t_end: f64,
-    ) -> Result<(ForceEvaluation, f64), StepFailure> {
-        let ga = GeneralizedAlpha::new(self.config.solver.rho_infinity);
-        let t0 = self.time;
-        let h_max = self.config.solver.max_step
-            * if self.settled_at_rest(segment) { REST_STEP_FACTOR } else { 1.0 };
-        // the matrix of the saved state (after a restore, the cache holds only its anchor)
-        if self.cache.anchor != self.memory.jacobian_anchor {
-            self.cache.restore(self.memory.jacobian_anchor.clone());
-        }
-        let (eval, h) =
-            self.implicit_steps(segment, &ga, t0, t_end, h_max, h_max * MIN_STEP_FRACTION)?;
-        self.memory.jacobian_anchor = self.cache.anchor.clone();
-        Ok((eval, h))
-    }
-
-    /// Whether the tank stands still over the segment (same pose at both ends, zero rates:
-    /// the Hermite segment is then constant) and the liquid has settled (every node slower
-    /// than [`SETTLED_SPEED`] relative to the tank at the last communication point). Depends
-    /// only on the saved state, so a restored run makes the same choice.
-    fn settled_at_rest(&self, segment: &crate::tank::motion::MotionSegment) -> bool {
-        let still = |r: &[f64]| r.iter().all(|&v| v == 0.0);
-        self.memory.steps > 0
-            && segment.q0 == segment.q1
-            && still(&segment.qdot0)
-            && still(&segment.qdot1)
-            && self.outputs.max_relative_speed < SETTLED_SPEED
-    }
-
-    /// Integrates from t_start to t_end with equal steps of at most h_max; a failed step is
-    /// retried with half the step for the rest of the span, down to h_min (`implicit::step`
-    /// leaves the state unchanged when it fails). Returns the last evaluation and the step
-    /// used at the end.
-    fn implicit_steps(
-        &mut self,
-        segment: &crate::tank::motion::MotionSegment,
-        ga: &GeneralizedAlpha,
-        t_start: f64,
-        t_end: f64,
-        h_max: f64,
-        h_min: f64,
-    ) -> Result<(ForceEvaluation, f64), StepFailure> {
-        let tol = self.config.solver.newton_tolerance;
-        let reuse = self.config.solver.jacobian_reuse;
-        let mut n = Self::substeps(t_end - t_start, h_max);
-        let mut h = (t_end - t_start) / n as f64;
-        let mut t = t_start;
-        let mut base = t_start;
-        let mut done = 0;
-        let mut last = None;
-        while done < n {
-            let ti = if done + 1 == n { t_end } else { base + h * (done + 1) as f64 };
-            let tank = segment.kinematics_at(ti);
-            let (a0, a1) =
-                (segment.channel_accelerations_at(t), segment.channel_accelerations_at(ti));
-            let accel_change = Vector3::new(a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]);
-            if !reuse {
-                self.cache.clear();
+        segment: &MotionSegment,
+        t: f64,
+    ) -> Result<(StepReport, ForceEvaluation), Failure> {
+        let mut liquid = TankLiquid {
+            model: &self.model,
+            segment,
+            // depends only on the saved state, so a restored run makes the same choice
+            settled: self.totals.steps > 0 && self.outputs.max_relative_speed < SETTLED_SPEED,
+            penetration: self.outputs.max_penetration,
+            profile: &mut self.profile,
+        };
+        let solver = &self.config.solver;
+        match &mut self.method {
+            Method::Explicit(memory) => {
+                explicit::advance(&mut liquid, &mut self.state, memory, solver, t)
             }
-            match implicit::step(
-                &self.model,
-                ga,
-                &mut self.cache,
-                &mut self.x,
-                &mut self.v,
-                &mut self.a,
-                &mut self.q,
-                ti - t,
-                &tank,
-                ti,
-                tol,
-                &accel_change,
-            ) {
-                Ok((eval, stats)) => {
-                    self.memory.steps += 1;
-                    self.memory.newton_iterations += stats.iterations as u64;
-                    self.memory.factorizations += stats.factorizations as u64;
-                    t = ti;
-                    done += 1;
-                    last = Some(eval);
-                }
-                Err(failure) => {
-                    if h * 0.5 < h_min {
-                        return Err(failure);
-                    }
-                    h *= 0.5;
-                    n = Self::substeps(t_end - t, h);
-                    h = (t_end - t) / n as f64;
-                    base = t;
-                    done = 0;
-                }
+            Method::Implicit(memory) => {
+                implicit::advance(&mut liquid, &mut self.state, memory, solver, t)
             }
         }
-        self.memory.implicit_step = h;
-        Ok((last.expect("at least one step"), h))
     }
 
     /// Fills the outputs; `force_mean` is the step's mean force on the tank (before any step:
@@ -464,18 +407,19 @@ impl Simulation {
         h: f64,
         force_mean: Vector3<f64>,
     ) {
+        let (x, v) = (&self.state.x, &self.state.v);
         let at: Matrix3<f64> = tank.rotation.transpose();
-        let centroid = self.model.centroid(&self.x);
-        let ke = self.model.kinetic_energy(&self.v);
+        let centroid = self.model.centroid(x);
+        let ke = self.model.kinetic_energy(v);
         let gravity_pe = -self.model.total_mass * self.model.gravity.dot(&centroid);
-        let rigid = rigid_velocity(&self.x, tank);
+        let rigid = rigid_velocity(x, tank);
         let mut max_rel: f64 = 0.0;
         for k in 0..self.model.mesh.node_count() {
-            max_rel = max_rel.max((column3(&self.v, 4 * k) - column3(&rigid, 4 * k)).norm());
+            max_rel = max_rel.max((column3(v, 4 * k) - column3(&rigid, 4 * k)).norm());
         }
         let arr = |v: Vector3<f64>| [v.x, v.y, v.z];
         self.outputs = Outputs {
-            time: self.time,
+            time: self.state.time,
             force_world: arr(eval.force_on_tank),
             moment_world: arr(eval.moment_on_tank),
             force_mean_world: arr(force_mean),
@@ -491,23 +435,57 @@ impl Simulation {
             min_jacobian: eval.min_jacobian,
             max_penetration: eval.max_penetration,
             max_relative_speed: max_rel,
-            steps: self.memory.steps,
-            newton_iterations: self.memory.newton_iterations,
+            steps: self.totals.steps,
+            newton_iterations: self.totals.newton_iterations,
             last_step_size: h,
         };
+    }
+
+    /// The integrator's part of the saved state.
+    fn integrator_memory(&self) -> IntegratorMemory {
+        let (explicit, jacobian_anchor) = match &self.method {
+            Method::Explicit(memory) => (memory.clone(), None),
+            Method::Implicit(memory) => {
+                (explicit::Memory::default(), memory.anchor().map(SavedJacobianAnchor::new))
+            }
+        };
+        IntegratorMemory {
+            steps: self.totals.steps,
+            newton_iterations: self.totals.newton_iterations,
+            factorizations: self.totals.factorizations,
+            explicit,
+            jacobian_anchor,
+        }
+    }
+
+    /// Restores the integrator's part of a saved state (its shape already checked).
+    fn restore_integrator_memory(&mut self, saved: &IntegratorMemory) {
+        self.totals = StepReport {
+            steps: saved.steps,
+            newton_iterations: saved.newton_iterations,
+            factorizations: saved.factorizations,
+            ..Default::default()
+        };
+        let n = self.model.scalar_dofs();
+        match &mut self.method {
+            Method::Explicit(memory) => *memory = saved.explicit.clone(),
+            Method::Implicit(memory) => {
+                memory.restore(saved.jacobian_anchor.as_ref().map(|a| a.anchor(n)))
+            }
+        }
     }
 
     /// A copy of the dynamic state.
     pub fn state(&self) -> SimulationState {
         SimulationState {
-            time: self.time,
-            positions: self.x.as_slice().to_vec(),
-            velocities: self.v.as_slice().to_vec(),
-            accelerations: self.a.as_slice().to_vec(),
-            forces: self.q.as_slice().to_vec(),
+            time: self.state.time,
+            positions: self.state.x.as_slice().to_vec(),
+            velocities: self.state.v.as_slice().to_vec(),
+            accelerations: self.state.a.as_slice().to_vec(),
+            forces: self.state.q.as_slice().to_vec(),
             tracker: self.tracker.clone(),
             outputs: self.outputs.clone(),
-            integrator: self.memory.clone(),
+            integrator: self.integrator_memory(),
         }
     }
 
@@ -532,19 +510,33 @@ impl Simulation {
                 )));
             }
         }
+        if let Some(anchor) = &state.integrator.jacobian_anchor {
+            for (name, v, expected) in
+                [("x", &anchor.x, len), ("v", &anchor.v, len), ("tank", &anchor.tank, 18)]
+            {
+                if v.len() != expected {
+                    return Err(SimError::StateMismatch(format!(
+                        "the Jacobian anchor's {name} has {} numbers, {expected} expected",
+                        v.len()
+                    )));
+                }
+            }
+        }
         if !state.time.is_finite() {
             return Err(SimError::StateMismatch(format!("time {} is not finite", state.time)));
         }
         let n = self.model.scalar_dofs();
-        self.time = state.time;
-        self.x = DMatrix::from_column_slice(3, n, &state.positions);
-        self.v = DMatrix::from_column_slice(3, n, &state.velocities);
-        self.a = DMatrix::from_column_slice(3, n, &state.accelerations);
-        self.q = DMatrix::from_column_slice(3, n, &state.forces);
+        let matrix = |v: &[f64]| DMatrix::from_column_slice(3, n, v);
+        self.state = State {
+            time: state.time,
+            x: matrix(&state.positions),
+            v: matrix(&state.velocities),
+            a: matrix(&state.accelerations),
+            q: matrix(&state.forces),
+        };
         self.tracker = state.tracker.clone();
         self.outputs = state.outputs.clone();
-        self.memory = state.integrator.clone();
-        self.cache.restore(self.memory.jacobian_anchor.clone());
+        self.restore_integrator_memory(&state.integrator);
         Ok(())
     }
 }

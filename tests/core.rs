@@ -347,7 +347,8 @@ fn restored_state_continues_bit_identically() {
 /// matrix (its share of the mass term below 1 %), a 0.04 s step keeps it.
 #[test]
 fn geometric_stiffness_is_left_out_only_where_negligible() {
-    use tankslosh::integrator::implicit::{GeneralizedAlpha, GEOMETRIC_STIFFNESS_SHARE};
+    use tankslosh::integrator::implicit::GeneralizedAlpha;
+    use tankslosh::integrator::liquid::GEOMETRIC_STIFFNESS_SHARE;
     let model = Model::new(&SimulationConfig::default()).unwrap();
     let ga = GeneralizedAlpha::new(0.8);
     let share = |h: f64| {
