@@ -358,3 +358,56 @@ fn geometric_stiffness_is_left_out_only_where_negligible() {
     assert!(share(0.01) < GEOMETRIC_STIFFNESS_SHARE, "10 ms: {}", share(0.01));
     assert!(share(0.04) > GEOMETRIC_STIFFNESS_SHARE, "40 ms: {}", share(0.04));
 }
+
+/// Without damping or friction and with the liquid at rest relative to nothing (Ẋ = 0), Q is
+/// conservative: Q = −∂E/∂X with E the potential energy (gravity, penalty with the shear
+/// stabilization, contact), by central differences in a deformed state pressed into the wall.
+#[test]
+fn assembled_forces_are_the_gradient_of_the_potential_energy() {
+    let mut config =
+        SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
+    config.tank.head_depth = 0.4;
+    let model = Model::new(&config).expect("model");
+    let (tank, x, _) = deformed_moving_state(&model);
+    let n = model.scalar_dofs();
+    let v = DMatrix::zeros(3, n);
+    let energy = |x: &DMatrix<f64>| {
+        let eval = model.forces(x, &v, &tank);
+        -model.gravity.dot(&model.centroid(x)) * model.total_mass
+            + eval.penalty_energy
+            + eval.contact_energy
+    };
+    let eval = model.forces(&x, &v, &tank);
+    assert!(eval.max_penetration > 1e-3, "the state is in contact");
+    let h = 1e-6;
+    let mut worst: f64 = 0.0;
+    for j in (0..3 * n).step_by(3) {
+        let (a, i) = (j / 3, (j / 3 + j) % 3);
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[(i, a)] += h;
+        xm[(i, a)] -= h;
+        let gradient = (energy(&xp) - energy(&xm)) / (2.0 * h);
+        worst = worst.max((eval.total[(i, a)] + gradient).abs());
+    }
+    let scale = eval.total.amax();
+    assert!(worst < 1e-6 * scale, "worst |Q + ∂E/∂X| {worst:e} against |Q| {scale:e}");
+}
+
+/// The mass matrix gives a rigid translation V the liquid's mass: momentum m V, kinetic
+/// energy ½ m |V|²; `accelerations` inverts it.
+#[test]
+fn mass_matrix_gives_a_rigid_translation_the_liquid_mass() {
+    let model = Model::new(&SimulationConfig::default()).expect("model");
+    let n = model.scalar_dofs();
+    let velocity = nalgebra::Vector3::new(0.3, -1.2, 0.7);
+    let v = DMatrix::from_fn(3, n, |i, a| if a % 4 == 0 { velocity[i] } else { 0.0 });
+    let m = model.total_mass;
+    let p = model.momentum(&v);
+    assert!((p - m * velocity).norm() < 1e-12 * m * velocity.norm(), "momentum {p}");
+    let ke = model.kinetic_energy(&v);
+    let exact = 0.5 * m * velocity.norm_squared();
+    assert!((ke / exact - 1.0).abs() < 1e-12, "kinetic energy {ke} against {exact}");
+    let a = DMatrix::from_fn(3, n, |i, k| ((3 * k + i) % 5) as f64 - 2.0);
+    let back = model.accelerations(&model.mass.multiply_components(&a));
+    assert!((&back - &a).amax() < 1e-9 * a.amax(), "M⁻¹ M a differs by {}", (&back - &a).amax());
+}

@@ -1,0 +1,348 @@
+//! The time integrators on a one-degree-of-freedom linear oscillator m ẍ + c ẋ + k x = 0,
+//! against its closed form x(t) = x0 cos ωt + (v0/ω) sin ωt (ω² = k/m, c = 0) and the
+//! closed-form properties of the two schemes:
+//! - order: both are second-order accurate (the error falls by 4 when h halves);
+//! - generalized-α: the spectral radius of the amplification matrix tends to ρ∞ as ωh → ∞;
+//!   ρ∞ = 1 keeps the energy, ρ∞ < 1 damps high frequencies and barely touches low ones;
+//! - central difference: stable up to ωh = 2, with the discrete invariant
+//!   ½ v² + ½ ω² (1 − (ωh)²/4) x² (velocity Verlet on a linear oscillator) kept exactly, so
+//!   the energy error stays bounded and does not drift.
+
+use nalgebra::{DMatrix, Matrix3};
+use tankslosh::config::{SimulationConfig, SolverParameters};
+use tankslosh::integrator::{
+    explicit, implicit, Failure, IterationCoefficients, State, StepFailure, StepReport, System,
+};
+
+/// m ẍ = −k x − c ẋ; optionally a wall at x = `wall` beyond which Q is not finite.
+struct Oscillator {
+    m: f64,
+    c: f64,
+    k: f64,
+    wall: f64,
+}
+
+impl Oscillator {
+    fn new(m: f64, k: f64) -> Self {
+        Oscillator { m, c: 0.0, k, wall: f64::INFINITY }
+    }
+    fn omega(&self) -> f64 {
+        (self.k / self.m).sqrt()
+    }
+    fn energy(&self, s: &State) -> f64 {
+        0.5 * self.m * s.v[0] * s.v[0] + 0.5 * self.k * s.x[0] * s.x[0]
+    }
+    /// The state (x0, v0) at t = 0 with its acceleration and force.
+    fn start(&mut self, x0: f64, v0: f64) -> State {
+        let (x, v) = (scalar(x0), scalar(v0));
+        let q = self.forces(&x, &v, &());
+        State { time: 0.0, a: self.accelerations(&q), x, v, q }
+    }
+}
+
+fn scalar(value: f64) -> DMatrix<f64> {
+    DMatrix::from_element(1, 1, value)
+}
+
+impl System for Oscillator {
+    type Drive = ();
+    type Evaluation = DMatrix<f64>;
+
+    fn drive_at(&self, _t: f64) {}
+    fn forces(&mut self, x: &DMatrix<f64>, v: &DMatrix<f64>, _: &()) -> DMatrix<f64> {
+        let q = -self.k * x[0] - self.c * v[0];
+        scalar(if x[0] > self.wall { f64::NAN } else { q })
+    }
+    fn mass_times(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
+        self.m * a
+    }
+    fn accelerations(&mut self, q: &DMatrix<f64>) -> DMatrix<f64> {
+        q / self.m
+    }
+    fn iteration_matrix(
+        &mut self,
+        _x: &DMatrix<f64>,
+        _v: &DMatrix<f64>,
+        _: &(),
+        c: &IterationCoefficients,
+    ) -> DMatrix<f64> {
+        scalar(c.mass * self.m + c.stiffness * self.k + c.damping * self.c)
+    }
+    /// The force of a unit displacement (or unit acceleration, if larger).
+    fn residual_scale(&self) -> f64 {
+        self.k.max(self.m)
+    }
+}
+
+/// Solver settings for steps of h (Newton converged to round-off, no safety on the
+/// explicit stable step).
+fn solver(h: f64, rho_infinity: f64) -> SolverParameters {
+    SolverParameters {
+        max_step: h,
+        rho_infinity,
+        newton_tolerance: 1e-12,
+        explicit_safety: 1.0,
+        ..SimulationConfig::default().solver
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Scheme {
+    GeneralizedAlpha(f64),
+    CentralDifference,
+}
+
+/// An oscillator, its state and one scheme with its memory.
+struct Run {
+    osc: Oscillator,
+    state: State,
+    scheme: Scheme,
+    solver: SolverParameters,
+    implicit: implicit::Memory<()>,
+    explicit: explicit::Memory,
+}
+
+impl Run {
+    fn new(mut osc: Oscillator, scheme: Scheme, h: f64, x0: f64, v0: f64) -> Self {
+        let state = osc.start(x0, v0);
+        let rho = match scheme {
+            Scheme::GeneralizedAlpha(rho) => rho,
+            Scheme::CentralDifference => 1.0,
+        };
+        let (implicit, explicit) = (implicit::Memory::default(), explicit::Memory::default());
+        Run { osc, state, scheme, solver: solver(h, rho), implicit, explicit }
+    }
+
+    fn advance(&mut self, t_end: f64) -> Result<StepReport, Failure> {
+        let (osc, state, solver) = (&mut self.osc, &mut self.state, &self.solver);
+        let result = match self.scheme {
+            Scheme::GeneralizedAlpha(_) => {
+                implicit::advance(osc, state, &mut self.implicit, solver, t_end)
+            }
+            Scheme::CentralDifference => {
+                explicit::advance(osc, state, &mut self.explicit, solver, t_end)
+            }
+        };
+        result.map(|(report, _)| report)
+    }
+
+    /// The energy after each of `steps` steps of h.
+    fn energies(&mut self, h: f64, steps: usize) -> Vec<f64> {
+        (1..=steps)
+            .map(|i| {
+                self.advance(i as f64 * h).expect("step");
+                self.osc.energy(&self.state)
+            })
+            .collect()
+    }
+}
+
+/// Error in (x, v/ω) at t_end = 2 periods of ω = 2π after n equal steps, from x0 = 1.
+fn global_error(scheme: Scheme, n: usize) -> f64 {
+    let t_end = 2.0;
+    let osc = Oscillator::new(1.0, (2.0 * std::f64::consts::PI).powi(2));
+    let mut run = Run::new(osc, scheme, t_end / n as f64, 1.0, 0.0);
+    let report = run.advance(t_end).expect("advance");
+    assert_eq!(report.steps, n as u64);
+    let w = run.osc.omega();
+    let (x, v) = ((w * t_end).cos(), -w * (w * t_end).sin());
+    (run.state.x[0] - x).hypot((run.state.v[0] - v) / w)
+}
+
+/// Error ratios e(h)/e(h/2) at ωh = 0.126, 0.063 (and 0.031): 4 for a second-order scheme.
+fn assert_second_order(scheme: Scheme) {
+    let errors: Vec<f64> = [100, 200, 400].iter().map(|&n| global_error(scheme, n)).collect();
+    eprintln!(
+        "{scheme:?}: errors {errors:?}, ratios {} {}",
+        errors[0] / errors[1],
+        errors[1] / errors[2]
+    );
+    for pair in errors.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!((3.8..4.2).contains(&ratio), "{scheme:?}: errors {errors:?}, ratio {ratio}");
+    }
+}
+
+#[test]
+fn generalized_alpha_is_second_order_for_every_rho_infinity() {
+    for rho in [0.0, 0.5, 0.8, 1.0] {
+        assert_second_order(Scheme::GeneralizedAlpha(rho));
+    }
+}
+
+#[test]
+fn central_difference_is_second_order() {
+    assert_second_order(Scheme::CentralDifference);
+}
+
+/// The amplification matrix of one generalized-α step at ωh: the images of the unit
+/// states (x, h v, h² a) (each with its Qₙ = −k x).
+fn amplification_matrix(rho: f64, omega_h: f64) -> Matrix3<f64> {
+    let h = 1.0;
+    let mut a = Matrix3::zeros();
+    for j in 0..3 {
+        let osc = Oscillator::new(1.0, (omega_h / h).powi(2));
+        let mut run = Run::new(osc, Scheme::GeneralizedAlpha(rho), h, 0.0, 0.0);
+        let unit = [1.0, 1.0 / h, 1.0 / (h * h)];
+        let s = &mut run.state;
+        match j {
+            0 => s.x[0] = unit[0],
+            1 => s.v[0] = unit[1],
+            _ => s.a[0] = unit[2],
+        }
+        s.q[0] = -run.osc.k * s.x[0];
+        run.advance(h).expect("step");
+        let s = &run.state;
+        a[(0, j)] = s.x[0];
+        a[(1, j)] = s.v[0] * h;
+        a[(2, j)] = s.a[0] * h * h;
+    }
+    a
+}
+
+fn spectral_radius(a: &Matrix3<f64>) -> f64 {
+    a.complex_eigenvalues().iter().map(|l| l.norm()).fold(0.0, f64::max)
+}
+
+/// ρ(A) → ρ∞ as ωh → ∞ (here ωh = 10⁶; the three roots meet at −ρ∞, so at finite ωh they
+/// are off by about (ωh)^(−2/3)), and ρ(A) ≤ 1 below: the scheme's defining property, which
+/// holds only with β = ¼(1 − α_m + α_f)² and γ = ½ − α_m + α_f.
+#[test]
+fn generalized_alpha_spectral_radius_at_high_frequency_is_rho_infinity() {
+    for rho in [0.0, 0.3, 0.5, 0.8, 1.0] {
+        let measured = spectral_radius(&amplification_matrix(rho, 1e6));
+        eprintln!("ρ∞ = {rho}: ρ(A) at ωh = 1e6 is {measured}");
+        assert!((measured - rho).abs() < 1e-3, "ρ∞ = {rho}: ρ(A) at ωh = 1e6 is {measured}");
+        for omega_h in [0.1, 1.0, 10.0] {
+            let r = spectral_radius(&amplification_matrix(rho, omega_h));
+            assert!(r <= 1.0 + 1e-9, "ρ∞ = {rho}, ωh = {omega_h}: ρ(A) = {r} > 1");
+        }
+    }
+}
+
+/// ρ∞ = 1: no numerical damping at any ωh (energy kept to 1e-9 over 2000 steps).
+#[test]
+fn generalized_alpha_with_rho_infinity_one_keeps_the_energy() {
+    for omega_h in [0.05, 0.5, 5.0, 500.0] {
+        let osc = Oscillator::new(2.0, 2.0 * omega_h * omega_h);
+        let mut run = Run::new(osc, Scheme::GeneralizedAlpha(1.0), 1.0, 1.0, 0.3);
+        let e0 = run.osc.energy(&run.state);
+        let energies = run.energies(1.0, 2000);
+        let worst = energies.iter().map(|e| (e / e0 - 1.0).abs()).fold(0.0, f64::max);
+        eprintln!("ρ∞ = 1, ωh = {omega_h}: largest energy error {worst:e}");
+        assert!(worst < 1e-9, "ωh = {omega_h}: energy error {worst:e}");
+    }
+}
+
+/// ρ∞ = 0.8: low frequencies keep their energy (ωh = 0.1: < 1e-4 lost in ten periods, the
+/// O((ωh)³) damping), high ones lose it (ωh = 100: below 1e-6 of it after 100 steps).
+#[test]
+fn generalized_alpha_damps_high_frequencies_and_keeps_low_ones() {
+    let energy_left = |omega_h: f64, steps: usize| {
+        let osc = Oscillator::new(1.0, omega_h * omega_h);
+        let mut run = Run::new(osc, Scheme::GeneralizedAlpha(0.8), 1.0, 1.0, 0.0);
+        let e0 = run.osc.energy(&run.state);
+        run.energies(1.0, steps).last().unwrap() / e0
+    };
+    let periods = 10.0;
+    let low = energy_left(0.1, (periods * 2.0 * std::f64::consts::PI / 0.1) as usize);
+    assert!(low < 1.0 && low > 1.0 - 1e-4, "ωh = 0.1: energy ratio {low} after 10 periods");
+    let high = energy_left(100.0, 100);
+    eprintln!("ρ∞ = 0.8: energy left {low} after 10 periods at ωh = 0.1, {high:e} after 100 steps at ωh = 100");
+    assert!(high < 1e-6, "ωh = 100: energy ratio {high} after 100 steps");
+}
+
+/// Velocity Verlet keeps ½ v² + ½ ω² (1 − (ωh)²/4) x² exactly, so the energy error does not
+/// drift and stays within (ωh)²/4 of the energy at a turning point (start at v = 0: then it
+/// reaches that bound where x passes 0; 10⁴ steps).
+#[test]
+fn central_difference_energy_error_is_bounded_without_drift() {
+    for omega_h in [0.1, 0.5, 1.5] {
+        let osc = Oscillator::new(1.0, omega_h * omega_h);
+        let mut run = Run::new(osc, Scheme::CentralDifference, 1.0, 1.0, 0.0);
+        let w2 = omega_h * omega_h;
+        let invariant =
+            |s: &State| 0.5 * s.v[0] * s.v[0] + 0.5 * w2 * (1.0 - w2 / 4.0) * s.x[0] * s.x[0];
+        let (e0, i0) = (run.osc.energy(&run.state), invariant(&run.state));
+        let bound = w2 / 4.0;
+        let mut worst_energy: f64 = 0.0;
+        for i in 1..=10_000 {
+            run.advance(i as f64).expect("step");
+            let drift = invariant(&run.state) / i0 - 1.0;
+            assert!(drift.abs() < 1e-11, "ωh = {omega_h}, step {i}: invariant drifts {drift:e}");
+            worst_energy = worst_energy.max((run.osc.energy(&run.state) / e0 - 1.0).abs());
+        }
+        assert!(
+            worst_energy <= bound * (1.0 + 1e-9),
+            "ωh = {omega_h}: energy error {worst_energy}"
+        );
+        assert!(worst_energy > 0.99 * bound, "ωh = {omega_h}: {worst_energy} (bound {bound})");
+    }
+}
+
+/// The stability limit of the central difference is ωh = 2: just below it the energy stays
+/// bounded, just above it grows without bound (steps of 1 s forced on the integrator: its
+/// stable-step estimate set to 1 s and kept fresh).
+fn central_difference_energy_growth(omega_h: f64) -> f64 {
+    let osc = Oscillator::new(1.0, omega_h * omega_h);
+    let mut run = Run::new(osc, Scheme::CentralDifference, 1.0, 1.0, 0.0);
+    let e0 = run.osc.energy(&run.state);
+    let mut worst: f64 = 0.0;
+    for i in 1..=400 {
+        run.explicit =
+            explicit::Memory { stable_step: 1.0, estimated_at: run.state.time, stiffening: 1.0 };
+        run.advance(i as f64).expect("step");
+        worst = worst.max(run.osc.energy(&run.state) / e0);
+    }
+    worst
+}
+
+#[test]
+fn central_difference_is_stable_up_to_omega_h_two() {
+    let below = central_difference_energy_growth(1.99);
+    assert!(below < 200.0, "ωh = 1.99: energy grew by {below}");
+    let above = central_difference_energy_growth(2.01);
+    assert!(above > 1e6, "ωh = 2.01: energy grew only by {above}");
+}
+
+/// The power-iteration estimate of the stable step is the closed form (2/ω)(√(1 + ζ²) − ζ),
+/// and `advance` steps with it times the safety factor.
+#[test]
+fn central_difference_stable_step_is_the_closed_form() {
+    for zeta in [0.0, 0.05, 0.5] {
+        let mut osc = Oscillator::new(3.0, 300.0);
+        let omega = osc.omega();
+        osc.c = 2.0 * zeta * omega * osc.m;
+        let state = osc.start(0.1, 0.2);
+        let h = explicit::stable_step(&mut osc, &state.x, &state.v, &());
+        let exact = 2.0 / omega * ((1.0 + zeta * zeta).sqrt() - zeta);
+        assert!((h / exact - 1.0).abs() < 1e-6, "ζ = {zeta}: {h} against {exact}");
+    }
+    let mut run = Run::new(Oscillator::new(1.0, 100.0), Scheme::CentralDifference, 1.0, 1.0, 0.0);
+    run.solver.explicit_safety = 0.5;
+    let report = run.advance(1.0).expect("advance");
+    // h = 0.5 · 2/ω = 0.1: ten steps
+    assert_eq!(report.steps, 10);
+    assert!((report.last_step - 0.1).abs() < 1e-9, "step {}", report.last_step);
+}
+
+/// A step that fails is retried with half the step for the rest of the span, down to 1/256
+/// of it; then the advance fails with the reason and the work done (Q is not finite beyond a
+/// wall at x = 0.52, which the oscillator moving at 1 m/s from x = 0 reaches near 0.52 s).
+#[test]
+fn generalized_alpha_halves_the_step_down_to_its_limit_then_fails() {
+    let mut osc = Oscillator::new(1.0, 1e-6);
+    osc.wall = 0.52;
+    let mut run = Run::new(osc, Scheme::GeneralizedAlpha(0.8), 0.1, 0.0, 1.0);
+    let Err(failure) = run.advance(1.0) else { panic!("the wall was passed") };
+    eprintln!("{failure:?}, x = {}", run.state.x[0]);
+    assert!(matches!(failure.reason, StepFailure::NonFinite { .. }), "{failure:?}");
+    let h_min = 0.1 / 256.0;
+    let last = failure.report.last_step;
+    assert!(last >= h_min * (1.0 - 1e-9) && 0.5 * last < h_min, "{failure:?}");
+    assert!((7..=8).contains(&failure.report.halvings), "{failure:?}");
+    // the accepted steps reached the wall to within the smallest step
+    let x = run.state.x[0];
+    assert!(x <= 0.52 && x > 0.52 - 2.0 * h_min, "stopped at x = {x}");
+    assert!(failure.report.steps > 5, "{failure:?}");
+}
