@@ -335,7 +335,6 @@ fn generalized_alpha_halves_the_step_down_to_its_limit_then_fails() {
     osc.wall = 0.52;
     let mut run = Run::new(osc, Scheme::GeneralizedAlpha(0.8), 0.1, 0.0, 1.0);
     let Err(failure) = run.advance(1.0) else { panic!("the wall was passed") };
-    eprintln!("{failure:?}, x = {}", run.state.x[0]);
     assert!(matches!(failure.reason, StepFailure::NonFinite { .. }), "{failure:?}");
     let h_min = 0.1 / 256.0;
     let last = failure.report.last_step;
