@@ -5,10 +5,10 @@
 //!   relative to the tank at the initial pose, and starts it moving rigidly with the tank's
 //!   initial velocity (a car running at 30 m/s starts with its liquid at 30 m/s);
 //! - `set_input` records the master's tank input at the current communication point;
-//! - `advance_to(t)` integrates exactly to t along the reconstructed tank path
-//!   ([`crate::tank::motion`]), sub-stepping internally; it is transactional: on failure the
-//!   state of the call's start is kept and an error says why (the NaN guard: non-finite state
-//!   is caught after every internal step);
+//! - `advance_to(t)` has the configured integrator ([`crate::integrator`]) step the liquid
+//!   exactly to t along the reconstructed tank path ([`crate::tank::motion`]); it is
+//!   transactional: on failure the state of the call's start is kept and an error says why
+//!   (the NaN guard: non-finite state is caught after every internal step);
 //! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
 use crate::config::{IntegratorKind, ParameterError, SimulationConfig};
