@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Generated from src/fmi/variables.rs by the package-fmu binary (option write-model-description); checked by tests/model_description.rs. Do not edit by hand. -->
+<!-- Generated from src/fmi/variables/table.rs by the package-fmu binary (option write-model-description); checked by tests/fmi/description.rs. Do not edit by hand. -->
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="TankSlosh"

@@ -316,7 +316,7 @@ fn invalid_parameters_are_named_with_their_range() {
     let bad_input = TankInput { position: [f64::NAN, 0.0, 0.0], ..Default::default() };
     assert!(matches!(
         Simulation::new(SimulationConfig::default(), 0.0, &bad_input),
-        Err(SimError::Input { name: "tank.x", .. })
+        Err(SimError::Input { name: "position[0]", .. })
     ));
 }
 

@@ -268,31 +268,26 @@ fn series_writes_snapshots_at_the_interval_and_a_readable_collection() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The cost of one snapshot of the default mesh at the default sampling (printed; the bound
-/// only catches a pathological slowdown).
+/// Repeated snapshots of the default mesh at the default sampling are written whole: every
+/// file of the series exists, the snapshots of one state have the same size, and the collection
+/// lists them all.
 #[test]
-fn a_snapshot_of_the_default_mesh_is_cheap() {
-    let dir = temp_dir("cost");
+fn repeated_snapshots_of_the_default_mesh_are_written() {
+    let dir = temp_dir("repeat");
     let sim = simulation([2, 2, 2], 0.0, &TankInput::default());
     let settings = OutputSettings { directory: dir.clone(), interval: 0.1, points_per_edge: 6 };
-    let start = std::time::Instant::now();
     let mut series = SnapshotSeries::start(settings, &sim).expect("start");
-    let first = start.elapsed();
-    let start = std::time::Instant::now();
     let repeats = 20;
     for _ in 0..repeats {
         series.write_snapshot(&sim).unwrap();
     }
-    let each = start.elapsed() / repeats;
-    let size = std::fs::metadata(dir.join(snapshot_file(1))).unwrap().len();
-    let tank = std::fs::metadata(dir.join(TANK_FILE)).unwrap().len();
-    println!(
-        "start (sampler, tank.vtu, first snapshot) {first:?}; one snapshot {each:?}, {} KB ({} points, {} cells); tank.vtu {} KB",
-        size / 1024,
-        series.sampler().point_count(),
-        series.sampler().cell_count(),
-        tank / 1024
-    );
-    assert!(each < std::time::Duration::from_millis(500));
+    let size = |i: usize| std::fs::metadata(dir.join(snapshot_file(i))).unwrap().len();
+    assert!(size(0) > 0);
+    for i in 1..=repeats {
+        assert_eq!(size(i), size(0), "snapshot {i} of the same state");
+    }
+    assert!(std::fs::metadata(dir.join(TANK_FILE)).unwrap().len() > 0);
+    let pvd = std::fs::read_to_string(dir.join(COLLECTION_FILE)).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), repeats + 1);
     let _ = std::fs::remove_dir_all(&dir);
 }

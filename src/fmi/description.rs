@@ -2,7 +2,7 @@
 //!
 //! The committed file `modelDescription/modelDescription.xml` is this function's output:
 //! regenerate it with `cargo run --bin package-fmu -- --write-model-description` after a change
-//! of [`super::variables`]. `tests/model_description.rs` parses the committed file with
+//! of [`super::variables::table`]. The FMI tests (`tests/fmi/description.rs`) parse the committed file with
 //! quick-xml and checks it, attribute by attribute, against the table (and that it is up to
 //! date), so the packaged description and the binary cannot disagree.
 //!
@@ -16,7 +16,7 @@
 //! - No `generationDateAndTime`, so the file is reproducible.
 
 use super::logger::LOG_CATEGORIES;
-use super::variables::{Causality, Initial, Variable, UNITS, VARIABLES};
+use super::variables::{Causality, Initial, Value, Variable, UNITS, VARIABLES};
 use super::{GUID, MODEL_IDENTIFIER, MODEL_NAME};
 use std::fmt::Write;
 
@@ -45,6 +45,23 @@ pub fn escape_attribute(text: &str) -> String {
         }
     }
     out
+}
+
+/// Formats a Real so that parsing it gives back the same f64 (Rust's `{:?}` is the shortest
+/// round-trip representation), in a form XML schema `xs:double` accepts (`1e-8`, `1000.0`).
+pub fn format_real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// A value as it appears in a `start` attribute (Real: shortest round-trip form; String:
+/// XML-escaped).
+pub fn start_text(value: &Value) -> String {
+    match value {
+        Value::Real(x) => format_real(*x),
+        Value::Integer(i) => i.to_string(),
+        Value::Boolean(b) => b.to_string(),
+        Value::String(text) => escape_attribute(text),
+    }
 }
 
 /// 1-based indices (positions in `ModelVariables`) of the outputs.
@@ -92,7 +109,7 @@ fn write_variable(xml: &mut String, index: usize, v: &Variable) {
         let _ = write!(xml, " unit=\"{}\"", escape_attribute(unit));
     }
     if let Some(start) = v.start() {
-        let _ = write!(xml, " start=\"{}\"", start.xml_text());
+        let _ = write!(xml, " start=\"{}\"", start_text(&start));
     }
     xml.push_str("/>\n    </ScalarVariable>\n");
 }
@@ -102,7 +119,7 @@ pub fn model_description_xml() -> String {
     let mut xml = String::with_capacity(32 * 1024);
     let (start, stop, step) = DEFAULT_EXPERIMENT;
     xml.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    xml.push_str("<!-- Generated from src/fmi/variables.rs by the package-fmu binary (option write-model-description); checked by tests/model_description.rs. Do not edit by hand. -->\n");
+    xml.push_str("<!-- Generated from src/fmi/variables/table.rs by the package-fmu binary (option write-model-description); checked by tests/fmi/description.rs. Do not edit by hand. -->\n");
     let _ = writeln!(
         xml,
         "<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{MODEL_NAME}\"\n  guid=\"{GUID}\"\n  description=\"{}\"\n  version=\"{}\"\n  generationTool=\"{}\"\n  variableNamingConvention=\"structured\"\n  numberOfEventIndicators=\"0\">",
@@ -169,6 +186,6 @@ pub fn model_description_xml() -> String {
 
 /// `0`, `4`, `0.01`: a Real without a trailing `.0`.
 fn trim_real(x: f64) -> String {
-    let s = super::variables::format_real(x);
+    let s = format_real(x);
     s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
 }

@@ -2,7 +2,7 @@
 //! directory of the archive), generated so that every variable's unit and meaning come from
 //! the same table as `modelDescription.xml`.
 
-use super::description::{escape_attribute as escape, DEFAULT_EXPERIMENT};
+use super::description::{escape_attribute as escape, start_text, DEFAULT_EXPERIMENT};
 use super::logger::LOG_CATEGORIES;
 use super::variables::{Causality, Variable, UNITS, VARIABLES};
 use super::{GUID, MODEL_IDENTIFIER};
@@ -18,7 +18,7 @@ fn variable_rows(html: &mut String, causality: Causality) {
             v.value_reference,
             type_text(v),
             v.unit.map(escape).unwrap_or_else(|| "&ndash;".to_string()),
-            v.start().map(|s| s.xml_text()).unwrap_or_else(|| "calculated".to_string()),
+            v.start().map(|s| start_text(&s)).unwrap_or_else(|| "calculated".to_string()),
             escape(v.description)
         );
     }

@@ -3,7 +3,8 @@
 //!
 //! The numerical core ([`crate::simulation`]) knows nothing of FMI. This module wraps it:
 //!
-//! - [`variables`]: the one table of FMI variables and their mapping to the core;
+//! - [`variables`]: the one table of FMI variables and their bindings to the core;
+//! - [`parameters`]: the parameter set the table's parameter rows bind to;
 //! - [`description`]: `modelDescription.xml` generated from that table;
 //! - [`documentation`]: the FMU's `documentation/index.html`, generated from the table too;
 //! - [`types`]: the C types of the API;
@@ -12,7 +13,7 @@
 //! - [`instance`]: the semantics of the calls, as safe Rust on one instance;
 //! - [`snapshot`]: FMU states and their versioned serialized form;
 //! - [`guard`]: null/tag check, state check and `catch_unwind` around every call;
-//! - [`exports`]: the 34 `extern "C"` functions.
+//! - [`exports`]: the 34 `extern "C"` functions, a few lines each around an instance method.
 //!
 //! There is no global mutable state: several instances can live in one process and be stepped
 //! from different threads (one thread per instance at a time, as FMI requires).
@@ -23,6 +24,7 @@ pub mod exports;
 pub mod guard;
 pub mod instance;
 pub mod logger;
+pub mod parameters;
 pub mod snapshot;
 pub mod state_machine;
 pub mod types;

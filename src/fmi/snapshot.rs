@@ -26,7 +26,7 @@
 //! variable table ([`FmuSnapshot::check`]).
 
 use super::state_machine::FmiState;
-use super::variables::{Causality, Value, VARIABLES, VARIABLE_COUNT};
+use super::variables::{Value, VARIABLES, VARIABLE_COUNT};
 use super::GUID;
 use crate::simulation::SimulationState;
 use crate::tank::motion::POSE_CHANNELS;
@@ -78,9 +78,9 @@ impl FmuSnapshot {
         }
         for (variable, value) in VARIABLES.iter().zip(&self.values) {
             match (variable.causality, value) {
-                (Causality::Output | Causality::Local, None) => {}
-                (Causality::Output | Causality::Local, Some(_)) => {
-                    return invalid(format!("a stored value for the output {}", variable.name))
+                (c, None) if c.is_computed() => {}
+                (c, Some(_)) if c.is_computed() => {
+                    return invalid(format!("a stored value for the computed {}", variable.name))
                 }
                 (_, None) => return invalid(format!("no value for {}", variable.name)),
                 (_, Some(v)) => {
@@ -282,7 +282,7 @@ impl FmuStateBox {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::variables::start_values;
+    use crate::fmi::variables::store::start_values;
 
     fn instantiated_snapshot() -> FmuSnapshot {
         FmuSnapshot {

@@ -10,8 +10,7 @@
 //!    segment, so position and velocity are continuous at every communication point.
 //! 2. The segment ends at a target (Q, Q̇) at t_{n+1}, *extrapolated* from the inputs up to
 //!    t_n (no lag):
-//!    - with velocities (`motion.velocityInputs` = true, or fmi2SetRealInputDerivatives of
-//!      order 1): the cubic Hermite interpolant of the last two samples (values and slopes),
+//!    - with velocities (given with the input, or as first derivatives of the poses): the cubic Hermite interpolant of the last two samples (values and slopes),
 //!      evaluated beyond t_n; with only one sample, q_n + q̇_n h;
 //!      a second derivative (order 2) adds the Taylor term ½q̈_n h² and a finite-difference
 //!      jerk;
@@ -40,16 +39,16 @@ const HISTORY: usize = 5;
 /// What the master gives at a communication point.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TankInput {
-    /// Tank origin in the world \[m\] (`tank.x`, `tank.y`, `tank.z`).
+    /// Tank origin in the world \[m\].
     pub position: [f64; 3],
-    /// roll, pitch, yaw \[rad\] (`tank.roll`, `tank.pitch`, `tank.yaw`), intrinsic z-y-x.
+    /// roll, pitch, yaw \[rad\], intrinsic z-y-x.
     pub angles: [f64; 3],
-    /// Velocity of the tank origin, world frame [m/s] (`tank.vx|vy|vz`), when the master
-    /// gives velocities (`motion.velocityInputs`).
+    /// Velocity of the tank origin, world frame [m/s], when the master
+    /// gives velocities.
     pub velocity: Option<[f64; 3]>,
-    /// Angular velocity, world frame [rad/s] (`tank.wx|wy|wz`), with `velocity`.
+    /// Angular velocity, world frame [rad/s], with `velocity`.
     pub angular_velocity: Option<[f64; 3]>,
-    /// Time derivatives of the six pose channels from fmi2SetRealInputDerivatives:
+    /// Time derivatives of the six pose channels, when the master gives them:
     /// `pose_derivatives[k][c]` is the derivative of order k + 1 of channel c.
     pub pose_derivatives: [[Option<f64>; POSE_CHANNELS]; 2],
 }
@@ -80,12 +79,15 @@ impl TankInput {
         rates
     }
 
-    /// Every number of the input is finite; else the name of the first offending variable.
+    /// Every number of the input is finite; else the first offending number, named by its
+    /// field of this struct (the FMI layer refuses non-finite inputs under their own names
+    /// before they get here).
     pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
-        const POS: [&str; 3] = ["tank.x", "tank.y", "tank.z"];
-        const ANG: [&str; 3] = ["tank.roll", "tank.pitch", "tank.yaw"];
-        const VEL: [&str; 3] = ["tank.vx", "tank.vy", "tank.vz"];
-        const OMG: [&str; 3] = ["tank.wx", "tank.wy", "tank.wz"];
+        const POS: [&str; 3] = ["position[0]", "position[1]", "position[2]"];
+        const ANG: [&str; 3] = ["angles[0]", "angles[1]", "angles[2]"];
+        const VEL: [&str; 3] = ["velocity[0]", "velocity[1]", "velocity[2]"];
+        const OMG: [&str; 3] =
+            ["angular_velocity[0]", "angular_velocity[1]", "angular_velocity[2]"];
         for i in 0..3 {
             if !self.position[i].is_finite() {
                 return Some((POS[i], self.position[i]));
@@ -104,12 +106,29 @@ impl TankInput {
                 }
             }
         }
-        let names = [POS[0], POS[1], POS[2], ANG[0], ANG[1], ANG[2]];
-        for order in &self.pose_derivatives {
-            for (c, d) in order.iter().enumerate() {
+        const DERIVATIVES: [[&str; POSE_CHANNELS]; 2] = [
+            [
+                "pose_derivatives[0][0]",
+                "pose_derivatives[0][1]",
+                "pose_derivatives[0][2]",
+                "pose_derivatives[0][3]",
+                "pose_derivatives[0][4]",
+                "pose_derivatives[0][5]",
+            ],
+            [
+                "pose_derivatives[1][0]",
+                "pose_derivatives[1][1]",
+                "pose_derivatives[1][2]",
+                "pose_derivatives[1][3]",
+                "pose_derivatives[1][4]",
+                "pose_derivatives[1][5]",
+            ],
+        ];
+        for (order, names) in self.pose_derivatives.iter().zip(&DERIVATIVES) {
+            for (d, name) in order.iter().zip(names) {
                 if let Some(d) = d {
                     if !d.is_finite() {
-                        return Some((names[c], *d));
+                        return Some((name, *d));
                     }
                 }
             }

@@ -1,23 +1,18 @@
-//! The in-process test master shared by the C-API test binaries (`fmi_api.rs`,
-//! `fmi_robustness.rs`): a recording logger, an instance wrapper with typed getters and
-//! setters, state helpers and the lateral-sine driver.
-
-#![allow(dead_code)] // each test binary uses a part of it
+//! The in-process test master shared by the modules: a recording logger, an instance wrapper
+//! with typed getters and setters, state helpers, the lateral-sine driver, and helpers for
+//! serialized states and scratch directories.
 
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 use tankslosh::fmi::exports::*;
+use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
 use tankslosh::fmi::types::{
     CallbackFunctions, Component, FmuStatePointer, LoggerFunction, Status, FMI2_CO_SIMULATION,
     FMI2_FALSE, FMI2_TRUE,
 };
-use tankslosh::fmi::variables::{by_name, Causality, VariableType, VARIABLES};
+use tankslosh::fmi::variables::{by_name, Causality, Variable, VariableType, VARIABLES};
 use tankslosh::fmi::GUID;
-
-// ------------------------------------------------------------------------------------------
-// A recording logger and a small master (as in tests/fmi_api.rs)
-// ------------------------------------------------------------------------------------------
 
 #[derive(Clone, Debug)]
 pub struct LogRecord {
@@ -329,3 +324,41 @@ pub fn run_lateral(fmu: &Fmu, a: f64, t0: f64, h: f64, steps: usize) -> Vec<Vec<
         })
         .collect()
 }
+
+/// Serialized-state bytes with `payload` behind the header of `bytes`, the length and checksum
+/// rewritten so that the payload reaches the JSON parser and the snapshot checks.
+pub fn reseal(bytes: &[u8], payload: &[u8]) -> Vec<u8> {
+    let mut out = bytes[..HEADER_LENGTH].to_vec();
+    out[50..58].copy_from_slice(&(payload.len() as u64).to_le_bytes());
+    out[58..66].copy_from_slice(&fnv1a64(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// An empty scratch directory of this process (removed first if it exists).
+pub fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("tankslosh-fmi-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The Real variables of one causality.
+pub fn real_variables(causality: Causality) -> impl Iterator<Item = &'static Variable> {
+    VARIABLES
+        .iter()
+        .filter(move |v| v.causality == causality && v.variable_type == VariableType::Real)
+}
+
+/// The parameters (fixed, set by the master).
+pub fn parameters() -> impl Iterator<Item = &'static Variable> {
+    VARIABLES.iter().filter(|v| v.causality == Causality::Parameter)
+}
+
+/// The non-finite Reals.
+pub const NON_FINITE: [f64; 3] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+
+/// A tank jump of 10 km in one 0.01 s step: Newton fails at the smallest internal step
+/// (implicit integrator, 1×1×1 mesh).
+pub const JUMP: f64 = 1.0e4;
+/// A jump of 1e5 km: the state becomes non-finite (the core's NaN guard).
+pub const HUGE_JUMP: f64 = 1.0e8;

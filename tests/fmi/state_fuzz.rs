@@ -1,7 +1,4 @@
-//! Issue 7, item 4: fuzzing fmi2DeSerializeFMUstate with 100 000 mutated inputs.
-//!
-//! A dedicated test binary with one test (it is a long loop, and it must not slow down the
-//! other FMI tests). Inputs are mutations of four genuine serialized states (instantiated,
+//! fmi2DeSerializeFMUstate fuzzed with 100 000 mutated inputs. Inputs are mutations of four genuine serialized states (instantiated,
 //! initialization mode, running on the 1×1×1 mesh, and after a discarded step), made by a
 //! seeded xorshift generator so that every run tries the same 100 000 inputs:
 //!
@@ -19,18 +16,14 @@
 //! crash. At the end, the original state still restores and continues bit-identically in the
 //! instances that received all the garbage.
 //!
-//! Run (release, `cargo test --release --test fmi_state_fuzz -- --nocapture` prints the
-//! summary): 100 000 inputs in 35 s on the shared 2-core machine (2 s of it deserializing;
-//! the rest setting ~5 200 accepted states, some of which rebuild a simulation, and ~900
-//! steps). About 17 700 of the 100 000 pass fmi2DeSerializeFMUstate (resealed payloads whose
-//! JSON still parses and checks). Every accepted state from a running instance is counted, one
-//! in six of them set and stepped. `TANKSLOSH_FUZZ_INPUTS` changes the count.
+//! `TANKSLOSH_FUZZ_INPUTS` changes the count; `--nocapture` prints a summary.
 
+use super::support::reseal;
 use std::ffi::{c_int, CString};
 use std::ptr::{null, null_mut};
 use std::time::Instant;
 use tankslosh::fmi::exports::*;
-use tankslosh::fmi::snapshot::{fnv1a64, HEADER_LENGTH};
+use tankslosh::fmi::snapshot::HEADER_LENGTH;
 use tankslosh::fmi::types::{
     Component, FmuStatePointer, Status, FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_TRUE,
 };
@@ -152,14 +145,6 @@ impl Drop for Instance {
     fn drop(&mut self) {
         unsafe { fmi2FreeInstance(self.0) };
     }
-}
-
-fn reseal(header_from: &[u8], payload: &[u8]) -> Vec<u8> {
-    let mut out = header_from[..HEADER_LENGTH].to_vec();
-    out[50..58].copy_from_slice(&(payload.len() as u64).to_le_bytes());
-    out[58..66].copy_from_slice(&fnv1a64(payload).to_le_bytes());
-    out.extend_from_slice(payload);
-    out
 }
 
 /// The four genuine states the mutations start from.

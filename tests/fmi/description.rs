@@ -1,4 +1,4 @@
-//! `modelDescription/modelDescription.xml` against the Rust variable table
+//! `modelDescription/modelDescription.xml` (§2.2) against the variable table
 //! (`tankslosh::fmi::variables`): the file is parsed with quick-xml and every attribute that
 //! importers rely on is compared with the table, so a change to one without the other fails
 //! here. The same checks `fmpy validate` makes (start values, declared units, exact
@@ -8,7 +8,8 @@ use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 use std::collections::{BTreeMap, BTreeSet};
 use tankslosh::fmi::description::{model_description_xml, DEFAULT_EXPERIMENT};
-use tankslosh::fmi::variables::{Causality, Role, Value, VariableType, UNITS, VARIABLES};
+use tankslosh::fmi::parameters::Parameters;
+use tankslosh::fmi::variables::{by_name, Causality, Value, VariableType, UNITS, VARIABLES};
 use tankslosh::fmi::{GUID, MODEL_IDENTIFIER, MODEL_NAME};
 use tankslosh::SimulationConfig;
 
@@ -196,7 +197,7 @@ fn variables_match_the_table() {
             Causality::Input | Causality::Parameter => {
                 assert!(t.contains_key("start"), "{name}: start")
             }
-            Causality::Output => {
+            Causality::Output | Causality::CalculatedParameter => {
                 assert_eq!(a.get("initial").map(String::as_str), Some("calculated"), "{name}");
                 assert!(!t.contains_key("start"), "{name}: calculated outputs have no start");
             }
@@ -331,10 +332,7 @@ fn interface_names_are_the_documented_ones() {
         .map(|v| v.name)
         .collect();
     assert_eq!(strings, ["output.directory"]);
-    assert_eq!(
-        tankslosh::fmi::variables::by_name("output.directory").unwrap().start(),
-        Some(Value::String(String::new()))
-    );
+    assert_eq!(by_name("output.directory").unwrap().start(), Some(Value::String(String::new())));
 }
 
 #[test]
@@ -388,40 +386,37 @@ fn log_categories_match_the_logger() {
     assert_eq!(d.log_categories, expected);
 }
 
-/// Every parameter maps to its own configuration field: writing a changed value changes the
-/// configuration and reads back; start values are `SimulationConfig::default()`.
+/// Every parameter has a binding of its own: writing a changed value through a row changes
+/// the parameter set, reads back, and changes nothing that another row reads; start values are
+/// the defaults of [`Parameters`] (for the simulation's, `SimulationConfig::default()`).
 #[test]
-fn parameters_map_to_distinct_config_fields() {
+fn parameters_bind_to_distinct_fields() {
     let default = SimulationConfig::default();
-    assert_eq!(
-        tankslosh::fmi::variables::by_name("fill.height").unwrap().start(),
-        Some(Value::Real(default.fill_height))
-    );
-    assert_eq!(
-        tankslosh::fmi::variables::by_name("mesh.nx").unwrap().start(),
-        Some(Value::Integer(default.mesh.nx as i32))
-    );
-    let mut changed_configs: Vec<SimulationConfig> = Vec::new();
-    for v in VARIABLES.iter() {
-        let Role::Parameter(field) = v.role else { continue };
-        assert_eq!(field.read(&default), field.start(), "{}", v.name);
-        if !field.is_config_field() {
-            continue; // motion.velocityInputs and output.* live in the FMI layer
-        }
-        let new_value = match field.start() {
+    assert_eq!(by_name("fill.height").unwrap().start(), Some(Value::Real(default.fill_height)));
+    assert_eq!(by_name("mesh.nx").unwrap().start(), Some(Value::Integer(default.mesh.nx as i32)));
+    let rows: Vec<_> = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).collect();
+    for v in &rows {
+        let mut parameters = Parameters::default();
+        let start = v.start().expect("a parameter has a start value");
+        assert_eq!(v.read(&mut parameters), Some(start.clone()), "{}", v.name);
+        let new_value = match start {
             Value::Real(x) => Value::Real(x * 0.5 + 0.125),
             Value::Integer(i) => Value::Integer(if i == 1 { 2 } else { 1 }),
             Value::Boolean(b) => Value::Boolean(!b),
-            Value::String(_) => unreachable!("{}: no String config fields", v.name),
+            Value::String(s) => Value::String(s + "x"),
         };
-        let mut config = default.clone();
-        field.write(&mut config, v.name, new_value.clone()).unwrap();
-        assert_eq!(field.read(&config), new_value, "{} reads back", v.name);
-        assert_ne!(config, default, "{} changes the configuration", v.name);
-        for other in &changed_configs {
-            assert_ne!(&config, other, "{} maps to the same field as another parameter", v.name);
+        v.write(&mut parameters, new_value.clone()).unwrap();
+        assert_eq!(v.read(&mut parameters), Some(new_value), "{} reads back", v.name);
+        assert_ne!(parameters, Parameters::default(), "{} changes the parameters", v.name);
+        for other in rows.iter().filter(|o| o.name != v.name) {
+            assert_eq!(
+                other.read(&mut parameters),
+                other.start(),
+                "{} and {} bind to the same field",
+                v.name,
+                other.name
+            );
         }
-        changed_configs.push(config);
     }
 }
 

@@ -1,6 +1,7 @@
-//! Issue 7, item 5: 1000 instantiate/run/free cycles in one process do not grow its resident
-//! memory. A test binary of its own with a single test: resident memory is per process, and
-//! other tests running in parallel threads would make it noisy.
+//! 1000 instantiate/run/free cycles in one process do not grow its resident memory. Resident
+//! memory is per process and other tests running in parallel threads would make it noisy, so
+//! the measuring test is `#[ignore]`d and run alone in a child process of this test binary by
+//! [`resident_memory_is_measured_in_a_process_of_its_own`].
 //!
 //! Each cycle is a whole life of an instance on the 1×1×1 mesh: fmi2Instantiate (with a
 //! logger), parameters, initialization, two steps, every value type read (fmi2GetString
@@ -28,7 +29,7 @@ const CYCLES: usize = 1000;
 /// Allowed growth of the resident set over the 1000 measured cycles.
 const TOLERANCE_BYTES: i64 = 2 << 20;
 
-/// Counts logger calls (the environment is an AtomicUsize); see tests/fmi_api.rs for why a
+/// Counts logger calls (the environment is an AtomicUsize); see `support::record_log` for why a
 /// six-argument definition receives the one variadic argument on these targets.
 unsafe extern "C" fn count_log(
     env: *mut c_void,
@@ -143,7 +144,29 @@ fn cycle(n: usize, log_calls: &std::sync::atomic::AtomicUsize) {
     }
 }
 
+/// The name of the measuring test, as the test harness filters it.
+const MEASURING_TEST: &str =
+    "memory::thousand_instantiate_run_free_cycles_do_not_grow_resident_memory";
+
+/// Runs [`MEASURING_TEST`] in a child process of this test binary, alone.
 #[test]
+fn resident_memory_is_measured_in_a_process_of_its_own() {
+    let exe = std::env::current_exe().expect("the test binary");
+    let output = std::process::Command::new(exe)
+        .args(["--ignored", "--exact", "--nocapture", "--test-threads=1", MEASURING_TEST])
+        .output()
+        .expect("the child test process starts");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(output.status.success(), "{text}");
+    assert!(text.contains("1 passed"), "the measuring test ran: {text}");
+}
+
+#[test]
+#[ignore = "measures its process's resident memory: run alone, by resident_memory_is_measured_in_a_process_of_its_own"]
 fn thousand_instantiate_run_free_cycles_do_not_grow_resident_memory() {
     let log_calls = std::sync::atomic::AtomicUsize::new(0);
     for n in 0..WARM_UP {

@@ -1,0 +1,128 @@
+//! Stepping and status (FMI 2.0 standard §4.2.2, §4.2.3).
+
+use super::{Instance, Outcome};
+use crate::fmi::state_machine::{FmiFunction, FmiState};
+use crate::fmi::types::{Status, StatusKind};
+use crate::fmi::variables::store::{self, tank_input};
+use crate::simulation::SimError;
+use crate::tank::motion::POSE_CHANNELS;
+
+/// Tolerance for comparing a communication point `t` with the FMU time, and a step's end
+/// with the stop time: 1e-9·max(1, |t|) plus four ulps of the step h.
+pub fn time_tolerance(t: f64, h: f64) -> f64 {
+    1e-9 * t.abs().max(1.0) + 4.0 * f64::EPSILON * h.abs()
+}
+
+impl Instance {
+    /// fmi2DoStep (§4.2.2): checks the arguments, passes the inputs, advances to FMU time + h.
+    pub fn do_step(&mut self, current_communication_point: f64, step_size: f64) -> Status {
+        let f = FmiFunction::DoStep;
+        let (t, h) = (current_communication_point, step_size);
+        if let Err(status) = self.check_no_refused_values(f) {
+            return status;
+        }
+        if !t.is_finite() || !h.is_finite() || h <= 0.0 {
+            return self.refuse(
+                f,
+                Status::Error,
+                format!("communicationStepSize = {h} must be finite and > 0 (at t = {t})"),
+            );
+        }
+        let tolerance = time_tolerance(self.time, h);
+        if (t - self.time).abs() > tolerance {
+            return self.refuse(
+                f,
+                Status::Error,
+                format!(
+                    "currentCommunicationPoint = {t} s does not match the FMU time {} s",
+                    self.time
+                ),
+            );
+        }
+        let mut target = self.time + h;
+        if let Some(stop) = self.stop_time {
+            let tolerance = time_tolerance(stop, h);
+            if target > stop + tolerance {
+                return self.refuse(
+                    f,
+                    Status::Error,
+                    format!("the step to t = {target} s goes past stopTime = {stop} s"),
+                );
+            }
+            if (target - stop).abs() <= tolerance {
+                target = stop;
+            }
+        }
+        let with_velocities = store::parameters(&self.values).is_ok_and(|p| p.velocity_inputs);
+        let input = tank_input(&self.values, with_velocities, self.input_derivatives);
+        let Some(simulation) = self.simulation.as_mut() else {
+            self.state = FmiState::Error;
+            return self.refuse(f, Status::Error, "no simulation (internal inconsistency)");
+        };
+        let result = simulation.set_input(&input).and_then(|()| simulation.advance_to(target));
+        self.input_derivatives = [[None; POSE_CHANNELS]; 2];
+        match result {
+            Ok(()) => {
+                self.time = target;
+                self.last_successful_time = target;
+                self.write_output_if_due();
+                Status::Ok
+            }
+            Err(
+                e @ (SimError::NonFinite { .. }
+                | SimError::NewtonFailed { .. }
+                | SimError::TooManySteps { .. }),
+            ) => {
+                self.state = FmiState::StepFailed;
+                self.last_successful_time = self.time;
+                self.refuse(
+                    f,
+                    Status::Discard,
+                    format!("step from t = {} s to {target} s discarded: {e}", self.time),
+                )
+            }
+            // Refused before anything changed (a non-finite input; a step too short to move the
+            // time, e.g. h = 1e-300): fmi2Error, and the instance stays usable (stepComplete).
+            Err(e @ (SimError::Input { .. } | SimError::TimeNotAhead { .. })) => {
+                self.refuse(f, Status::Error, e.to_string())
+            }
+            Err(e) => {
+                self.state = FmiState::Error;
+                self.refuse(f, Status::Error, e.to_string())
+            }
+        }
+    }
+
+    /// fmi2GetStatus (§4.2.3): fmi2DoStepStatus is fmi2OK (steps are synchronous).
+    pub fn get_status(&self, kind: StatusKind) -> Outcome<Status> {
+        match kind {
+            StatusKind::DoStepStatus => Ok(Status::Ok),
+            other => Err(self.status_unavailable(FmiFunction::GetStatus, other)),
+        }
+    }
+
+    /// fmi2GetRealStatus: fmi2LastSuccessfulTime.
+    pub fn get_real_status(&self, kind: StatusKind) -> Outcome<f64> {
+        match kind {
+            StatusKind::LastSuccessfulTime => Ok(self.last_successful_time),
+            other => Err(self.status_unavailable(FmiFunction::GetRealStatus, other)),
+        }
+    }
+
+    /// fmi2GetBooleanStatus: fmi2Terminated is false (a discarded step is no wish to stop).
+    pub fn get_boolean_status(&self, kind: StatusKind) -> Outcome<bool> {
+        match kind {
+            StatusKind::Terminated => Ok(false),
+            other => Err(self.status_unavailable(FmiFunction::GetBooleanStatus, other)),
+        }
+    }
+
+    /// The status kinds with no meaning for a function: fmi2Discard, as §4.2.3 prescribes.
+    pub fn status_unavailable(&self, function: FmiFunction, kind: StatusKind) -> Status {
+        self.refuse(
+            function,
+            Status::Discard,
+            format!("status {kind:?} is not available from this function"),
+        )
+    }
+}
