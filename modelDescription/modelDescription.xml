@@ -3,7 +3,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="TankSlosh"
-  guid="{6c1f0b9e-3d2a-4e57-9b8a-5f4d2c7e1a03}"
+  guid="{fcb95ed5-9524-4862-82fd-5f68d9a7ffc0}"
   description="Liquid sloshing in a railway tank car: total-Lagrangian ANCF liquid bricks with penalty incompressibility and penalty wall contact (Shi, Wang and Wu 2018); inputs: tank pose and velocity; outputs: force and moment of the liquid on the tank"
   version="0.1.0"
   generationTool="tankslosh 0.1.0 (src/fmi/description.rs)"
@@ -37,9 +37,11 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -73,6 +75,21 @@
     </Unit>
     <Unit name="Pa/m1.5"/>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="SolverMethod" description="Time integrator">
+      <Enumeration>
+        <Item name="explicit" value="1" description="Central difference with the automatic stable step"/>
+        <Item name="implicit" value="2" description="Generalized-alpha with Newton iterations"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="VolumetricRule" description="Where the incompressibility penalty J-1 is evaluated">
+      <Enumeration>
+        <Item name="full" value="1" description="At every point of the element quadrature"/>
+        <Item name="reduced" value="2" description="At the 2x2x2 Gauss points"/>
+        <Item name="meanDilatation" value="3" description="Once per element, with the mean dilatation V/V0"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
     <Category name="logStatusDiscard" description="Messages with status fmi2Discard (a step that could not be completed)"/>
@@ -97,15 +114,15 @@
     </ScalarVariable>
     <!-- 4 -->
     <ScalarVariable name="tank.roll" valueReference="4" description="Roll angle about the tank x axis (intrinsic z-y-x: applied last)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
     </ScalarVariable>
     <!-- 5 -->
     <ScalarVariable name="tank.pitch" valueReference="5" description="Pitch angle about the once-rotated y axis (intrinsic z-y-x)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
     </ScalarVariable>
     <!-- 6 -->
     <ScalarVariable name="tank.yaw" valueReference="6" description="Yaw angle about the world z axis (intrinsic z-y-x: applied first)" causality="input" variability="continuous">
-      <Real unit="rad" start="0.0"/>
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
     </ScalarVariable>
     <!-- 7 -->
     <ScalarVariable name="tank.vx" valueReference="7" description="Velocity of the tank origin, world x; used when motion.velocityInputs, and always as the initial velocity" causality="input" variability="continuous">
@@ -121,273 +138,279 @@
     </ScalarVariable>
     <!-- 10 -->
     <ScalarVariable name="tank.wx" valueReference="10" description="Angular velocity of the tank, world x; used when motion.velocityInputs, and always as the initial angular velocity" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
     </ScalarVariable>
     <!-- 11 -->
     <ScalarVariable name="tank.wy" valueReference="11" description="Angular velocity of the tank, world y; used when motion.velocityInputs, and always as the initial angular velocity" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
     </ScalarVariable>
     <!-- 12 -->
     <ScalarVariable name="tank.wz" valueReference="12" description="Angular velocity of the tank, world z; used when motion.velocityInputs, and always as the initial angular velocity" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0.0"/>
+      <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
     </ScalarVariable>
     <!-- 13 -->
     <ScalarVariable name="tank.radius" valueReference="101" description="Radius R of the cylindrical shell (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.4"/>
+      <Real unit="m" min="0.0" start="1.4"/>
     </ScalarVariable>
     <!-- 14 -->
-    <ScalarVariable name="tank.length" valueReference="102" description="Length L of the cylindrical part, along the tank x axis (&gt;= 0; &gt; 0 with flat ends)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="12.0"/>
+    <ScalarVariable name="tank.length" valueReference="102" description="Length L of the cylindrical part only, along the tank x axis, heads excluded (overall length L + 2 tank.headDepth; &gt;= 0, &gt; 0 with flat ends)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="12.0"/>
     </ScalarVariable>
     <!-- 15 -->
     <ScalarVariable name="tank.headDepth" valueReference="103" description="Semi-axis a of the semi-ellipsoidal heads along the axis (&gt;= 0; 0 = flat ends)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.0"/>
+      <Real unit="m" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- 16 -->
-    <ScalarVariable name="fill.height" valueReference="104" description="Liquid height at rest above the bottom of the tank (0 &lt; h &lt; 2 tank.radius)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="1.4"/>
+    <ScalarVariable name="fill.height" valueReference="104" description="Liquid height at rest above the bottom of the tank (0 &lt; h &lt; 2 tank.radius); not used when fill.volumeFraction is set" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="1.4"/>
     </ScalarVariable>
     <!-- 17 -->
-    <ScalarVariable name="liquid.density" valueReference="105" description="Liquid density (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg/m3" start="1000.0"/>
+    <ScalarVariable name="fill.volumeFraction" valueReference="122" description="Fill as a fraction of the tank&apos;s volume, heads included (0 &lt; f &lt; 1); sets the fill height instead of fill.height; 0 = not used (the default)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
     <!-- 18 -->
-    <ScalarVariable name="liquid.viscosity" valueReference="106" description="Dynamic (shear) viscosity of the liquid (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa.s" start="0.00093"/>
+    <ScalarVariable name="liquid.density" valueReference="105" description="Liquid density (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg/m3" min="0.0" start="1000.0"/>
     </ScalarVariable>
     <!-- 19 -->
-    <ScalarVariable name="liquid.bulkModulus" valueReference="107" description="Penalty bulk modulus k of the incompressibility energy k/2 (J-1)^2 per reference volume (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" start="1000000.0"/>
+    <ScalarVariable name="liquid.viscosity" valueReference="106" description="Dynamic (shear) viscosity of the liquid (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa.s" min="0.0" start="0.00093"/>
     </ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="liquid.bulkViscosity" valueReference="108" description="Penalty bulk viscosity c of the energy c/2 (dJ/dt)^2 per reference volume (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa.s" start="10000.0"/>
+    <ScalarVariable name="liquid.bulkModulus" valueReference="107" description="Penalty bulk modulus k of the incompressibility energy k/2 (J-1)^2 per reference volume (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0.0" start="1000000.0"/>
     </ScalarVariable>
     <!-- 21 -->
-    <ScalarVariable name="liquid.shearStabilization" valueReference="119" description="Shear stabilization modulus G of a weak deviatoric elastic energy G |dev E|^2 per reference volume; holds the zero-stiffness vortical modes (&gt;= 0; stiffens sloshing by about G/(rho g h))" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa" start="10.0"/>
+    <ScalarVariable name="liquid.bulkViscosity" valueReference="108" description="Penalty bulk viscosity c of the energy c/2 (dJ/dt)^2 per reference volume (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa.s" min="0.0" start="10000.0"/>
     </ScalarVariable>
     <!-- 22 -->
-    <ScalarVariable name="contact.stiffness" valueReference="109" description="Contact pressure coefficient K in p = K d^1.5 (1 + chi dd/dt) + C dd/dt |dd/dt| (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa/m1.5" start="100000000.0"/>
+    <ScalarVariable name="liquid.shearStabilization" valueReference="119" description="Shear stabilization modulus G of a weak deviatoric elastic energy G |dev E|^2 per reference volume; holds the zero-stiffness vortical modes (&gt;= 0; stiffens sloshing by about G/(rho g h))" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0.0" start="10.0"/>
     </ScalarVariable>
     <!-- 23 -->
-    <ScalarVariable name="contact.damping" valueReference="110" description="Contact damping C of the term C dd/dt |dd/dt| (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="Pa.s2/m2" start="0.0"/>
+    <ScalarVariable name="contact.stiffness" valueReference="109" description="Contact pressure coefficient K in p = K d^1.5 (1 + chi dd/dt) + C dd/dt |dd/dt| (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa/m1.5" min="0.0" start="100000000.0"/>
     </ScalarVariable>
     <!-- 24 -->
-    <ScalarVariable name="contact.huntCrossley" valueReference="111" description="Hunt-Crossley damping factor chi (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s/m" start="0.0"/>
+    <ScalarVariable name="contact.damping" valueReference="110" description="Contact damping C of the term C dd/dt |dd/dt| (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa.s2/m2" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- 25 -->
-    <ScalarVariable name="contact.friction" valueReference="112" description="Coulomb friction coefficient between liquid and wall (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0"/>
+    <ScalarVariable name="contact.huntCrossley" valueReference="111" description="Hunt-Crossley damping factor chi (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s/m" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- 26 -->
-    <ScalarVariable name="contact.frictionSlipSpeed" valueReference="113" description="Slip speed below which friction is regularized linearly (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="0.001"/>
+    <ScalarVariable name="contact.friction" valueReference="112" description="Coulomb friction coefficient between liquid and wall (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- 27 -->
-    <ScalarVariable name="solver.maxStep" valueReference="114" description="Largest internal integration step (0 &lt; maxStep &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.01"/>
+    <ScalarVariable name="contact.frictionSlipSpeed" valueReference="113" description="Slip speed below which friction is regularized linearly (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0.0" start="0.001"/>
     </ScalarVariable>
     <!-- 28 -->
-    <ScalarVariable name="solver.rhoInfinity" valueReference="115" description="Spectral radius at infinite frequency of the generalized-alpha integrator (0..1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.8"/>
+    <ScalarVariable name="solver.maxStep" valueReference="114" description="Largest internal integration step (0 &lt; maxStep &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-6" max="1.0" start="0.01"/>
     </ScalarVariable>
     <!-- 29 -->
-    <ScalarVariable name="solver.newtonTolerance" valueReference="116" description="Relative tolerance of the Newton iterations (0 &lt; tol &lt; 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="3e-5"/>
+    <ScalarVariable name="solver.rhoInfinity" valueReference="115" description="Spectral radius at infinite frequency of the generalized-alpha integrator (0..1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.8"/>
     </ScalarVariable>
     <!-- 30 -->
-    <ScalarVariable name="solver.explicitSafety" valueReference="117" description="Safety factor on the estimated explicit stability limit (0 &lt; s &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.8"/>
+    <ScalarVariable name="solver.newtonTolerance" valueReference="116" description="Relative tolerance of the Newton iterations (0 &lt; tol &lt; 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="3e-5"/>
     </ScalarVariable>
     <!-- 31 -->
-    <ScalarVariable name="gravity" valueReference="118" description="Magnitude of gravity, acting along world -z (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s2" start="9.81"/>
+    <ScalarVariable name="solver.explicitSafety" valueReference="117" description="Safety factor on the estimated explicit stability limit (0 &lt; s &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.8"/>
     </ScalarVariable>
     <!-- 32 -->
-    <ScalarVariable name="solver.viscousThreshold" valueReference="121" description="The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (&gt;= 0; 0 = always; water in the default tank: 7e-7)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1" start="0.0001"/>
+    <ScalarVariable name="gravity" valueReference="118" description="Magnitude of gravity, acting along world -z (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" start="9.81"/>
     </ScalarVariable>
     <!-- 33 -->
-    <ScalarVariable name="output.interval" valueReference="120" description="Time between VTK snapshots when output.directory is set: written at the start time and at the first communication point at or after each further multiple (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.1"/>
+    <ScalarVariable name="solver.viscousThreshold" valueReference="121" description="The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (&gt;= 0; 0 = always; water in the default tank: 7e-7)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.0001"/>
     </ScalarVariable>
     <!-- 34 -->
-    <ScalarVariable name="contact.pointsPerEdge" valueReference="201" description="Contact sample points per element edge on boundary faces (1..8; n x n per face)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="4"/>
+    <ScalarVariable name="vtk.interval" valueReference="120" description="Time between VTK snapshots when vtk.directory is set: written at the start time and at the first communication point at or after each further multiple (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="0.1"/>
     </ScalarVariable>
     <!-- 35 -->
-    <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+    <ScalarVariable name="contact.pointsPerEdge" valueReference="201" description="Contact sample points per element edge on boundary faces (1..8; n x n per face)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="8" start="4"/>
     </ScalarVariable>
     <!-- 36 -->
-    <ScalarVariable name="mesh.ny" valueReference="203" description="Liquid elements across the tank (1..32)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="3"/>
+    <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="32" start="1"/>
     </ScalarVariable>
     <!-- 37 -->
-    <ScalarVariable name="mesh.nz" valueReference="204" description="Liquid elements vertically (1..32; nx ny nz &lt;= 4096)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+    <ScalarVariable name="mesh.ny" valueReference="203" description="Liquid elements across the tank (1..32)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="32" start="3"/>
     </ScalarVariable>
     <!-- 38 -->
-    <ScalarVariable name="solver.method" valueReference="205" description="Time integrator: 1 explicit central difference, 2 implicit generalized-alpha" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+    <ScalarVariable name="mesh.nz" valueReference="204" description="Liquid elements vertically (1..32; nx ny nz &lt;= 4096)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="32" start="2"/>
     </ScalarVariable>
     <!-- 39 -->
-    <ScalarVariable name="solver.quadrature" valueReference="206" description="Gauss points per direction of the element quadrature (2..4)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="4"/>
+    <ScalarVariable name="solver.method" valueReference="205" description="Time integrator: 1 explicit central difference, 2 implicit generalized-alpha" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="SolverMethod" start="2"/>
     </ScalarVariable>
     <!-- 40 -->
-    <ScalarVariable name="solver.volumetricRule" valueReference="207" description="Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+    <ScalarVariable name="solver.quadrature" valueReference="206" description="Gauss points per direction of the element quadrature (2..4)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="2" max="4" start="4"/>
     </ScalarVariable>
     <!-- 41 -->
-    <ScalarVariable name="output.pointsPerEdge" valueReference="208" description="VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="6"/>
+    <ScalarVariable name="solver.volumetricRule" valueReference="207" description="Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="VolumetricRule" start="1"/>
     </ScalarVariable>
     <!-- 42 -->
+    <ScalarVariable name="vtk.pointsPerEdge" valueReference="208" description="VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="3" max="16" start="6"/>
+    </ScalarVariable>
+    <!-- 43 -->
     <ScalarVariable name="motion.velocityInputs" valueReference="301" description="true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 44 -->
     <ScalarVariable name="solver.jacobianReuse" valueReference="302" description="true: the implicit integrator keeps its factorized iteration matrix across steps and refreshes it when Newton contracts slowly; false: forms and factorizes it at the start of every step" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- 44 -->
-    <ScalarVariable name="output.directory" valueReference="401" description="VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)" causality="parameter" variability="fixed" initial="exact">
+    <!-- 45 -->
+    <ScalarVariable name="vtk.directory" valueReference="401" description="VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 46 -->
+    <ScalarVariable name="fill.heightUsed" valueReference="501" description="The fill height at rest the simulation uses: fill.height, or the height of fill.volumeFraction" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 47 -->
     <ScalarVariable name="force.x" valueReference="1001" description="Force of the liquid on the tank, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 48 -->
     <ScalarVariable name="force.y" valueReference="1002" description="Force of the liquid on the tank, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 49 -->
     <ScalarVariable name="force.z" valueReference="1003" description="Force of the liquid on the tank, world z (about -weight at rest)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 50 -->
     <ScalarVariable name="moment.x" valueReference="1004" description="Moment of the liquid force about the tank origin, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 51 -->
     <ScalarVariable name="moment.y" valueReference="1005" description="Moment of the liquid force about the tank origin, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 52 -->
     <ScalarVariable name="moment.z" valueReference="1006" description="Moment of the liquid force about the tank origin, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 53 -->
     <ScalarVariable name="centroid.x" valueReference="1007" description="Liquid centroid, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 52 -->
+    <!-- 54 -->
     <ScalarVariable name="centroid.y" valueReference="1008" description="Liquid centroid, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 53 -->
+    <!-- 55 -->
     <ScalarVariable name="centroid.z" valueReference="1009" description="Liquid centroid, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 54 -->
+    <!-- 56 -->
     <ScalarVariable name="forceTank.x" valueReference="1010" description="Force of the liquid on the tank, tank x (along the axis)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 57 -->
     <ScalarVariable name="forceTank.y" valueReference="1011" description="Force of the liquid on the tank, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 58 -->
     <ScalarVariable name="forceTank.z" valueReference="1012" description="Force of the liquid on the tank, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 59 -->
     <ScalarVariable name="momentTank.x" valueReference="1013" description="Moment of the liquid force about the tank origin, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 60 -->
     <ScalarVariable name="momentTank.y" valueReference="1014" description="Moment of the liquid force about the tank origin, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 61 -->
     <ScalarVariable name="momentTank.z" valueReference="1015" description="Moment of the liquid force about the tank origin, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 62 -->
     <ScalarVariable name="centroidTank.x" valueReference="1016" description="Liquid centroid, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 63 -->
     <ScalarVariable name="centroidTank.y" valueReference="1017" description="Liquid centroid, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 64 -->
     <ScalarVariable name="centroidTank.z" valueReference="1018" description="Liquid centroid, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 65 -->
     <ScalarVariable name="liquid.mass" valueReference="1019" description="Liquid mass (integral of density over the reference volume; constant)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 66 -->
     <ScalarVariable name="liquid.volume" valueReference="1020" description="Current liquid volume (integral of J over the reference volume)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m3"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 67 -->
     <ScalarVariable name="liquid.volumeError" valueReference="1021" description="Relative volume error V/V0 - 1 (incompressibility penalty quality)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 68 -->
     <ScalarVariable name="liquid.kineticEnergy" valueReference="1022" description="Kinetic energy of the liquid, world frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 69 -->
     <ScalarVariable name="liquid.potentialEnergy" valueReference="1023" description="Gravity (relative to z = 0), penalty and contact energies" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 68 -->
+    <!-- 70 -->
     <ScalarVariable name="liquid.minJacobian" valueReference="1024" description="Smallest J = det F over the quadrature points (mesh quality; must stay &gt; 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 69 -->
+    <!-- 71 -->
     <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 72 -->
     <ScalarVariable name="liquid.maxRelativeSpeed" valueReference="1026" description="Largest node speed relative to the tank&apos;s rigid motion" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 71 -->
+    <!-- 73 -->
     <ScalarVariable name="forceMean.x" valueReference="1027" description="Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid&apos;s momentum balance), world x: feed this back to conserve momentum exactly" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 72 -->
+    <!-- 74 -->
     <ScalarVariable name="forceMean.y" valueReference="1028" description="The same, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 73 -->
+    <!-- 75 -->
     <ScalarVariable name="forceMean.z" valueReference="1029" description="The same, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 74 -->
+    <!-- 76 -->
     <ScalarVariable name="solver.steps" valueReference="2001" description="Internal integration steps since the start (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 75 -->
+    <!-- 77 -->
     <ScalarVariable name="solver.newtonIterations" valueReference="2002" description="Newton iterations since the start, implicit integrator (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
@@ -417,9 +440,10 @@
       <Unknown index="73" dependencies=""/>
       <Unknown index="74" dependencies=""/>
       <Unknown index="75" dependencies=""/>
+      <Unknown index="76" dependencies=""/>
+      <Unknown index="77" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="45"/>
       <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
@@ -450,6 +474,8 @@
       <Unknown index="73"/>
       <Unknown index="74"/>
       <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="77"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

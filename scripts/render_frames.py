@@ -7,7 +7,7 @@ times, one PNG with three orthographic views of the liquid inside the outline of
     top view    (x-y: from above),
 
 all in the TANK frame (the frame the FMU writes its VTK files in, see README "VTK output"),
-drawn from the `.vtu` snapshots TankSlosh.fmu writes when `output.directory` is set. The
+drawn from the `.vtu` snapshots TankSlosh.fmu writes when `vtk.directory` is set. The
 liquid is drawn as its outer boundary (the faces of the sampled hexahedra that belong to one
 cell only: walls, ends and free surface), painted back to front and coloured by the penalty
 pressure p = -k(J - 1) (one colour scale for all frames of a series: its 0.5 to 99.5
@@ -309,9 +309,9 @@ def render_series(vtk_dir: str, times: Optional[Sequence[float]], out_dir: str, 
 
 def vtk_parameters(directory: str, interval: float, points_per_edge: Optional[int] = None) -> Dict[str, object]:
     """The FMU start values that switch the VTK output on."""
-    params: Dict[str, object] = {"output.directory": os.path.abspath(directory), "output.interval": float(interval)}
+    params: Dict[str, object] = {"vtk.directory": os.path.abspath(directory), "vtk.interval": float(interval)}
     if points_per_edge is not None:
-        params["output.pointsPerEdge"] = int(points_per_edge)
+        params["vtk.pointsPerEdge"] = int(points_per_edge)
     return params
 
 
@@ -343,7 +343,7 @@ def run_and_render(fmu: str, scene_name: str, out_dir: str, times: Optional[Sequ
         sc = sc.with_(stop_time=stop_time)
     vtk_dir = vtk_dir or os.path.join(out_dir, "vtk", sc.name)
     params = dict(parameters or {})
-    params.update(vtk_parameters(vtk_dir, interval or default_interval(sc), params.pop("output.pointsPerEdge", None)))
+    params.update(vtk_parameters(vtk_dir, interval or default_interval(sc), params.pop("vtk.pointsPerEdge", None)))
     clear_series(vtk_dir)
     scenes.run_scene(fmu, sc, parameters=params, progress=progress, output=["liquid.volumeError"])
     return render_series(vtk_dir, times, out_dir, sc.name, title=sc.title, gif=gif, progress=progress)
@@ -361,7 +361,7 @@ def main(argv=None):
     parser.add_argument("--stop-time", type=float, help="shorter or longer runs [s]")
     parser.add_argument("--interval", type=float, help="time between snapshots [s] (default: about 40 per run)")
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                        help="FMU parameter, e.g. --param mesh.nx=4 --param output.pointsPerEdge=8")
+                        help="FMU parameter, e.g. --param mesh.nx=4 --param vtk.pointsPerEdge=8")
     parser.add_argument("--gif", action="store_true", help="also write an animated GIF of each series")
     parser.add_argument("--from-vtk", metavar="DIR", help="render an existing series (liquid.pvd, tank.vtu in DIR)")
     args = parser.parse_args(argv)

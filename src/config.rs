@@ -25,12 +25,44 @@ pub const VISCOUS_DAMPING_THRESHOLD: f64 = 1e-4;
 pub struct TankParameters {
     /// Radius R of the cylinder \[m\] (`tank.radius`, default 1.4, the paper's 2.8 m diameter).
     pub radius: f64,
-    /// Length L of the cylindrical part \[m\] (`tank.length`, default 12, the paper's).
+    /// Length L of the cylindrical part only, heads excluded \[m\] (`tank.length`, default 12,
+    /// the paper's); the tank's overall length is L + 2a.
     pub cylinder_length: f64,
     /// Semi-axis a of the semi-ellipsoidal heads along the tank axis \[m\] (`tank.headDepth`);
     /// 0 = flat ends. Default 0: the paper gives no head shape, and the reference values of the
     /// longitudinal sloshing frequency and sloshing mass (method.md §6) are for flat ends.
     pub head_depth: f64,
+}
+
+impl TankParameters {
+    /// Inner volume of the tank \[m³\]: the cylinder π R² L and the two semi-ellipsoidal
+    /// heads, together an ellipsoid of semi-axes a, R, R: 4/3 π R² a.
+    pub fn volume(&self) -> f64 {
+        let r = self.radius;
+        std::f64::consts::PI * r * r * (self.cylinder_length + 4.0 / 3.0 * self.head_depth)
+    }
+
+    /// The fill height at rest \[m\] whose liquid volume (heads included,
+    /// [`crate::mesh::exact_liquid_volume`]) is `fraction` of [`TankParameters::volume`], for
+    /// 0 < fraction < 1 and a valid tank. The volume grows monotonically with the height, so
+    /// bisection on [0, 2R] finds it to the last bits (deterministically: the same tank and
+    /// fraction give the same height on every machine).
+    pub fn fill_height_for_volume_fraction(&self, fraction: f64) -> f64 {
+        let target = fraction * self.volume();
+        let (mut low, mut high) = (0.0, 2.0 * self.radius);
+        for _ in 0..200 {
+            let mid = 0.5 * (low + high);
+            if mid <= low || mid >= high {
+                break;
+            }
+            if crate::mesh::exact_liquid_volume(self, mid) < target {
+                low = mid;
+            } else {
+                high = mid;
+            }
+        }
+        0.5 * (low + high)
+    }
 }
 
 /// Properties of the liquid.

@@ -50,17 +50,17 @@ PARAMETERS = {
     "mesh.nx": ("Integer", ANY, None),
     "mesh.ny": ("Integer", ANY, None),
     "mesh.nz": ("Integer", ANY, None),
-    "solver.method": ("Integer", ANY, None),
+    "solver.method": ("Enumeration", ANY, None),
     "solver.maxStep": ("Real", S, None),
     "solver.quadrature": ("Integer", ANY, None),
-    "solver.volumetricRule": ("Integer", ANY, None),
+    "solver.volumetricRule": ("Enumeration", ANY, None),
     "gravity": ("Real", M_S2, 9.81),
     "motion.velocityInputs": ("Boolean", ANY, False),
     "solver.jacobianReuse": ("Boolean", ANY, True),
     "solver.viscousThreshold": ("Real", ONE, 1e-4),
-    "output.directory": ("String", ANY, ""),
-    "output.interval": ("Real", S, 0.1),
-    "output.pointsPerEdge": ("Integer", ANY, None),
+    "vtk.directory": ("String", ANY, ""),
+    "vtk.interval": ("Real", S, 0.1),
+    "vtk.pointsPerEdge": ("Integer", ANY, None),
 }
 
 OUTPUT_UNITS = {

@@ -1,10 +1,10 @@
 """VTK output of the FMU and the pictures of the liquid (issue 8).
 
-- With ``output.directory`` set, the FMU writes ``tank.vtu`` once, ``liquid_NNNNNN.vtu`` at
-  t0 and every ``output.interval``, and the series ``liquid.pvd``; every file parses with
+- With ``vtk.directory`` set, the FMU writes ``tank.vtu`` once, ``liquid_NNNNNN.vtu`` at
+  t0 and every ``vtk.interval``, and the series ``liquid.pvd``; every file parses with
   meshio (a real VTK XML reader) and has the expected numbers of points and cells
   ((nx(n-1)+1)(ny(n-1)+1)(nz(n-1)+1) points and nx ny nz (n-1)^3 hexahedra for n =
-  ``output.pointsPerEdge``), finite point data, and p = -k(J - 1).
+  ``vtk.pointsPerEdge``), finite point data, and p = -k(J - 1).
 - The liquid volume of the written mesh (sum of its trilinear hexahedra) agrees with
   ``liquid.mass / liquid.density`` within 1 %. Two effects make up the difference, both
   negative: the penalty compression (``liquid.volumeError`` ≈ -0.6 % at rest with k = 1e6 Pa:
@@ -12,7 +12,7 @@
   curved wall (≈ -0.1 % at 15 segments per element edge; -0.4 % at 8). Measured 2026-12-14,
   mesh 1×1×1, pointsPerEdge 16: written mesh -0.12 % from liquid.volume, -0.69 % from
   mass/density. The test checks both parts.
-- With ``output.directory`` empty (the default) nothing is written (run in an empty working
+- With ``vtk.directory`` empty (the default) nothing is written (run in an empty working
   directory: it stays empty). A relative directory is relative to the working directory.
 - ``scripts/render_frames.py`` writes non-empty PNG files for both paper scenes.
 
@@ -141,11 +141,11 @@ def test_nothing_is_written_when_the_directory_is_empty(fmu_path, tmp_path, monk
     monkeypatch.chdir(tmp_path)
     sc = scenes.scene("lateral", stop_time=0.05)
     scenes.run_scene(fmu_path, sc, parameters=dict(MESH), output=["force.y"])
-    scenes.run_scene(fmu_path, sc, parameters=dict(MESH, **{"output.directory": "", "output.interval": 0.01}),
+    scenes.run_scene(fmu_path, sc, parameters=dict(MESH, **{"vtk.directory": "", "vtk.interval": 0.01}),
                      output=["force.y"])
-    assert os.listdir(tmp_path) == [], "the default (empty output.directory) writes nothing"
+    assert os.listdir(tmp_path) == [], "the default (empty vtk.directory) writes nothing"
     # a relative directory is relative to the working directory
-    scenes.run_scene(fmu_path, sc, parameters=dict(MESH, **{"output.directory": "rel/vtk", "output.interval": 0.02}),
+    scenes.run_scene(fmu_path, sc, parameters=dict(MESH, **{"vtk.directory": "rel/vtk", "vtk.interval": 0.02}),
                      output=["force.y"])
     assert sorted(os.listdir(tmp_path / "rel" / "vtk")) == [
         "liquid.pvd", "liquid_000000.vtu", "liquid_000001.vtu", "liquid_000002.vtu", "tank.vtu"]

@@ -10,13 +10,14 @@
 //! - `ModelStructure/Outputs` lists every output with `dependencies=""`: an output at a
 //!   communication point is a function of the liquid's state only; inputs set at t_n act
 //!   through the next fmi2DoStep (no direct feedthrough).
-//! - `InitialUnknowns` are exactly the outputs (all `initial="calculated"`; there are no
-//!   calculated parameters), without `dependencies`: the initial equilibrium depends on every
-//!   input and parameter.
+//! - `InitialUnknowns` are the outputs and the calculated parameters (§2.2.8), without
+//!   `dependencies`: the initial equilibrium depends on every input and parameter.
+//! - `min`/`max` where a row has a static bound; a `DisplayUnit` `deg` for angles; the
+//!   selectors as `Enumeration` variables of the types in `TypeDefinitions` (§2.2.3).
 //! - No `generationDateAndTime`, so the file is reproducible.
 
 use super::logger::LOG_CATEGORIES;
-use super::variables::{Causality, Initial, Value, Variable, UNITS, VARIABLES};
+use super::variables::{Causality, Value, Variable, VariableType, ENUMERATIONS, UNITS, VARIABLES};
 use super::{GUID, MODEL_IDENTIFIER, MODEL_NAME};
 use std::fmt::Write;
 
@@ -81,9 +82,8 @@ pub fn initial_unknown_indices() -> Vec<usize> {
         .iter()
         .enumerate()
         .filter(|(_, v)| {
-            (v.causality == Causality::Output
-                && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
-                || (v.causality == Causality::Parameter && v.initial == Some(Initial::Calculated))
+            (v.causality == Causality::Output && v.initial.is_some())
+                || v.causality == Causality::CalculatedParameter
         })
         .map(|(i, _)| i + 1)
         .collect()
@@ -104,9 +104,24 @@ fn write_variable(xml: &mut String, index: usize, v: &Variable) {
         let _ = write!(xml, " initial=\"{}\"", initial.xml_name());
     }
     xml.push_str(">\n");
-    let _ = write!(xml, "      <{}", v.variable_type.xml_name());
+    let _ = write!(xml, "      <{}", v.xml_type());
+    if let Some(enumeration) = v.enumeration() {
+        let _ = write!(xml, " declaredType=\"{}\"", enumeration.name);
+    }
     if let Some(unit) = v.unit {
         let _ = write!(xml, " unit=\"{}\"", escape_attribute(unit));
+        if let Some((display, _)) = UNITS.iter().find(|u| u.name == unit).and_then(|u| u.display) {
+            let _ = write!(xml, " displayUnit=\"{display}\"");
+        }
+    }
+    for (name, bound) in [("min", v.min), ("max", v.max)] {
+        if let Some(x) = bound {
+            let text = match v.variable_type {
+                VariableType::Real => format_real(x),
+                _ => format!("{}", x as i64),
+            };
+            let _ = write!(xml, " {name}=\"{text}\"");
+        }
     }
     if let Some(start) = v.start() {
         let _ = write!(xml, " start=\"{}\"", start_text(&start));
@@ -145,14 +160,41 @@ pub fn model_description_xml() -> String {
                         let _ = write!(xml, " {symbol}=\"{e}\"");
                     }
                 }
-                xml.push_str("/>\n    </Unit>\n");
+                xml.push_str("/>\n");
+                if let Some((display, factor)) = unit.display {
+                    let _ = writeln!(
+                        xml,
+                        "      <DisplayUnit name=\"{display}\" factor=\"{}\"/>",
+                        format_real(factor)
+                    );
+                }
+                xml.push_str("    </Unit>\n");
             }
             None => {
                 let _ = writeln!(xml, "    <Unit name=\"{}\"/>", escape_attribute(unit.name));
             }
         }
     }
-    xml.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
+    xml.push_str("  </UnitDefinitions>\n  <TypeDefinitions>\n");
+    for e in ENUMERATIONS {
+        let _ = writeln!(
+            xml,
+            "    <SimpleType name=\"{}\" description=\"{}\">\n      <Enumeration>",
+            e.name,
+            escape_attribute(e.description)
+        );
+        for item in e.items {
+            let _ = writeln!(
+                xml,
+                "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+                item.name,
+                item.value,
+                escape_attribute(item.description)
+            );
+        }
+        xml.push_str("      </Enumeration>\n    </SimpleType>\n");
+    }
+    xml.push_str("  </TypeDefinitions>\n  <LogCategories>\n");
     for (name, description) in &LOG_CATEGORIES {
         let _ = writeln!(
             xml,

@@ -26,7 +26,18 @@ fn variable_rows(html: &mut String, causality: Causality) {
 }
 
 fn type_text(v: &Variable) -> String {
-    format!("{} ({})", v.variable_type.xml_name(), v.variability.xml_name())
+    let range = match (v.min, v.max) {
+        (None, None) => String::new(),
+        _ => format!("; {}", v.range_text()),
+    };
+    match v.enumeration() {
+        Some(e) => {
+            let items: Vec<String> =
+                e.items.iter().map(|i| format!("{} = {}", i.value, i.name)).collect();
+            format!("Enumeration {} ({}; {})", e.name, v.variability.xml_name(), items.join(", "))
+        }
+        None => format!("{} ({}{range})", v.xml_type(), v.variability.xml_name()),
+    }
 }
 
 /// The documentation page. `glibc` names the C library the binary was built against.
@@ -106,7 +117,8 @@ violent sloshing distorts the mesh (watch <code>liquid.minJacobian</code>, which
 <li>Incompressibility is approximate (penalty): <code>liquid.volumeError</code> reports V/V<sub>0</sub> &minus; 1.</li>
 <li>The contact is a penalty: the liquid penetrates the wall by about <code>contact.maxPenetration</code>.</li>
 <li>No air or vapour pressure above the free surface (the ullage space is empty and at zero pressure).</li>
-<li>fill.height must lie strictly between 0 and 2&nbsp;tank.radius.</li>
+<li>fill.height must lie strictly between 0 and 2&nbsp;tank.radius; fill.volumeFraction (heads included), when set, gives the fill height instead (reported as fill.heightUsed).</li>
+<li><code>tank.length</code> is the length of the cylindrical part only; the heads add 2&nbsp;<code>tank.headDepth</code> to the overall length.</li>
 </ul>
 
 <h2>Using the FMU</h2>
@@ -140,6 +152,10 @@ against {glibc}; it needs that glibc version or a newer one on the machine that 
     variable_rows(&mut html, Causality::Input);
     html.push_str("<h2>Parameters</h2>\n<p>All parameters are fixed (set before the end of initialization). Start values are the defaults of the simulation.</p>\n");
     variable_rows(&mut html, Causality::Parameter);
+    html.push_str(
+        "<h2>Calculated parameters</h2>\n<p>Computed at initialization from the parameters.</p>\n",
+    );
+    variable_rows(&mut html, Causality::CalculatedParameter);
     html.push_str(
         "<h2>Outputs</h2>\n<p>All outputs are valid from fmi2ExitInitializationMode on.</p>\n",
     );

@@ -37,4 +37,4 @@ pub const MODEL_IDENTIFIER: &str = "TankSlosh";
 pub const MODEL_NAME: &str = "TankSlosh";
 /// The FMU's GUID (`guid` in modelDescription.xml), checked by fmi2Instantiate and stored in
 /// every serialized FMU state. Change it when the variable table changes incompatibly.
-pub const GUID: &str = "{6c1f0b9e-3d2a-4e57-9b8a-5f4d2c7e1a03}";
+pub const GUID: &str = "{fcb95ed5-9524-4862-82fd-5f68d9a7ffc0}";

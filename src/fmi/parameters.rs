@@ -6,7 +6,7 @@ use crate::config::{ParameterError, SimulationConfig};
 use crate::output::sample::POINTS_PER_EDGE_RANGE;
 use crate::output::OutputSettings;
 
-/// The VTK snapshot settings (`output.*`), see [`crate::output`].
+/// The VTK snapshot settings (`vtk.*`), see [`crate::output`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct VtkParameters {
     /// Output directory; empty (the default) = no output.
@@ -23,6 +23,9 @@ pub struct VtkParameters {
 pub struct Parameters {
     /// The simulation's configuration (its defaults are the start values).
     pub simulation: SimulationConfig,
+    /// Fill as a fraction of the tank's volume, heads included (`fill.volumeFraction`): when
+    /// not 0 it sets the fill height instead of `fill.height`; default 0 (not used).
+    pub fill_volume_fraction: f64,
     /// Whether `tank.v*`/`tank.w*` are passed to the simulation at every communication point
     /// (they always are at initialization); default false.
     pub velocity_inputs: bool,
@@ -33,6 +36,7 @@ impl Default for Parameters {
     fn default() -> Self {
         Parameters {
             simulation: SimulationConfig::default(),
+            fill_volume_fraction: 0.0,
             velocity_inputs: false,
             vtk: VtkParameters { directory: String::new(), interval: 0.1, points_per_edge: 6 },
         }
@@ -42,10 +46,25 @@ impl Default for Parameters {
 impl Parameters {
     /// The checked configuration: the first invalid parameter is returned with its allowed
     /// range (the simulation's parameters first, then the FMI layer's).
+    /// The fill height comes from `fill.volumeFraction` when it is not 0.
     pub fn simulation_config(&self) -> Result<SimulationConfig, ParameterError> {
-        self.simulation.validate()?;
+        let mut config = self.simulation.clone();
+        let fraction = self.fill_volume_fraction;
+        if fraction != 0.0 {
+            if !(fraction > 0.0 && fraction < 1.0) {
+                return Err(ParameterError {
+                    name: "fill.volumeFraction",
+                    value: fraction,
+                    allowed: "0 < fill.volumeFraction < 1, or 0 to use fill.height".to_string(),
+                });
+            }
+            // The tank is checked first: the height of a fraction needs a valid tank.
+            SimulationConfig { fill_height: config.tank.radius, ..config.clone() }.validate()?;
+            config.fill_height = config.tank.fill_height_for_volume_fraction(fraction);
+        }
+        config.validate()?;
         self.vtk_settings()?;
-        Ok(self.simulation.clone())
+        Ok(config)
     }
 
     /// The VTK output settings: `None` when the directory is empty (no output). The interval
@@ -55,17 +74,17 @@ impl Parameters {
         let VtkParameters { directory, interval, points_per_edge } = &self.vtk;
         if !(*interval > 0.0 && interval.is_finite()) {
             return Err(ParameterError {
-                name: "output.interval",
+                name: "vtk.interval",
                 value: *interval,
-                allowed: "output.interval > 0 s".to_string(),
+                allowed: "vtk.interval > 0 s".to_string(),
             });
         }
         let range = POINTS_PER_EDGE_RANGE;
         if !range.contains(points_per_edge) {
             return Err(ParameterError {
-                name: "output.pointsPerEdge",
+                name: "vtk.pointsPerEdge",
                 value: *points_per_edge as f64,
-                allowed: format!("output.pointsPerEdge in {}..{}", range.start(), range.end()),
+                allowed: format!("vtk.pointsPerEdge in {}..{}", range.start(), range.end()),
             });
         }
         Ok((!directory.is_empty()).then(|| OutputSettings {

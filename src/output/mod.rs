@@ -7,8 +7,8 @@
 //! - [`vtk`]: writes the sampled liquid as a VTK XML UnstructuredGrid (`.vtu`, ASCII, plain
 //!   `VTK_HEXAHEDRON` cells), the tank's inner surface, and the `.pvd` time collection;
 //! - [`series`]: a snapshot series in one directory (what the FMU writes when
-//!   `output.directory` is set): `tank.vtu` once, `liquid_NNNNNN.vtu` at the start time and
-//!   every `output.interval`, and `liquid.pvd` rewritten after every snapshot.
+//!   `vtk.directory` is set): `tank.vtu` once, `liquid_NNNNNN.vtu` at the start time and
+//!   every `vtk.interval`, and `liquid.pvd` rewritten after every snapshot.
 //!
 //! # Frames
 //!
@@ -22,7 +22,7 @@
 //! `tankRotation` (the 3×3 matrix A, tank → world, row-major).
 //!
 //! Nothing here is touched when the output is off: the FMU builds a [`series::SnapshotSeries`]
-//! only when `output.directory` is not empty.
+//! only when `vtk.directory` is not empty.
 
 pub mod sample;
 pub mod series;

@@ -32,6 +32,7 @@ struct XmlDescription {
     co_simulation: Attributes,
     default_experiment: Attributes,
     units: Vec<String>,
+    type_definitions: Vec<String>,
     log_categories: Vec<String>,
     variables: Vec<XmlVariable>,
     outputs: Vec<Attributes>,
@@ -79,6 +80,7 @@ fn parse(text: &str) -> XmlDescription {
             ("fmiModelDescription", "CoSimulation") => d.co_simulation = attrs,
             ("fmiModelDescription", "DefaultExperiment") => d.default_experiment = attrs,
             ("UnitDefinitions", "Unit") => d.units.push(attrs["name"].clone()),
+            ("TypeDefinitions", "SimpleType") => d.type_definitions.push(attrs["name"].clone()),
             ("LogCategories", "Category") => d.log_categories.push(attrs["name"].clone()),
             ("ModelVariables", "ScalarVariable") => d.variables.push(XmlVariable {
                 attributes: attrs,
@@ -168,8 +170,24 @@ fn variables_match_the_table() {
         );
         assert_eq!(a["description"], v.description, "{name}: description");
         assert!(!v.description.is_empty(), "{name}: documented");
-        assert_eq!(xml.type_element, v.variable_type.xml_name(), "{name}: type");
+        assert_eq!(xml.type_element, v.xml_type(), "{name}: type");
         let t = &xml.type_attributes;
+        assert_eq!(
+            t.get("declaredType").map(String::as_str),
+            v.enumeration().map(|e| e.name),
+            "{name}: declaredType"
+        );
+        for (attribute, bound) in [("min", v.min), ("max", v.max)] {
+            let found = t.get(attribute).map(|x| x.parse::<f64>().unwrap());
+            assert_eq!(found, bound, "{name}: {attribute}");
+        }
+        let display =
+            v.unit.and_then(|u| UNITS.iter().find(|d| d.name == u)).and_then(|u| u.display);
+        assert_eq!(
+            t.get("displayUnit").map(String::as_str),
+            display.map(|d| d.0),
+            "{name}: displayUnit"
+        );
         assert_eq!(t.get("unit").map(String::as_str), v.unit, "{name}: unit");
         if v.variable_type == VariableType::Real {
             assert!(v.unit.is_some(), "{name}: every Real has a unit");
@@ -315,24 +333,25 @@ fn interface_names_are_the_documented_ones() {
         "solver.newtonTolerance",
         "solver.explicitSafety",
         "gravity",
+        "fill.volumeFraction",
         "motion.velocityInputs",
-        "output.directory",
-        "output.interval",
-        "output.pointsPerEdge",
+        "vtk.directory",
+        "vtk.interval",
+        "vtk.pointsPerEdge",
         "solver.jacobianReuse",
         "solver.viscousThreshold",
     ] {
         assert!(parameters.contains(name), "missing parameter {name}");
     }
-    assert_eq!(parameters.len(), 32);
+    assert_eq!(parameters.len(), 33);
     // the one String variable: the VTK output directory, empty (off) by default
     let strings: Vec<&str> = VARIABLES
         .iter()
         .filter(|v| v.variable_type == VariableType::String)
         .map(|v| v.name)
         .collect();
-    assert_eq!(strings, ["output.directory"]);
-    assert_eq!(by_name("output.directory").unwrap().start(), Some(Value::String(String::new())));
+    assert_eq!(strings, ["vtk.directory"]);
+    assert_eq!(by_name("vtk.directory").unwrap().start(), Some(Value::String(String::new())));
 }
 
 #[test]
@@ -349,19 +368,21 @@ fn every_unit_is_declared_and_every_declared_unit_used() {
 }
 
 #[test]
-fn outputs_and_initial_unknowns_are_exactly_the_outputs() {
+fn outputs_and_initial_unknowns_are_the_outputs_and_calculated_parameters() {
     let d = committed();
-    let expected: Vec<usize> = VARIABLES
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| i + 1)
-        .collect();
+    let positions = |causality: Causality| -> Vec<usize> {
+        let matching = VARIABLES.iter().enumerate().filter(|(_, v)| v.causality == causality);
+        matching.map(|(i, _)| i + 1).collect()
+    };
+    let expected = positions(Causality::Output);
     let indices = |list: &[Attributes]| -> Vec<usize> {
         list.iter().map(|a| a["index"].parse().unwrap()).collect()
     };
     assert_eq!(indices(&d.outputs), expected, "ModelStructure/Outputs");
-    assert_eq!(indices(&d.initial_unknowns), expected, "ModelStructure/InitialUnknowns");
+    let calculated = positions(Causality::CalculatedParameter);
+    assert_eq!(calculated.len(), 1, "fill.heightUsed");
+    let initial: Vec<usize> = calculated.into_iter().chain(expected.iter().copied()).collect();
+    assert_eq!(indices(&d.initial_unknowns), initial, "ModelStructure/InitialUnknowns");
     for index in &expected {
         assert_eq!(
             d.variables[index - 1].attributes["causality"],
@@ -426,4 +447,171 @@ fn parser_sees_a_changed_attribute() {
     let text = model_description_xml().replacen("valueReference=\"1\"", "valueReference=\"99\"", 1);
     let d = parse(&text);
     assert_eq!(d.variables[0].attributes["valueReference"], "99");
+}
+
+/// Modelica keywords (Modelica Language Specification 3.6, §2.3.3): importers that turn
+/// structured names into Modelica records cannot use them as name components.
+const MODELICA_KEYWORDS: [&str; 61] = [
+    "algorithm",
+    "and",
+    "annotation",
+    "block",
+    "break",
+    "class",
+    "connect",
+    "connector",
+    "constant",
+    "constrainedby",
+    "der",
+    "discrete",
+    "each",
+    "else",
+    "elseif",
+    "elsewhen",
+    "encapsulated",
+    "end",
+    "enumeration",
+    "equation",
+    "expandable",
+    "extends",
+    "external",
+    "false",
+    "final",
+    "flow",
+    "for",
+    "function",
+    "if",
+    "import",
+    "impure",
+    "in",
+    "initial",
+    "inner",
+    "input",
+    "loop",
+    "model",
+    "not",
+    "operator",
+    "or",
+    "outer",
+    "output",
+    "package",
+    "parameter",
+    "partial",
+    "protected",
+    "public",
+    "pure",
+    "record",
+    "redeclare",
+    "replaceable",
+    "return",
+    "stream",
+    "then",
+    "true",
+    "type",
+    "when",
+    "while",
+    "within",
+    "time",
+    "optimization",
+];
+
+/// What an importer checks of the committed file: every Real parameter carries `min` (all of
+/// them have a static lower bound), and `max` where its check has a static upper bound (the
+/// list below); Real inputs have no static range and carry none; the selectors are
+/// `Enumeration`s of a declared type with the codes of the configuration; no name component is
+/// a Modelica keyword; every unit used is declared, with integer base-unit exponents or none.
+#[test]
+fn ranges_enumerations_names_and_units_are_what_importers_need() {
+    let d = committed();
+    let with_max = [
+        "solver.maxStep",
+        "solver.rhoInfinity",
+        "solver.newtonTolerance",
+        "solver.explicitSafety",
+        "fill.volumeFraction",
+    ];
+    for (xml, v) in d.variables.iter().zip(VARIABLES.iter()) {
+        let t = &xml.type_attributes;
+        let numeric_parameter = v.causality == Causality::Parameter
+            && matches!(xml.type_element.as_str(), "Real" | "Integer");
+        if numeric_parameter {
+            assert!(t.contains_key("min"), "{}: min", v.name);
+            let expects_max = xml.type_element == "Integer" || with_max.contains(&v.name);
+            assert_eq!(t.contains_key("max"), expects_max, "{}: max", v.name);
+        }
+        if v.causality == Causality::Input {
+            assert!(
+                !t.contains_key("min") && !t.contains_key("max"),
+                "{}: no static range",
+                v.name
+            );
+        }
+        for component in v.name.split('.') {
+            assert!(!MODELICA_KEYWORDS.contains(&component), "{}: Modelica keyword", v.name);
+        }
+    }
+    for (name, enumeration) in
+        [("solver.method", "SolverMethod"), ("solver.volumetricRule", "VolumetricRule")]
+    {
+        let i = VARIABLES.iter().position(|v| v.name == name).unwrap();
+        assert_eq!(d.variables[i].type_element, "Enumeration", "{name}");
+        assert_eq!(d.variables[i].type_attributes["declaredType"], enumeration, "{name}");
+        assert!(d.type_definitions.contains(&enumeration.to_string()), "{enumeration} declared");
+    }
+    let method = &tankslosh::fmi::variables::units::SOLVER_METHOD;
+    for item in method.items {
+        let kind = tankslosh::config::IntegratorKind::from_code(item.value).unwrap();
+        assert_eq!(kind.code(), item.value, "{}", item.name);
+    }
+    let rule = &tankslosh::fmi::variables::units::VOLUMETRIC_RULE;
+    for item in rule.items {
+        let kind = tankslosh::config::VolumetricRule::from_code(item.value).unwrap();
+        assert_eq!(kind.code(), item.value, "{}", item.name);
+    }
+    for v in VARIABLES.iter().filter(|v| v.variable_type == VariableType::Real) {
+        let unit = v.unit.expect("every Real has a unit");
+        assert!(d.units.iter().any(|u| u == unit), "{}: unit {unit} declared", v.name);
+    }
+    for roll in ["tank.roll", "tank.pitch", "tank.yaw"] {
+        let i = VARIABLES.iter().position(|v| v.name == roll).unwrap();
+        assert_eq!(d.variables[i].type_attributes["displayUnit"], "deg", "{roll}");
+    }
+}
+
+/// The static bounds of the table are the configuration's checks: a value just outside a
+/// bound is refused naming the parameter, the bound itself (or a value just inside) is not
+/// refused for that parameter.
+#[test]
+fn static_bounds_agree_with_the_checks() {
+    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
+        for (bound, outward) in [(v.min, -1.0), (v.max, 1.0)] {
+            let Some(bound) = bound else { continue };
+            let step = if v.variable_type == VariableType::Integer {
+                1.0
+            } else {
+                1e-9_f64.max(bound.abs() * 1e-9)
+            };
+            let value = |x: f64| match v.variable_type {
+                VariableType::Integer => Value::Integer(x as i32),
+                _ => Value::Real(x),
+            };
+            let mut outside = Parameters::default();
+            let refused = v
+                .write(&mut outside, value(bound + outward * step))
+                .err()
+                .or_else(|| outside.simulation_config().err());
+            assert_eq!(
+                refused.map(|e| e.name),
+                Some(v.name),
+                "{} = {} refused",
+                v.name,
+                bound + outward * step
+            );
+            let mut inside = Parameters::default();
+            v.write(&mut inside, value(bound - outward * step)).unwrap();
+            if let Err(e) = inside.simulation_config() {
+                assert_ne!(e.name, v.name, "{}: just inside its bound {bound}: {e}", v.name);
+            }
+        }
+    }
 }

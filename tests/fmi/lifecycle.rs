@@ -297,11 +297,11 @@ fn after_a_panic_the_instance_refuses_every_function_but_free() {
         assert_eq!(fmi2GetReal(c, &o, 1, &mut x), e);
         assert_eq!(fmi2GetInteger(c, &vr("solver.steps"), 1, &mut i), e);
         assert_eq!(fmi2GetBoolean(c, &vr("motion.velocityInputs"), 1, &mut i), e);
-        assert_eq!(fmi2GetString(c, &vr("output.directory"), 1, &mut p), e);
+        assert_eq!(fmi2GetString(c, &vr("vtk.directory"), 1, &mut p), e);
         assert_eq!(fmi2SetReal(c, &r, 1, &0.0), e);
         assert_eq!(fmi2SetInteger(c, &vr("mesh.nx"), 1, &1), e);
         assert_eq!(fmi2SetBoolean(c, &vr("motion.velocityInputs"), 1, &0), e);
-        assert_eq!(fmi2SetString(c, &vr("output.directory"), 1, &c"".as_ptr()), e);
+        assert_eq!(fmi2SetString(c, &vr("vtk.directory"), 1, &c"".as_ptr()), e);
         assert_eq!(fmi2GetFMUstate(c, &mut state), e);
         assert!(state.is_null());
         assert_eq!(fmi2DeSerializeFMUstate(c, bytes.as_ptr().cast(), bytes.len(), &mut state), e);

@@ -111,7 +111,7 @@ fn cycle(n: usize, log_calls: &std::sync::atomic::AtomicUsize) {
         assert!(x.is_finite());
         assert_eq!(fmi2GetInteger(c, &vr("solver.steps"), 1, &mut i), Status::Ok);
         assert_eq!(fmi2GetBoolean(c, &vr("motion.velocityInputs"), 1, &mut b), Status::Ok);
-        assert_eq!(fmi2GetString(c, &vr("output.directory"), 1, &mut s), Status::Ok);
+        assert_eq!(fmi2GetString(c, &vr("vtk.directory"), 1, &mut s), Status::Ok);
         // state: get, serialize, deserialize, set, free both
         let mut state: FmuStatePointer = null_mut();
         assert_eq!(fmi2GetFMUstate(c, &mut state), Status::Ok);

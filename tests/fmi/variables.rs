@@ -16,7 +16,7 @@ fn unknown_references_and_wrong_types_for_every_type() {
     let real_vr = vr("tank.y");
     let int_vr = vr("mesh.nx");
     let bool_vr = vr("motion.velocityInputs");
-    let string_vr = vr("output.directory");
+    let string_vr = vr("vtk.directory");
     let unknown = [0u32, 13, 999, 3000, u32::MAX];
     unsafe {
         for bad in unknown.iter().copied().chain([int_vr, bool_vr, string_vr]) {
@@ -162,7 +162,7 @@ fn every_non_finite_real_input_and_parameter_is_refused_twice() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 3 * (12 + 21), "12 Real inputs and 21 Real parameters");
+    assert_eq!(checked, 3 * (12 + 22), "12 Real inputs and 22 Real parameters");
 }
 
 /// (needs the core) After initialization, every Real input with NaN/±inf: fmi2SetReal refuses,
@@ -260,7 +260,7 @@ fn out_of_range_parameters_are_refused_at_exit_with_the_allowed_range() {
         ("solver.newtonTolerance", R(1.0), "0 < solver.newtonTolerance < 1"),
         ("solver.explicitSafety", R(0.0), "0 < solver.explicitSafety ≤ 1"),
         ("gravity", R(-9.81), "gravity ≥ 0"),
-        ("output.interval", R(0.0), "output.interval > 0"),
+        ("vtk.interval", R(0.0), "vtk.interval > 0"),
         ("mesh.nx", I(0), "an integer 1 ≤ mesh.nx ≤ 32"),
         ("mesh.nx", I(33), "an integer 1 ≤ mesh.nx ≤ 32"),
         ("mesh.ny", I(-1), "an integer 1 ≤ mesh.ny ≤ 32"),
@@ -272,7 +272,7 @@ fn out_of_range_parameters_are_refused_at_exit_with_the_allowed_range() {
         ("solver.quadrature", I(-2), "2 ≤ solver.quadrature ≤ 4"),
         ("solver.method", I(0), "solver.method = 1 (explicit) or 2 (implicit)"),
         ("solver.volumetricRule", I(4), "solver.volumetricRule = 1"),
-        ("output.pointsPerEdge", I(2), "output.pointsPerEdge in 3..16"),
+        ("vtk.pointsPerEdge", I(2), "vtk.pointsPerEdge in 3..16"),
     ];
     for (name, bad, range) in cases {
         let fmu = Fmu::small("range");
@@ -363,7 +363,7 @@ fn every_parameter_is_fixed_after_initialization() {
         fmu.assert_logged(&[&format!("{} is a fixed parameter", v.name)]);
         count += 1;
     }
-    assert_eq!(count, 21 + 8 + 2 + 1);
+    assert_eq!(count, 22 + 8 + 2 + 1);
     assert_eq!(fmu.set_real("tank.y", 0.01), Status::Ok, "inputs remain settable");
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok);
     // still fixed after a step, and after fmi2Terminate setting is an illegal call
@@ -430,7 +430,7 @@ fn null_arrays_with_nonzero_counts_are_refused_by_every_function() {
     assert_eq!(fmu.enter(), Status::Ok);
     let e = Status::Error;
     let (r, i, b, s) =
-        (vr("tank.y"), vr("mesh.nx"), vr("motion.velocityInputs"), vr("output.directory"));
+        (vr("tank.y"), vr("mesh.nx"), vr("motion.velocityInputs"), vr("vtk.directory"));
     let (mut x, mut n, mut p) = (0.0f64, 0 as c_int, null::<c_char>());
     let text = CString::new("dir").unwrap();
     unsafe {
@@ -504,4 +504,40 @@ fn null_arrays_with_nonzero_counts_are_refused_by_every_function() {
         assert_eq!(fmi2GetStatus(fmu.c, -1, &mut n), e);
         assert_eq!(fmi2GetStringStatus(fmu.c, 7, &mut p), e);
     }
+}
+
+/// (needs the core) `fill.volumeFraction` against the exact volume: for fractions 0.05 … 0.95
+/// of tanks with heads 0, 0.5 and 1.2 m, `liquid.mass` is within 0.5 % of ρ × fraction × tank
+/// volume (πR²L + 4/3 πR²a), and `fill.heightUsed` reports the height the fraction gave
+/// (`fill.height` itself when no fraction is set).
+#[test]
+fn fill_by_volume_fraction_gives_the_exact_mass() {
+    let fmu = Fmu::new("height");
+    fmu.initialize(None);
+    assert_eq!(fmu.real("fill.heightUsed"), fmu.real("fill.height"));
+    for head in [0.0, 0.5, 1.2] {
+        let (r, l, rho) = (1.4, 12.0, 1000.0);
+        let volume = std::f64::consts::PI * r * r * (l + 4.0 / 3.0 * head);
+        for k in 0..10 {
+            let fraction = 0.05 + 0.1 * k as f64;
+            let fmu = Fmu::new(&format!("fill{k}"));
+            assert_eq!(fmu.set_real("tank.headDepth", head), Status::Ok);
+            assert_eq!(fmu.set_real("fill.volumeFraction", fraction), Status::Ok);
+            fmu.initialize(None);
+            let expected = rho * fraction * volume;
+            let mass = fmu.real("liquid.mass");
+            assert!(
+                (mass / expected - 1.0).abs() < 0.005,
+                "head {head} m, fraction {fraction}: mass {mass} kg, expected {expected} kg"
+            );
+            let height = fmu.real("fill.heightUsed");
+            assert!(height > 0.0 && height < 2.0 * r, "head {head}, fraction {fraction}: {height}");
+        }
+    }
+    let fmu = Fmu::new("bad");
+    assert_eq!(fmu.set_real("fill.volumeFraction", 1.0), Status::Ok);
+    assert_eq!(fmu.setup(0.0, None), Status::Ok);
+    assert_eq!(fmu.enter(), Status::Ok);
+    assert_eq!(fmu.exit(), Status::Error);
+    fmu.assert_logged(&["fill.volumeFraction = 1 is not allowed"]);
 }

@@ -19,17 +19,17 @@ fn vtu_files(dir: &std::path::Path) -> Vec<String> {
 fn output_directory_is_a_string_parameter() {
     let fmu = Fmu::new("strings");
     assert_eq!(
-        fmu.set_string("output.directory", "before init"),
+        fmu.set_string("vtk.directory", "before init"),
         Status::Ok,
         "settable when instantiated"
     );
     assert_eq!(fmu.setup(0.0, None), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok, "fmi2GetString is allowed from initialization mode on");
-    assert_eq!(fmu.string("output.directory"), "before init");
-    assert_eq!(fmu.set_string("output.directory", "some/dir ü"), Status::Ok);
-    assert_eq!(fmu.string("output.directory"), "some/dir ü");
+    assert_eq!(fmu.string("vtk.directory"), "before init");
+    assert_eq!(fmu.set_string("vtk.directory", "some/dir ü"), Status::Ok);
+    assert_eq!(fmu.string("vtk.directory"), "some/dir ü");
     // two at once, and the pointers of one call stay valid while reading them
-    let refs = [vr("output.directory"), vr("output.directory")];
+    let refs = [vr("vtk.directory"), vr("vtk.directory")];
     let mut out = [null::<c_char>(); 2];
     assert_eq!(unsafe { fmi2GetString(fmu.c, refs.as_ptr(), 2, out.as_mut_ptr()) }, Status::Ok);
     assert_eq!(
@@ -39,20 +39,20 @@ fn output_directory_is_a_string_parameter() {
     // a NULL string is refused, the value kept
     let strings: [*const c_char; 1] = [null()];
     assert_eq!(
-        unsafe { fmi2SetString(fmu.c, &vr("output.directory"), 1, strings.as_ptr()) },
+        unsafe { fmi2SetString(fmu.c, &vr("vtk.directory"), 1, strings.as_ptr()) },
         Status::Error
     );
     assert!(fmu.logged("value[0]"));
-    assert_eq!(fmu.string("output.directory"), "some/dir ü");
+    assert_eq!(fmu.string("vtk.directory"), "some/dir ü");
     // a String reference through the other getters is a type error
     let mut x = 0.0;
-    assert_eq!(unsafe { fmi2GetReal(fmu.c, &vr("output.directory"), 1, &mut x) }, Status::Error);
-    assert!(fmu.logged("output.directory of type String"));
+    assert_eq!(unsafe { fmi2GetReal(fmu.c, &vr("vtk.directory"), 1, &mut x) }, Status::Error);
+    assert!(fmu.logged("vtk.directory of type String"));
     // fixed: refused after initialization
-    assert_eq!(fmu.set_string("output.directory", ""), Status::Ok);
+    assert_eq!(fmu.set_string("vtk.directory", ""), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok);
-    assert_eq!(fmu.string("output.directory"), "", "empty: off");
-    assert_eq!(fmu.set_string("output.directory", "late"), Status::Error);
+    assert_eq!(fmu.string("vtk.directory"), "", "empty: off");
+    assert_eq!(fmu.set_string("vtk.directory", "late"), Status::Error);
     assert!(fmu.logged("fixed parameter"));
     // the parameters are part of a saved state
     let bytes = fmu.serialize_state();
@@ -63,15 +63,15 @@ fn output_directory_is_a_string_parameter() {
 #[test]
 fn output_interval_and_points_are_checked_at_initialization() {
     let fmu = Fmu::new("bad-interval");
-    assert_eq!(fmu.set_real("output.interval", 0.0), Status::Ok);
+    assert_eq!(fmu.set_real("vtk.interval", 0.0), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Error);
-    assert!(fmu.logged("output.interval"), "{:?}", fmu.messages());
-    assert_eq!(fmu.set_real("output.interval", 0.05), Status::Ok);
-    assert_eq!(fmu.set_integer("output.pointsPerEdge", 2), Status::Ok);
+    assert!(fmu.logged("vtk.interval"), "{:?}", fmu.messages());
+    assert_eq!(fmu.set_real("vtk.interval", 0.05), Status::Ok);
+    assert_eq!(fmu.set_integer("vtk.pointsPerEdge", 2), Status::Ok);
     assert_eq!(fmu.exit(), Status::Error);
-    assert!(fmu.logged("output.pointsPerEdge"));
-    assert_eq!(fmu.set_integer("output.pointsPerEdge", 4), Status::Ok);
+    assert!(fmu.logged("vtk.pointsPerEdge"));
+    assert_eq!(fmu.set_integer("vtk.pointsPerEdge", 4), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok, "{:?}", fmu.messages());
 }
 
@@ -81,13 +81,12 @@ fn output_interval_and_points_are_checked_at_initialization() {
 fn vtk_snapshots_are_written_every_interval() {
     let dir = scratch_dir("series");
     let fmu = Fmu::new("vtk");
-    for (name, value) in
-        [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1), ("output.pointsPerEdge", 3)]
+    for (name, value) in [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1), ("vtk.pointsPerEdge", 3)]
     {
         assert_eq!(fmu.set_integer(name, value), Status::Ok);
     }
-    assert_eq!(fmu.set_string("output.directory", dir.to_str().unwrap()), Status::Ok);
-    assert_eq!(fmu.set_real("output.interval", 0.03), Status::Ok);
+    assert_eq!(fmu.set_string("vtk.directory", dir.to_str().unwrap()), Status::Ok);
+    assert_eq!(fmu.set_real("vtk.interval", 0.03), Status::Ok);
     assert_eq!(fmu.setup(0.0, None), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok, "{:?}", fmu.messages());
@@ -126,11 +125,8 @@ fn vtk_output_errors_warn_once_and_never_fail_a_step() {
     for (name, value) in [("mesh.nx", 1), ("mesh.ny", 1), ("mesh.nz", 1)] {
         assert_eq!(fmu.set_integer(name, value), Status::Ok);
     }
-    assert_eq!(
-        fmu.set_string("output.directory", blocker.join("sub").to_str().unwrap()),
-        Status::Ok
-    );
-    assert_eq!(fmu.set_real("output.interval", 0.01), Status::Ok);
+    assert_eq!(fmu.set_string("vtk.directory", blocker.join("sub").to_str().unwrap()), Status::Ok);
+    assert_eq!(fmu.set_real("vtk.interval", 0.01), Status::Ok);
     assert_eq!(fmu.setup(0.0, None), Status::Ok);
     assert_eq!(fmu.enter(), Status::Ok);
     assert_eq!(fmu.exit(), Status::Ok, "an output error does not fail initialization");

@@ -66,7 +66,7 @@ getter!(
     fmi2GetBoolean, Boolean, FmiFunction::GetBoolean, VariableType::Boolean,
     |v| match v { Value::Boolean(b) => Some(if b { FMI2_TRUE } else { FMI2_FALSE }), _ => None }
 );
-/// `fmi2GetString`: the String parameters (`output.directory`). The returned pointers stay
+/// `fmi2GetString`: the String parameters (`vtk.directory`). The returned pointers stay
 /// valid until the next fmi2GetString call on the instance (FMI 2.0 §2.1.7 requires them
 /// until the next call of any function).
 ///
@@ -107,7 +107,7 @@ setter!(
     |b: Boolean| Value::Boolean(is_true(b))
 );
 
-/// `fmi2SetString`: the String parameters (`output.directory`), before
+/// `fmi2SetString`: the String parameters (`vtk.directory`), before
 /// fmi2ExitInitializationMode. Each string is copied; a NULL string is refused (fmi2Error,
 /// the previous value is kept).
 ///

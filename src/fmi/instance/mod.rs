@@ -11,7 +11,7 @@
 //!   and remembered: fmi2ExitInitializationMode and fmi2DoStep refuse to run until a finite
 //!   value is set, since some masters ignore the status of fmi2SetReal.
 //!
-//! VTK output (`output.directory` not empty, [`crate::output`]): the series starts at
+//! VTK output (`vtk.directory` not empty, [`crate::output`]): the series starts at
 //! fmi2ExitInitializationMode (tank surface and the first snapshot), each successful fmi2DoStep
 //! writes a snapshot when due, and fmi2SetFMUstate rewinds it (or starts one in an instance that
 //! had none). An I/O error never fails a call: it is logged once as a warning (even with debug
@@ -60,7 +60,7 @@ pub struct Instance {
     /// Whether `simulation` was built from the current values (before initialization is
     /// complete, any set makes it stale).
     simulation_is_current: bool,
-    /// The VTK snapshot series, when `output.directory` is set and writing works.
+    /// The VTK snapshot series, when `vtk.directory` is set and writing works.
     output: Option<SnapshotSeries>,
     /// The output failed once (logged) and stays off until fmi2Reset.
     output_failed: bool,

@@ -5,7 +5,7 @@ use crate::fmi::types::Status;
 use crate::output::SnapshotSeries;
 
 impl Instance {
-    /// Starts the VTK snapshot series if `output.directory` is set (and the output has not
+    /// Starts the VTK snapshot series if `vtk.directory` is set (and the output has not
     /// failed before): directory, tank surface, the snapshot of the current time.
     pub(super) fn start_output(&mut self) {
         if self.output_failed {
@@ -40,7 +40,7 @@ impl Instance {
             self.logger.log_always(
                 Status::Warning,
                 &format!(
-                    "output.directory = \"{directory}\": cannot write the VTK output ({error}); VTK output is off for the rest of this run (the simulation continues)"
+                    "vtk.directory = \"{directory}\": cannot write the VTK output ({error}); VTK output is off for the rest of this run (the simulation continues)"
                 ),
             );
         }

@@ -19,10 +19,11 @@
 //! | range     | type    | causality | variables                                   |
 //! |-----------|---------|-----------|---------------------------------------------|
 //! | 1–12      | Real    | input     | `tank.x` … `tank.wz`                        |
-//! | 101–121   | Real    | parameter | `tank.radius` … `solver.viscousThreshold`   |
-//! | 201–208   | Integer | parameter | `contact.pointsPerEdge` … `output.pointsPerEdge` |
+//! | 101–122   | Real    | parameter | `tank.radius` … `fill.volumeFraction`       |
+//! | 201–208   | Integer | parameter | `contact.pointsPerEdge` … `vtk.pointsPerEdge` |
 //! | 301–302   | Boolean | parameter | `motion.velocityInputs`, `solver.jacobianReuse` |
-//! | 401       | String  | parameter | `output.directory`                          |
+//! | 401       | String  | parameter | `vtk.directory`                             |
+//! | 501       | Real    | calculated parameter | `fill.heightUsed`                |
 //! | 1001–1029 | Real    | output    | `force.x` … `forceMean.z`                   |
 //! | 2001–2002 | Integer | output    | `solver.steps`, `solver.newtonIterations`   |
 //!

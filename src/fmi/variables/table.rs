@@ -196,7 +196,6 @@ const fn text(
     )
 }
 
-#[allow(dead_code)]
 const fn calculated(
     name: &'static str,
     vr: u32,
@@ -259,7 +258,7 @@ fn set_code<T>(field: &mut T, value: Option<T>) -> bool {
 }
 
 /// Number of variables.
-pub const VARIABLE_COUNT: usize = 75;
+pub const VARIABLE_COUNT: usize = 77;
 
 /// Every variable, in `ModelVariables` order (a variable's 1-based position here is its
 /// `index` in `ModelStructure`). One line per row, unformatted, so that a row reads as one
@@ -281,9 +280,10 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     velocity("tank.wz", 12, "rad/s", 5, "Angular velocity of the tank, world z; used when motion.velocityInputs, and always as the initial angular velocity"),
     // ---- Real parameters ----
     real("tank.radius", 101, "m", at_least(0.0), "Radius R of the cylindrical shell (> 0)", |p| &mut p.simulation.tank.radius),
-    real("tank.length", 102, "m", at_least(0.0), "Length L of the cylindrical part, along the tank x axis (>= 0; > 0 with flat ends)", |p| &mut p.simulation.tank.cylinder_length),
+    real("tank.length", 102, "m", at_least(0.0), "Length L of the cylindrical part only, along the tank x axis, heads excluded (overall length L + 2 tank.headDepth; >= 0, > 0 with flat ends)", |p| &mut p.simulation.tank.cylinder_length),
     real("tank.headDepth", 103, "m", at_least(0.0), "Semi-axis a of the semi-ellipsoidal heads along the axis (>= 0; 0 = flat ends)", |p| &mut p.simulation.tank.head_depth),
-    real("fill.height", 104, "m", at_least(0.0), "Liquid height at rest above the bottom of the tank (0 < h < 2 tank.radius)", |p| &mut p.simulation.fill_height),
+    real("fill.height", 104, "m", at_least(0.0), "Liquid height at rest above the bottom of the tank (0 < h < 2 tank.radius); not used when fill.volumeFraction is set", |p| &mut p.simulation.fill_height),
+    real("fill.volumeFraction", 122, "1", between(0.0, 1.0), "Fill as a fraction of the tank's volume, heads included (0 < f < 1); sets the fill height instead of fill.height; 0 = not used (the default)", |p| &mut p.fill_volume_fraction),
     real("liquid.density", 105, "kg/m3", at_least(0.0), "Liquid density (> 0)", |p| &mut p.simulation.liquid.density),
     real("liquid.viscosity", 106, "Pa.s", at_least(0.0), "Dynamic (shear) viscosity of the liquid (>= 0)", |p| &mut p.simulation.liquid.viscosity),
     real("liquid.bulkModulus", 107, "Pa", at_least(0.0), "Penalty bulk modulus k of the incompressibility energy k/2 (J-1)^2 per reference volume (> 0)", |p| &mut p.simulation.liquid.bulk_modulus),
@@ -300,7 +300,7 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     real("solver.explicitSafety", 117, "1", between(0.0, 1.0), "Safety factor on the estimated explicit stability limit (0 < s <= 1)", |p| &mut p.simulation.solver.explicit_safety),
     real("gravity", 118, "m/s2", at_least(0.0), "Magnitude of gravity, acting along world -z (>= 0)", |p| &mut p.simulation.gravity),
     real("solver.viscousThreshold", 121, "1", at_least(0.0), "The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (>= 0; 0 = always; water in the default tank: 7e-7)", |p| &mut p.simulation.solver.viscous_threshold),
-    real("output.interval", 120, "s", at_least(0.0), "Time between VTK snapshots when output.directory is set: written at the start time and at the first communication point at or after each further multiple (> 0)", |p| &mut p.vtk.interval),
+    real("vtk.interval", 120, "s", at_least(0.0), "Time between VTK snapshots when vtk.directory is set: written at the start time and at the first communication point at or after each further multiple (> 0)", |p| &mut p.vtk.interval),
     // ---- Integer parameters ----
     count("contact.pointsPerEdge", 201, between(1.0, 8.0), "Contact sample points per element edge on boundary faces (1..8; n x n per face)", |p| &mut p.simulation.contact.points_per_edge),
     count("mesh.nx", 202, between(1.0, 32.0), "Liquid elements along the tank axis (1..32)", |p| &mut p.simulation.mesh.nx),
@@ -309,12 +309,14 @@ pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
     choice("solver.method", 205, &SOLVER_METHOD, "Time integrator: 1 explicit central difference, 2 implicit generalized-alpha", |p| p.simulation.solver.method.code(), |p, c| set_code(&mut p.simulation.solver.method, IntegratorKind::from_code(c))),
     count("solver.quadrature", 206, between(2.0, 4.0), "Gauss points per direction of the element quadrature (2..4)", |p| &mut p.simulation.solver.quadrature),
     choice("solver.volumetricRule", 207, &VOLUMETRIC_RULE, "Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation", |p| p.simulation.solver.volumetric_rule.code(), |p, c| set_code(&mut p.simulation.solver.volumetric_rule, VolumetricRule::from_code(c))),
-    count("output.pointsPerEdge", 208, between(3.0, 16.0), "VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape", |p| &mut p.vtk.points_per_edge),
+    count("vtk.pointsPerEdge", 208, between(3.0, 16.0), "VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape", |p| &mut p.vtk.points_per_edge),
     // ---- Boolean parameters ----
     flag("motion.velocityInputs", 301, "true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses", |p| &mut p.velocity_inputs),
     flag("solver.jacobianReuse", 302, "true: the implicit integrator keeps its factorized iteration matrix across steps and refreshes it when Newton contracts slowly; false: forms and factorizes it at the start of every step", |p| &mut p.simulation.solver.jacobian_reuse),
     // ---- String parameter ----
-    text("output.directory", 401, "VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)", |p| &mut p.vtk.directory),
+    text("vtk.directory", 401, "VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)", |p| &mut p.vtk.directory),
+    // ---- calculated parameter ----
+    calculated("fill.heightUsed", 501, "m", "The fill height at rest the simulation uses: fill.height, or the height of fill.volumeFraction", |c| c.fill_height),
     // ---- outputs, world frame ----
     output("force.x", 1001, "N", "Force of the liquid on the tank, world x", |o| o.force_world[0]),
     output("force.y", 1002, "N", "Force of the liquid on the tank, world y", |o| o.force_world[1]),

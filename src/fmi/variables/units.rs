@@ -3,13 +3,16 @@
 //! parameters.
 
 /// A unit of `UnitDefinitions` (§2.2.2) with its SI base-unit exponents.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UnitDefinition {
     pub name: &'static str,
     /// Exponents of kg, m, s, rad; `None` when they are not integers (FMI 2.0 base-unit
     /// exponents are integers), e.g. `Pa/m1.5`: the unit is declared without `BaseUnit`.
     pub base_exponents: Option<[i32; 4]>,
     pub meaning: &'static str,
+    /// A `DisplayUnit` (§2.2.2): its name and the factor from this unit to it; the variables of
+    /// this unit name it as their `displayUnit`.
+    pub display: Option<(&'static str, f64)>,
 }
 
 const fn unit(
@@ -20,8 +23,11 @@ const fn unit(
     rad: i32,
     meaning: &'static str,
 ) -> UnitDefinition {
-    UnitDefinition { name, base_exponents: Some([kg, m, s, rad]), meaning }
+    UnitDefinition { name, base_exponents: Some([kg, m, s, rad]), meaning, display: None }
 }
+
+/// deg per rad: the `DisplayUnit` factor of angles (value in deg = factor × value in rad).
+pub const DEGREES_PER_RADIAN: f64 = 180.0 / std::f64::consts::PI;
 
 /// Every unit used by a variable.
 pub static UNITS: [UnitDefinition; 18] = [
@@ -30,8 +36,11 @@ pub static UNITS: [UnitDefinition; 18] = [
     unit("m/s", 0, 1, -1, 0, "metre per second"),
     unit("m/s2", 0, 1, -2, 0, "metre per second squared"),
     unit("m3", 0, 3, 0, 0, "cubic metre"),
-    unit("rad", 0, 0, 0, 1, "radian"),
-    unit("rad/s", 0, 0, -1, 1, "radian per second"),
+    UnitDefinition { display: Some(("deg", DEGREES_PER_RADIAN)), ..unit("rad", 0, 0, 0, 1, "radian") },
+    UnitDefinition {
+        display: Some(("deg/s", DEGREES_PER_RADIAN)),
+        ..unit("rad/s", 0, 0, -1, 1, "radian per second")
+    },
     unit("s", 0, 0, 1, 0, "second"),
     unit("s/m", 0, -1, 1, 0, "second per metre (Hunt-Crossley factor)"),
     unit("kg", 1, 0, 0, 0, "kilogram"),
@@ -45,7 +54,8 @@ pub static UNITS: [UnitDefinition; 18] = [
     UnitDefinition {
         name: "Pa/m1.5",
         base_exponents: None,
-        meaning: "pascal per metre^1.5 = kg.m^-2.5.s^-2 (contact pressure per penetration^1.5; non-integer exponent)",
+        meaning: "pascal per metre^1.5 = kg.m^-2.5.s^-2 (contact pressure per penetration^1.5); declared without BaseUnit, whose exponents are integers in FMI 2.0",
+        display: None,
     },
 ];
 
