@@ -26,7 +26,7 @@
 //! variable table ([`FmuSnapshot::check`]).
 
 use super::state_machine::FmiState;
-use super::variables::{Value, VARIABLES, VARIABLE_COUNT};
+use super::variables::{Value, VARIABLES};
 use super::GUID;
 use crate::simulation::SimulationState;
 use crate::tank::motion::POSE_CHANNELS;
@@ -69,11 +69,11 @@ impl FmuSnapshot {
     /// needs one.
     pub fn check(&self) -> Result<(), SnapshotError> {
         let invalid = |why: String| Err(SnapshotError::Invalid(why));
-        if self.values.len() != VARIABLE_COUNT {
+        if self.values.len() != VARIABLES.len() {
             return invalid(format!(
                 "{} values, this FMU has {} variables",
                 self.values.len(),
-                VARIABLE_COUNT
+                VARIABLES.len()
             ));
         }
         for (variable, value) in VARIABLES.iter().zip(&self.values) {

@@ -42,7 +42,7 @@ pub mod units;
 pub mod variable;
 
 pub use kinds::{Causality, Initial, Value, Variability, VariableType};
-pub use table::{VARIABLES, VARIABLE_COUNT};
+pub use table::VARIABLES;
 pub use units::{Enumeration, UnitDefinition, ENUMERATIONS, UNITS};
 pub use variable::{Binding, Variable};
 

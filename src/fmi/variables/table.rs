@@ -257,14 +257,11 @@ fn set_code<T>(field: &mut T, value: Option<T>) -> bool {
     value.map(|v| *field = v).is_some()
 }
 
-/// Number of variables.
-pub const VARIABLE_COUNT: usize = 77;
-
 /// Every variable, in `ModelVariables` order (a variable's 1-based position here is its
 /// `index` in `ModelStructure`). One line per row, unformatted, so that a row reads as one
 /// declaration.
 #[rustfmt::skip]
-pub static VARIABLES: [Variable; VARIABLE_COUNT] = [
+pub static VARIABLES: &[Variable] = &[
     // ---- inputs: the tank's motion, world frame ----
     pose("tank.x", 1, "m", 0, "Tank origin (centre of the tank on its axis), world x"),
     pose("tank.y", 2, "m", 1, "Tank origin, world y (lateral)"),
