@@ -2,7 +2,7 @@
 //!
 //! The committed file `modelDescription/modelDescription.xml` is this function's output:
 //! regenerate it with `cargo run --bin package-fmu -- --write-model-description` after a change
-//! of [`super::variables`]. `tests/model_description.rs` parses the committed file with
+//! of [`super::variables::table`]. The FMI tests (`tests/fmi/description.rs`) parse the committed file with
 //! quick-xml and checks it, attribute by attribute, against the table (and that it is up to
 //! date), so the packaged description and the binary cannot disagree.
 //!
@@ -10,13 +10,14 @@
 //! - `ModelStructure/Outputs` lists every output with `dependencies=""`: an output at a
 //!   communication point is a function of the liquid's state only; inputs set at t_n act
 //!   through the next fmi2DoStep (no direct feedthrough).
-//! - `InitialUnknowns` are exactly the outputs (all `initial="calculated"`; there are no
-//!   calculated parameters), without `dependencies`: the initial equilibrium depends on every
-//!   input and parameter.
+//! - `InitialUnknowns` are the outputs and the calculated parameters (§2.2.8), without
+//!   `dependencies`: the initial equilibrium depends on every input and parameter.
+//! - `min`/`max` where a row has a static bound; a `DisplayUnit` `deg` for angles; the
+//!   selectors as `Enumeration` variables of the types in `TypeDefinitions` (§2.2.3).
 //! - No `generationDateAndTime`, so the file is reproducible.
 
 use super::logger::LOG_CATEGORIES;
-use super::variables::{Causality, Initial, Variable, UNITS, VARIABLES};
+use super::variables::{Causality, Value, Variable, VariableType, ENUMERATIONS, UNITS, VARIABLES};
 use super::{GUID, MODEL_IDENTIFIER, MODEL_NAME};
 use std::fmt::Write;
 
@@ -47,6 +48,23 @@ pub fn escape_attribute(text: &str) -> String {
     out
 }
 
+/// Formats a Real so that parsing it gives back the same f64 (Rust's `{:?}` is the shortest
+/// round-trip representation), in a form XML schema `xs:double` accepts (`1e-8`, `1000.0`).
+pub fn format_real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// A value as it appears in a `start` attribute (Real: shortest round-trip form; String:
+/// XML-escaped).
+pub fn start_text(value: &Value) -> String {
+    match value {
+        Value::Real(x) => format_real(*x),
+        Value::Integer(i) => i.to_string(),
+        Value::Boolean(b) => b.to_string(),
+        Value::String(text) => escape_attribute(text),
+    }
+}
+
 /// 1-based indices (positions in `ModelVariables`) of the outputs.
 pub fn output_indices() -> Vec<usize> {
     VARIABLES
@@ -64,9 +82,8 @@ pub fn initial_unknown_indices() -> Vec<usize> {
         .iter()
         .enumerate()
         .filter(|(_, v)| {
-            (v.causality == Causality::Output
-                && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
-                || (v.causality == Causality::Parameter && v.initial == Some(Initial::Calculated))
+            (v.causality == Causality::Output && v.initial.is_some())
+                || v.causality == Causality::CalculatedParameter
         })
         .map(|(i, _)| i + 1)
         .collect()
@@ -87,12 +104,27 @@ fn write_variable(xml: &mut String, index: usize, v: &Variable) {
         let _ = write!(xml, " initial=\"{}\"", initial.xml_name());
     }
     xml.push_str(">\n");
-    let _ = write!(xml, "      <{}", v.variable_type.xml_name());
+    let _ = write!(xml, "      <{}", v.xml_type());
+    if let Some(enumeration) = v.enumeration() {
+        let _ = write!(xml, " declaredType=\"{}\"", enumeration.name);
+    }
     if let Some(unit) = v.unit {
         let _ = write!(xml, " unit=\"{}\"", escape_attribute(unit));
+        if let Some((display, _)) = UNITS.iter().find(|u| u.name == unit).and_then(|u| u.display) {
+            let _ = write!(xml, " displayUnit=\"{display}\"");
+        }
+    }
+    for (name, bound) in [("min", v.min), ("max", v.max)] {
+        if let Some(x) = bound {
+            let text = match v.variable_type {
+                VariableType::Real => format_real(x),
+                _ => format!("{}", x as i64),
+            };
+            let _ = write!(xml, " {name}=\"{text}\"");
+        }
     }
     if let Some(start) = v.start() {
-        let _ = write!(xml, " start=\"{}\"", start.xml_text());
+        let _ = write!(xml, " start=\"{}\"", start_text(&start));
     }
     xml.push_str("/>\n    </ScalarVariable>\n");
 }
@@ -102,7 +134,7 @@ pub fn model_description_xml() -> String {
     let mut xml = String::with_capacity(32 * 1024);
     let (start, stop, step) = DEFAULT_EXPERIMENT;
     xml.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    xml.push_str("<!-- Generated from src/fmi/variables.rs by the package-fmu binary (option write-model-description); checked by tests/model_description.rs. Do not edit by hand. -->\n");
+    xml.push_str("<!-- Generated from src/fmi/variables/table.rs by the package-fmu binary (option write-model-description); checked by tests/fmi/description.rs. Do not edit by hand. -->\n");
     let _ = writeln!(
         xml,
         "<fmiModelDescription\n  fmiVersion=\"2.0\"\n  modelName=\"{MODEL_NAME}\"\n  guid=\"{GUID}\"\n  description=\"{}\"\n  version=\"{}\"\n  generationTool=\"{}\"\n  variableNamingConvention=\"structured\"\n  numberOfEventIndicators=\"0\">",
@@ -128,14 +160,41 @@ pub fn model_description_xml() -> String {
                         let _ = write!(xml, " {symbol}=\"{e}\"");
                     }
                 }
-                xml.push_str("/>\n    </Unit>\n");
+                xml.push_str("/>\n");
+                if let Some((display, factor)) = unit.display {
+                    let _ = writeln!(
+                        xml,
+                        "      <DisplayUnit name=\"{display}\" factor=\"{}\"/>",
+                        format_real(factor)
+                    );
+                }
+                xml.push_str("    </Unit>\n");
             }
             None => {
                 let _ = writeln!(xml, "    <Unit name=\"{}\"/>", escape_attribute(unit.name));
             }
         }
     }
-    xml.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
+    xml.push_str("  </UnitDefinitions>\n  <TypeDefinitions>\n");
+    for e in ENUMERATIONS {
+        let _ = writeln!(
+            xml,
+            "    <SimpleType name=\"{}\" description=\"{}\">\n      <Enumeration>",
+            e.name,
+            escape_attribute(e.description)
+        );
+        for item in e.items {
+            let _ = writeln!(
+                xml,
+                "        <Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+                item.name,
+                item.value,
+                escape_attribute(item.description)
+            );
+        }
+        xml.push_str("      </Enumeration>\n    </SimpleType>\n");
+    }
+    xml.push_str("  </TypeDefinitions>\n  <LogCategories>\n");
     for (name, description) in &LOG_CATEGORIES {
         let _ = writeln!(
             xml,
@@ -169,6 +228,6 @@ pub fn model_description_xml() -> String {
 
 /// `0`, `4`, `0.01`: a Real without a trailing `.0`.
 fn trim_real(x: f64) -> String {
-    let s = super::variables::format_real(x);
+    let s = format_real(x);
     s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
 }

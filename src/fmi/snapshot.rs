@@ -26,7 +26,7 @@
 //! variable table ([`FmuSnapshot::check`]).
 
 use super::state_machine::FmiState;
-use super::variables::{Causality, Value, VARIABLES, VARIABLE_COUNT};
+use super::variables::{Value, VARIABLES};
 use super::GUID;
 use crate::simulation::SimulationState;
 use crate::tank::motion::POSE_CHANNELS;
@@ -69,18 +69,18 @@ impl FmuSnapshot {
     /// needs one.
     pub fn check(&self) -> Result<(), SnapshotError> {
         let invalid = |why: String| Err(SnapshotError::Invalid(why));
-        if self.values.len() != VARIABLE_COUNT {
+        if self.values.len() != VARIABLES.len() {
             return invalid(format!(
                 "{} values, this FMU has {} variables",
                 self.values.len(),
-                VARIABLE_COUNT
+                VARIABLES.len()
             ));
         }
         for (variable, value) in VARIABLES.iter().zip(&self.values) {
             match (variable.causality, value) {
-                (Causality::Output | Causality::Local, None) => {}
-                (Causality::Output | Causality::Local, Some(_)) => {
-                    return invalid(format!("a stored value for the output {}", variable.name))
+                (c, None) if c.is_computed() => {}
+                (c, Some(_)) if c.is_computed() => {
+                    return invalid(format!("a stored value for the computed {}", variable.name))
                 }
                 (_, None) => return invalid(format!("no value for {}", variable.name)),
                 (_, Some(v)) => {
@@ -282,7 +282,7 @@ impl FmuStateBox {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::variables::start_values;
+    use crate::fmi::variables::store::start_values;
 
     fn instantiated_snapshot() -> FmuSnapshot {
         FmuSnapshot {
