@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The accuracy study of issue 4 ("Accurate sloshing"): regenerates docs/accuracy.md and
+"""The accuracy study: regenerates docs/accuracy.md and
 docs/accuracy.png from runs through TankSlosh.fmu (fmpy), with the estimators and reference
 values of tankslosh/sloshing.py (the same ones tests/test_accuracy.py uses).
 

@@ -30,7 +30,7 @@ pub struct TankParameters {
     pub cylinder_length: f64,
     /// Semi-axis a of the semi-ellipsoidal heads along the tank axis \[m\] (`tank.headDepth`);
     /// 0 = flat ends. Default 0: the paper gives no head shape, and the reference values of the
-    /// longitudinal sloshing frequency and sloshing mass (method.md §6) are for flat ends.
+    /// longitudinal sloshing frequency and sloshing mass (docs/method.md §6) are for flat ends.
     pub head_depth: f64,
 }
 
@@ -121,7 +121,7 @@ pub struct ContactParameters {
     pub points_per_edge: usize,
 }
 
-/// Where the incompressibility penalty (J − 1) is evaluated (method.md §3).
+/// Where the incompressibility penalty (J − 1) is evaluated (docs/method.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum VolumetricRule {
     /// At every point of the element quadrature: U = ½k∫(J−1)² dV0.

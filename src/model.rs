@@ -8,7 +8,7 @@
 //! M̄ Ẍᵀ = Q(X, Ẋ, t)ᵀ,   Q = Q_gravity + Q_contact − Q_internal,
 //! ```
 //!
-//! with the constant scalar mass matrix M̄ (M = M̄ ⊗ I3, method.md §2), factorized once.
+//! with the constant scalar mass matrix M̄ (M = M̄ ⊗ I3, docs/method.md §2), factorized once.
 
 use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::batched_mesh::MeshForceKernel;

@@ -250,7 +250,7 @@ fn steady_lateral_acceleration_gives_the_momentum_balance_force() {
         y_ramp + if t > ramp { v_end * (t - ramp) + 0.5 * a_max * (t - ramp).powi(2) } else { 0.0 }
     };
     let dt = 0.01;
-    let period = 1.0 / 0.4905; // first transverse mode, half full (method.md §6)
+    let period = 1.0 / 0.4905; // first transverse mode, half full (docs/method.md §6)
     let t_avg0 = ramp + 1.0;
     let t_avg1 = t_avg0 + 2.0 * period;
     let (mut fy, mut fz, mut count) = (0.0, 0.0, 0);

@@ -1,5 +1,5 @@
 """Axle loads from the FMU's force and moment (tankslosh.loads) and the two-way coupled
-braking example (tankslosh.train), issue 6.
+braking example (tankslosh.train).
 
 1. At rest: the axle (and wheel) loads sum to the total weight (tare + liquid), and the bogie
    split follows the lever arms of the tare and liquid centroids (tank moved forward on the

@@ -1,6 +1,6 @@
 """The tank's motion inside a communication step is smooth: the paper's lateral sine
 (tank.y = 0.1 m · sin(2π · 0.5 Hz · t), 4 s) gives the same lateral force at communication
-steps of 10 ms and 1 ms (issue 3, item 4): no spikes at communication points.
+steps of 10 ms and 1 ms: no spikes at communication points.
 
 Measure: both runs are compared on the common 10 ms grid,
     e = RMS(force.y[1 ms] − force.y[10 ms]) / RMS(force.y[10 ms])  <  1 %.

@@ -157,7 +157,7 @@ def test_co_simulation_capabilities(model_description):
     cs = md.coSimulation
     assert cs.modelIdentifier == scenes.MODEL_IDENTIFIER
     assert cs.canHandleVariableCommunicationStepSize
-    assert cs.canInterpolateInputs  # fmi2SetRealInputDerivatives (issue 3, item 4)
+    assert cs.canInterpolateInputs  # fmi2SetRealInputDerivatives
     assert md.variableNamingConvention == "structured"
     assert md.defaultExperiment is not None and md.defaultExperiment.stepSize is not None, \
         "DefaultExperiment must give the preferred communication step"

@@ -1,4 +1,4 @@
-"""VTK output of the FMU and the pictures of the liquid (issue 8).
+"""VTK output of the FMU and the pictures of the liquid.
 
 - With ``vtk.directory`` set, the FMU writes ``tank.vtu`` once, ``liquid_NNNNNN.vtu`` at
   t0 and every ``vtk.interval``, and the series ``liquid.pvd``; every file parses with

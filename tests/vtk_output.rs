@@ -1,4 +1,4 @@
-//! VTK output of the liquid (issue 8): the sampled mesh has the expected size, finite data, and
+//! VTK output of the liquid: the sampled mesh has the expected size, finite data, and
 //! the volume of the liquid; the files are well-formed XML with consistent counts; the series
 //! writes its snapshots at the right times.
 

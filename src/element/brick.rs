@@ -150,7 +150,7 @@ pub fn straight_box(size: [f64; 3]) -> ElementCoordinates {
 mod tests {
     use super::*;
 
-    /// method.md §2: exact entries for a unit cube of unit mass, and the 1 m steel cube.
+    /// docs/method.md §2: exact entries for a unit cube of unit mass, and the 1 m steel cube.
     #[test]
     fn mass_matrix_of_unit_cube_has_exact_entries() {
         let e0 = straight_box([1.0, 1.0, 1.0]);

@@ -1,6 +1,6 @@
 //! Internal forces of the fluid brick and their tangents (the fast kernels).
 //!
-//! Energies and stresses (method.md §3, with the paper's typos corrected):
+//! Energies and stresses (docs/method.md §3, with the paper's typos corrected):
 //! - position-level incompressibility, paper eq. 14: U = ½k∫(J−1)² dV0, ∂J/∂F = cof F;
 //! - velocity-level incompressibility, paper eq. 15: dissipation ½c∫J̇² dV0, J̇ = cof F : Ḟ;
 //! - Newtonian viscous stress, paper eq. 16–17: S_v = 2μ J C⁻¹ Ė C⁻¹ (the paper's ε is the
@@ -14,7 +14,7 @@
 //! - ∂²J/∂ē_a∂ē_b = −[F (ĝ_a × ĝ_b)]×, so the penalty stiffness is
 //!   K_ab = Σ w [G_a (k G_b + c Ġ_b)ᵀ − p [F (ĝ_a × ĝ_b)]×], Ġ_b = (d/dt cof F) ĝ_b;
 //!   its last term is the geometric stiffness of the hydrostatic prestress k(J−1) ∂²J/∂e²
-//!   that restores gravity waves (method.md §3);
+//!   that restores gravity waves (docs/method.md §3);
 //! - penalty damping C_ab = Σ w c G_a G_bᵀ;
 //! - mean dilatation J̄ = V/V0, V = Σ w J: K_ab = Ḡ_a(kḠ_b + c Σ wĠ_b)ᵀ/V0 − p̄ Σ w[F(ĝ_a×ĝ_b)]×,
 //!   Ḡ_a = Σ w G_a;

@@ -2,7 +2,7 @@
 //!
 //! The n-point rule is exact for polynomials of degree ≤ 2n − 1 per direction. Every shape
 //! function is at most cubic in each coordinate, so the mass integrand s_a s_b of a straight
-//! brick is of degree ≤ 6 per direction (method.md §2 counts 7): 4 points are exact.
+//! brick is of degree ≤ 6 per direction (docs/method.md §2): 4 points are exact.
 
 /// Points and weights of the n-point rule on [0, 1] (tabulated to 5, computed beyond).
 pub fn gauss_legendre_01(n: usize) -> (Vec<f64>, Vec<f64>) {

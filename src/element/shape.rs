@@ -11,7 +11,7 @@
 //! S^{k,4} = (−1)^{ξk+ηk} c ξ^{ξk}(ξ−1)^{1−ξk} η^{ηk}(η−1)^{1−ηk} ζ^{ζk+1}(ζ−1)^{2−ζk}
 //! ```
 //!
-//! Erratum (method.md §1): the paper prints (−1)^{ηk+ξk} for S^{k,2}; the correct sign is
+//! Erratum (docs/method.md §1): the paper prints (−1)^{ηk+ξk} for S^{k,2}; the correct sign is
 //! (−1)^{ηk+ζk}, the pattern of S^{k,3} and S^{k,4}. The Hermite property test below fails
 //! with the printed sign.
 //!

@@ -207,7 +207,7 @@ fn tangents_match_finite_differences_of_the_force() {
 }
 
 /// The hydrostatic prestress state: J = 1 − ρg(H − Z)/k is reproduced exactly by a field
-/// z = Z − ρg(HZ − Z²/2)/k, quadratic in Z (method.md §3).
+/// z = Z − ρg(HZ − Z²/2)/k, quadratic in Z (docs/method.md §3).
 #[test]
 fn hydrostatic_compression_is_representable() {
     let size = [1.0, 1.0, 1.0];

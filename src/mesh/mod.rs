@@ -4,11 +4,11 @@
 //! nx × ny × nz equal boxes; node (i, j, k) sits at (i/nx, j/ny, k/nz), and its reference
 //! coordinates are the position and the three parameter-gradients of the smooth map
 //! [`map::LiquidMap`]. Neighbouring elements share nodes — positions and gradients — so the
-//! field is C¹ across faces (method.md §1). Node numbering n = k + (nz+1)(j + (ny+1) i) keeps
+//! field is C¹ across faces (docs/method.md §1). Node numbering n = k + (nz+1)(j + (ny+1) i) keeps
 //! the bandwidth of the assembled matrices at about 12 (ny+1)(nz+1).
 //!
 //! DOF numbering: scalar DOF 4n + m (node n, vector m: 0 position, 1–3 gradients); the
-//! three components of each share the scalar mass matrix, M = M̄ ⊗ I3 (method.md §2).
+//! three components of each share the scalar mass matrix, M = M̄ ⊗ I3 (docs/method.md §2).
 
 pub mod map;
 

@@ -11,7 +11,7 @@
 //! ```
 //!
 //! K δ^{3/2} derives from the energy A K δ^{5/2}/(5/2); C δ̇|δ̇| is the paper's damping and
-//! Hunt–Crossley's χ K δ^{3/2} δ̇ is the option that damps chatter (method.md §4). Friction is
+//! Hunt–Crossley's χ K δ^{3/2} δ̇ is the option that damps chatter (docs/method.md §4). Friction is
 //! Coulomb's, regularized below the slip speed v_s; μ_f = 0 by default.
 //! The force on the tank is −A f at the wall point r_p − δ ν (eq. 24–25).
 //!
