@@ -14,10 +14,9 @@ pub const MAX_ELEMENTS_PER_DIRECTION: usize = 32;
 pub const MAX_ELEMENTS_TOTAL: usize = 4096;
 
 /// Below this estimated viscous damping ratio of the fundamental sloshing mode the viscous
-/// stress is not computed (it is negligible against the penalty terms: the integrator and
-/// the penalty alone damp the mode by ζ ≈ 1e-3, docs/accuracy.md). Water in the default tank:
-/// ζ_visc ≈ 8e-7, skipped (measured: 11 % less element-force time on the lateral scene); a heavy oil of 1 Pa·s:
-/// ζ_visc ≈ 8e-4, kept.
+/// stress is not computed: it is negligible against the damping the integrator and the
+/// penalty give the mode (ζ ≈ 1e-3, docs/accuracy.md). Water in the default tank
+/// (ζ_visc ≈ 8e-7) skips it; a heavy oil of 1 Pa·s (ζ_visc ≈ 8e-4) keeps it.
 pub const VISCOUS_DAMPING_THRESHOLD: f64 = 1e-4;
 
 /// Tank geometry in its own frame: origin at the tank centre on its axis, x along the axis.
@@ -100,11 +99,9 @@ pub struct ContactParameters {
     pub damping: f64,
     /// χ of the Hunt–Crossley damping term K δ^{3/2} χ δ̇ [s/m] (`contact.huntCrossley`,
     /// default 0). χ ≈ 50 s/m (restitution → 0 at sloshing impact speeds) removes most of the
-    /// contact chatter of large sloshing (the longitudinal paper scene: largest penetration
-    /// 6.0 → 1.35 cm, peak |force.x| 73 → 50 kN) without changing free sloshing, but the
-    /// force sampled at communication points then no longer integrates to the liquid's
-    /// momentum change in a coupled run (measured: 1.5e5 N·s off in 6 s of braking at 25 m/s,
-    /// against 72 N·s with χ = 0), so it is off by default; see the issue notes.
+    /// contact chatter of large sloshing without changing free sloshing, but the force
+    /// sampled at communication points then no longer integrates to the liquid's momentum
+    /// change in a coupled run, so it is off by default (docs/decisions.md).
     pub hunt_crossley: f64,
     /// Coulomb friction coefficient μ_f \[1\] (`contact.friction`, default 0: liquid–wall
     /// friction has no physical basis).
@@ -112,12 +109,9 @@ pub struct ContactParameters {
     /// Slip speed below which Coulomb friction is regularized linearly [m/s].
     pub friction_slip_speed: f64,
     /// Contact sample points per element edge on each boundary face (n×n points per face;
-    /// `contact.pointsPerEdge`, default 4). Eigenvalues of the hydrostatic state
-    /// (examples/eig.rs, lowest ω² of M⁻¹K): with 3 the state is strongly unstable (down to
-    /// −180 s⁻²); with 4 and 5 the default mesh 1×3×2 has none below +8e-3 s⁻² (1×1×1, 1×2×2,
-    /// 2×3×2, 2×4×2 likewise; 1×3×3 keeps one slightly unstable vortical mode, −0.16 s⁻² with
-    /// 4 and −0.14 s⁻² with 5). 4 costs 36 % fewer contact evaluations than 5 and changes
-    /// no error of the benchmark sweep by more than its noise (docs/performance.md).
+    /// `contact.pointsPerEdge`, default 4): the fewest for which the hydrostatic state of the
+    /// default mesh has no unstable mode (examples/eig.rs; with 3 it is strongly unstable),
+    /// and no error of the benchmark sweep changes from 4 to 5 (docs/decisions.md).
     pub points_per_edge: usize,
 }
 
@@ -213,16 +207,11 @@ pub struct SolverParameters {
     pub rho_infinity: f64,
     /// Tolerance of the implicit integrator's Newton iterations on |residual| / (m g)
     /// (`solver.newtonTolerance`, default 3e-5; the static solve always uses 1e-10). Every
-    /// step takes at least one Newton correction (`integrator::implicit::step`).
-    /// Measured on the 4 s lateral scene (1×3×2, examples/newton_tolerance.rs) against a run
-    /// at 1e-10: RMS force error 0.016 % at 1e-6, 0.16 % at 1e-5, 0.66 % at 3e-5, 1.2 % at
-    /// 1e-4, for 2003, 1628, 1462 and 1256 Newton iterations (the scene's discretization
-    /// error against a converged run is 13 %, docs/performance.md; the centroid moves by
-    /// 1e-4 of its RMS at 3e-5). Looser than 3e-5 fails a requirement: at 1e-4 the force is
-    /// noisy by ~4e-4 of the liquid's weight in slow manoeuvres (tests/test_axle_load.py:
-    /// the bogie loads must sum to the weight within 1e-4). Before the one correction was
-    /// required, 1e-5 already let the energy of a liquid at rest creep up (+0.02 J in 60 s;
-    /// now −1e-10 J over 600 s, scripts/stress.py).
+    /// step takes at least one Newton correction (`integrator::implicit`): accepting the
+    /// predictor lets the energy of a liquid at rest creep up. 3e-5 keeps the force error well
+    /// below the scene's discretization error; looser tolerances make the force noisy enough
+    /// in slow manoeuvres that the bogie loads no longer sum to the weight within 1e-4
+    /// (tests/test_axle_load.py). The sweep behind the choice: docs/decisions.md.
     pub newton_tolerance: f64,
     /// Safety factor applied to the estimated explicit stability limit, (0, 1].
     pub explicit_safety: f64,

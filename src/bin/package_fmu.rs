@@ -202,8 +202,8 @@ fn write_archive(
     let options =
         SimpleFileOptions::default().large_file(false).last_modified_time(DateTime::default());
     // the binaries are stored, not deflated: importers such as fmpy unzip the FMU at every
-    // simulation, and inflating the 1.3 MB library took 9 ms of each run (stored: see the
-    // commit); "stored" and "deflated" are the two methods FMI allows
+    // simulation, and inflating the library is a large share of a short run's fixed cost;
+    // "stored" and "deflated" are the two methods FMI allows
     let mut entries: Vec<(String, &[u8], u32, CompressionMethod)> =
         vec![("modelDescription.xml".to_string(), description, 0o644, CompressionMethod::Deflated)];
     for (name, bytes) in binaries {

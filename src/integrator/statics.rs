@@ -49,11 +49,9 @@ pub fn hydrostatic_equilibrium(
     // The shear stabilization's stiffness, formed once at the starting state and reused while
     // every step is accepted: it only holds the soft vortical modes (G = 10 Pa against
     // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
-    // at 0.65 ms less per iteration (default: initialization 0.028 -> 0.026 s; 1×2×2
-    // 0.019 -> 0.014 s; 2×3×2 0.067 -> 0.058 s). After the first rejected step (large
-    // deformations: a soft contact K = 1e7, fills near full) it is re-formed at every
-    // iteration, as before: the same iteration counts at every fill 0.05–0.95, mesh, k and K
-    // tried. The residual is exact, so is the solution.
+    // for less work per iteration. After the first rejected step (large deformations: a soft
+    // contact, fills near full) it is re-formed at every iteration. The residual is exact,
+    // so is the solution.
     let mut frozen_shear = Some(
         model.iteration_matrix(x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST)
             - model.iteration_matrix(x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY),

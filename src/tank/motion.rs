@@ -20,9 +20,9 @@
 //! Error of this reconstruction for a smooth input q(t) from poses only: the target position
 //! is off by O(h⁵q⁽⁵⁾), its slope by O(h⁴q⁽⁵⁾), so the path's acceleration is off by
 //! O(h³q⁽⁵⁾): for the paper's 0.5 Hz, 0.1 m lateral scene at h = 10 ms that is 4·10⁻⁵ of the
-//! acceleration amplitude (measured by the test below; a cubic through four samples gave
-//! about 1 %, which showed in the force). A path assembled from inputs that jump (a step in pose) is
-//! extrapolated too and overshoots: give such masters velocity inputs, or smooth poses.
+//! acceleration amplitude (the test below checks it; a cubic through four samples is off by
+//! about 1 %, enough to show in the force). A path assembled from inputs that jump (a step in
+//! pose) is extrapolated too and overshoots: give such masters velocity inputs, or smooth poses.
 //!
 //! Orientation: intrinsic z-y-x Euler angles, A = R_z(yaw) R_y(pitch) R_x(roll) maps tank-frame
 //! vectors to the world; the world angular velocity follows from the angle rates,
