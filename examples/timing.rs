@@ -1,5 +1,7 @@
 //! Per-call costs (force evaluation, tangent, LU) and the time split of a 4 s lateral run
-//! from `Simulation::profile`. `cargo run --release --example timing -- NX NY NZ`.
+//! from `Simulation::profile`. `cargo run --release --example timing -- NX NY NZ [--json]`:
+//! with `--json` the last line is every figure as one JSON object (what scripts/benchmark.py
+//! reads), the lines before it are for people.
 
 use nalgebra::DMatrix;
 use std::time::Instant;
@@ -25,11 +27,9 @@ fn main() {
         ..Default::default()
     };
     let sim = Simulation::new(c.clone(), 0.0, &init).unwrap();
-    println!(
-        "initialization (static solve) {:.3} s, {} iterations",
-        t.elapsed().as_secs_f64(),
-        sim.outputs().newton_iterations
-    );
+    let init_s = t.elapsed().as_secs_f64();
+    let init_iterations = sim.outputs().newton_iterations;
+    println!("initialization (static solve) {init_s:.3} s, {init_iterations} iterations");
     let t = Instant::now();
     let model = Model::new(&c).unwrap();
     println!("model construction {:.3} s", t.elapsed().as_secs_f64());
@@ -58,9 +58,9 @@ fn main() {
             IterationTerms::MATERIAL,
         ));
     }
+    let iteration_ms = t.elapsed().as_secs_f64() / 10.0 * 1e3;
     println!(
-        "iteration matrix (matrix products, as a Jacobian refresh forms it) {:.3} ms",
-        t.elapsed().as_secs_f64() / 10.0 * 1e3
+        "iteration matrix (matrix products, as a Jacobian refresh forms it) {iteration_ms:.3} ms"
     );
     let t = Instant::now();
     for _ in 0..10 {
@@ -127,4 +127,16 @@ fn main() {
     let p = sim.profile();
     println!("split of the run (static solve excluded): element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, solves {:.3} s, force evaluations {}",
         p.element_forces, p.contact, p.tangent, p.factorization, p.solves, p.force_evaluations);
+    if std::env::args().any(|a| a == "--json") {
+        let figures = serde_json::json!({
+            "init_s": init_s, "init_iterations": init_iterations,
+            "iteration_ms": iteration_ms, "cholesky_ms": tc * 1e3, "cholesky32_ms": tc32 * 1e3,
+            "dofs": 3 * model.scalar_dofs(), "forces_ms": tf * 1e3, "tangent_ms": tt * 1e3,
+            "lu_ms": tb * 1e3, "wall": wall, "steps": o.steps, "newton": o.newton_iterations,
+            "factorizations": st.integrator.factorizations,
+            "element_forces": p.element_forces, "contact": p.contact, "tangent": p.tangent,
+            "factorization": p.factorization, "solves": p.solves, "evals": p.force_evaluations,
+        });
+        println!("{figures}");
+    }
 }

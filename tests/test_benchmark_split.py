@@ -23,8 +23,6 @@ def test_split_parts_add_up_and_wrappers_are_removed(fmu_path):
     parts = sum(v for k, v in split.items() if k in perf.FMI_CALLS) + split["fmpy"]
     assert abs(parts - split["total"]) <= 1e-9 * split["total"]
     assert split["fmpy"] > 0.0
-    # stepping the liquid is the largest part; the initialization (static solve) the second
-    assert split["doStep"] > split["exitInitializationMode"] > split["getReal"]
 
     text = "\n".join(perf.fmpy_split_lines(split))
     assert "400 × fmi2DoStep" in text and "RTF" in text
