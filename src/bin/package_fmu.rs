@@ -15,7 +15,7 @@
 //! --linux64-only` leaves the win64 binary out.
 //!
 //! `package-fmu --write-model-description` instead regenerates
-//! `modelDescription/modelDescription.xml` from `src/fmi/variables.rs`.
+//! `modelDescription/modelDescription.xml` from `src/fmi/variables/table.rs`.
 
 use std::fs;
 use std::io::Write;
@@ -166,7 +166,7 @@ fn package(with_win64: bool) -> Result<PathBuf, String> {
         .map_err(|e| format!("{}: {e}", description_path.display()))?;
     if description != model_description_xml() {
         return Err(format!(
-            "{} is out of date with src/fmi/variables.rs: run `cargo run --bin package-fmu -- --write-model-description`",
+            "{} is out of date with src/fmi/variables/table.rs: run `cargo run --bin package-fmu -- --write-model-description`",
             description_path.display()
         ));
     }

@@ -139,8 +139,13 @@ bit-identically.</li>
 </ul>
 
 <h2>Platform</h2>
-<p>The archive holds <code>binaries/linux64/{MODEL_IDENTIFIER}.so</code> for x86-64 Linux. It was built
-against {glibc}; it needs that glibc version or a newer one on the machine that loads it.</p>
+<p>The archive holds two binaries of the same code: <code>binaries/linux64/{MODEL_IDENTIFIER}.so</code> for
+x86-64 Linux and <code>binaries/win64/{MODEL_IDENTIFIER}.dll</code> for 64-bit Windows (an FMU packaged with
+<code>package-fmu --linux64-only</code> leaves the DLL out).</p>
+<p>Linux: the <code>.so</code> was built against {glibc}; it needs that glibc version or a newer one on
+the machine that loads it.</p>
+<p>Windows: the DLL needs Windows 10 or later (it imports <code>ProcessPrng</code> from
+<code>bcryptprimitives.dll</code>) and no runtime DLL besides Windows' own.</p>
 "#,
         version = env!("CARGO_PKG_VERSION"),
         glibc = escape(glibc.unwrap_or("the GNU C library (glibc) of the build machine")),
