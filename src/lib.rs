@@ -26,6 +26,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod config;
+pub mod consistency;
 pub mod element;
 pub mod fmi;
 pub mod integrator;
@@ -34,7 +35,9 @@ pub mod mesh;
 pub mod model;
 pub mod output;
 pub mod simulation;
+pub mod sizing;
 pub mod tank;
+pub mod validity;
 
 pub use config::{ParameterError, SimulationConfig};
 pub use simulation::{Outputs, SimError, Simulation, SimulationState};

@@ -11,15 +11,18 @@
 //!   (the NaN guard: non-finite state is caught after every internal step);
 //! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
-use crate::config::{IntegratorKind, ParameterError, SimulationConfig};
+use crate::consistency;
+use crate::config::{IntegratorKind, MeshParameters, ParameterError, SimulationConfig};
 use crate::integrator::explicit::{self, MAX_SUBSTEPS};
 use crate::integrator::implicit::{self, JacobianAnchor};
 use crate::integrator::liquid::TankLiquid;
 use crate::integrator::statics::hydrostatic_equilibrium;
 use crate::integrator::{Failure, Profile, State, StepFailure, StepReport};
 use crate::model::{column3, set_column3, ForceEvaluation, Model};
+use crate::sizing::{self, Estimate, MEMORY_LIMIT_BYTES};
+use crate::validity::{self, Limits, Monitor, Severity, Violation};
 use crate::tank::motion::{
-    rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics,
+    rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics, POSE_CHANNELS,
 };
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -95,6 +98,13 @@ pub enum SimError {
     StaticSolveFailed { iterations: usize, residual: f64 },
     /// A restored state does not fit this simulation's mesh or configuration.
     StateMismatch(String),
+    /// The step produced a state beyond a hard validity limit ([`crate::validity`]); the state
+    /// of the step's start is kept.
+    Invalid(Violation),
+    /// The mesh's dense matrices would exceed [`crate::sizing::MEMORY_LIMIT_BYTES`].
+    MeshTooLarge { estimate: Estimate, fits: MeshParameters },
+    /// The allocation of the mesh's dense matrices failed.
+    OutOfMemory { bytes: u64 },
 }
 
 impl fmt::Display for SimError {
@@ -122,6 +132,20 @@ impl fmt::Display for SimError {
                 "the hydrostatic equilibrium solve did not converge in {iterations} iterations (residual {residual:e})"
             ),
             SimError::StateMismatch(why) => write!(f, "state does not fit this simulation: {why}"),
+            SimError::Invalid(v) => write!(f, "{v}; the last good state is kept"),
+            SimError::MeshTooLarge { estimate, fits } => write!(
+                f,
+                "the mesh needs {estimate}, more than the limit of {:.3} GB: the largest mesh near it that fits is mesh.nx = {}, mesh.ny = {}, mesh.nz = {}",
+                MEMORY_LIMIT_BYTES as f64 / 1e9,
+                fits.nx,
+                fits.ny,
+                fits.nz
+            ),
+            SimError::OutOfMemory { bytes } => write!(
+                f,
+                "could not allocate the {:.3} GB of the mesh's dense Newton matrices: choose a coarser mesh",
+                *bytes as f64 / 1e9
+            ),
         }
     }
 }
@@ -234,6 +258,17 @@ pub struct Simulation {
     method: Method,
     outputs: Outputs,
     profile: Profile,
+    /// The validity limits checked after every advance.
+    limits: Limits,
+    /// The open soft-limit episodes (not part of the saved state: a restore reopens them).
+    monitor: Monitor,
+    /// Warnings of the last advance (soft limits crossed, inconsistent inputs).
+    warnings: Vec<String>,
+    /// Input-consistency warnings already given, per pose channel (each warns once).
+    first_motion_warned: [bool; POSE_CHANNELS],
+    rates_warned: [bool; POSE_CHANNELS],
+    first_motion_checked: bool,
+    step_warned: bool,
 }
 
 impl Simulation {
@@ -249,6 +284,11 @@ impl Simulation {
         if let Some((name, value)) = initial.first_non_finite() {
             return Err(SimError::Input { name, value });
         }
+        let estimate = sizing::estimate(&config.mesh);
+        if !sizing::fits(&config.mesh) {
+            return Err(SimError::MeshTooLarge { estimate, fits: sizing::largest_fitting(&config.mesh) });
+        }
+        sizing::reserve(&estimate).map_err(|bytes| SimError::OutOfMemory { bytes })?;
         let model = Model::new(&config).map_err(|e| SimError::Model(e.0))?;
         let tracker = MotionTracker::new(start_time, initial);
         let moving = tracker.current();
@@ -285,6 +325,13 @@ impl Simulation {
             method,
             outputs: Outputs::default(),
             profile: Profile::default(),
+            limits: Limits::default(),
+            monitor: Monitor::default(),
+            warnings: Vec::new(),
+            first_motion_warned: [false; POSE_CHANNELS],
+            rates_warned: [false; POSE_CHANNELS],
+            first_motion_checked: false,
+            step_warned: false,
         };
         sim.update_outputs(&eval, &moving, 0.0, eval.force_on_tank);
         Ok(sim)
@@ -325,13 +372,57 @@ impl Simulation {
         if let Some((name, value)) = input.first_non_finite() {
             return Err(SimError::Input { name, value });
         }
+        self.check_input(input);
         self.tracker.record(self.state.time, input);
         Ok(())
+    }
+
+    /// Warns when the new sample contradicts the initial velocity (first motion) or its own
+    /// velocity inputs ([`crate::consistency`]).
+    fn check_input(&mut self, input: &TankInput) {
+        let Some((t0, q0, rates0)) = self.tracker.last_sample() else { return };
+        let dt = self.state.time - t0;
+        if !(dt > TIME_TOLERANCE * t0.abs().max(1.0)) {
+            return;
+        }
+        let q1 = input.pose();
+        let found = if !self.first_motion_checked {
+            self.first_motion_checked = true;
+            consistency::check_rates(dt, &q0, &q1, &rates0, true, &mut self.first_motion_warned)
+        } else if input.velocity.is_some() {
+            let rates1 = input.pose_rates();
+            let mut mean = [None; POSE_CHANNELS];
+            for c in 0..POSE_CHANNELS {
+                if let (Some(a), Some(b)) = (rates0[c], rates1[c]) {
+                    mean[c] = Some(0.5 * (a + b));
+                }
+            }
+            consistency::check_rates(dt, &q0, &q1, &mean, false, &mut self.rates_warned)
+        } else {
+            Vec::new()
+        };
+        self.warnings.extend(found);
     }
 
     /// The outputs at the current time.
     pub fn outputs(&self) -> &Outputs {
         &self.outputs
+    }
+
+    /// The validity limits checked after every advance.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// Sets the validity limits.
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
+    }
+
+    /// The warnings of the last `set_input` and `advance_to`: a soft validity limit crossed
+    /// (once per episode) or inputs that contradict each other. Taking them clears them.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 
     /// Advances to exactly t (t > time), sub-stepping internally. Transactional: on error the
@@ -342,6 +433,15 @@ impl Simulation {
             return Err(SimError::TimeNotAhead { now: self.state.time, requested: t });
         }
         let saved = (self.state.clone(), self.integrator_memory());
+        let kept = (self.tracker.clone(), self.outputs.clone());
+        let safe = consistency::largest_safe_step(&self.config);
+        if span > safe * (1.0 + 1e-9) && !self.step_warned {
+            self.step_warned = true;
+            self.warnings.push(format!(
+                "the communication step {span} s is long against the first sloshing period {:.3} s (the inputs are extrapolated over the whole step): steps up to {safe:.3} s keep the documented accuracy (README, Safe communication steps)",
+                consistency::first_sloshing_period(&self.config)
+            ));
+        }
         let momentum_start = self.model.momentum(&self.state.v);
         let t_start = self.state.time;
         let segment = self.tracker.segment_to(t);
@@ -355,6 +455,16 @@ impl Simulation {
                 let mean = self.model.total_mass * self.model.gravity
                     - (self.model.momentum(&self.state.v) - momentum_start) / (t - t_start);
                 self.update_outputs(&eval, &tank, report.last_step, mean);
+                let found = validity::check(&self.outputs, &self.limits, self.config.tank.radius);
+                if let Some(hard) = found.iter().find(|v| v.severity == Severity::Hard) {
+                    let hard = hard.clone();
+                    self.state = saved.0;
+                    self.restore_integrator_memory(&saved.1);
+                    (self.tracker, self.outputs) = kept;
+                    return Err(SimError::Invalid(hard));
+                }
+                let fresh = self.monitor.new_episodes(&found);
+                self.warnings.extend(fresh.iter().map(|v| v.to_string()));
                 Ok(())
             }
             Err(Failure { reason, .. }) => {

@@ -8,9 +8,14 @@
 //! - Messages are cut to [`MAX_MESSAGE_CHARS`] characters (some masters use fixed buffers).
 //! - `componentEnvironment` is passed back unchanged.
 //!
-//! Which messages are sent: errors and fatal errors (and the reason of an `fmi2Discard`)
+//! Which messages are sent: errors, fatal errors, discards (with their reason) and warnings
 //! always, since the standard expects the logger to have been called before such a status is
-//! returned; warnings and debug messages only while debug logging is on for their category.
+//! returned and a warning says that an answer is doubtful; events (`logEvents`:
+//! initialization done, state restored, reset) while debug logging is on. The per-call trace
+//! (`logCalls`) only when it is asked for by name with fmi2SetDebugLogging: "loggingOn" and
+//! fmi2SetDebugLogging with no categories switch on the *default* categories, every one but
+//! `logCalls` (a deviation from §2.1.5, where no categories means all: a trace of every call
+//! is thousands of lines per run and drowns the few that matter).
 
 use super::types::{ComponentEnvironment, LoggerFunction, Status};
 use std::ffi::{c_char, CString};
@@ -27,6 +32,10 @@ pub static LOG_CATEGORIES: [(&str, &str); 6] = [
     ("logEvents", "Lifecycle: initialization, state save/restore, reset"),
     ("logCalls", "Every call of the FMI API with its arguments (verbose)"),
 ];
+
+/// The categories "debug logging on" enables: all but the per-call trace `logCalls`.
+pub const DEFAULT_CATEGORIES: [&str; 5] =
+    ["logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logEvents"];
 
 /// The category a status is logged under.
 pub fn category_of(status: Status) -> &'static str {
@@ -77,7 +86,7 @@ pub struct Logger {
     instance_name: CString,
     /// Debug logging (`loggingOn` of fmi2Instantiate / fmi2SetDebugLogging).
     debug_logging: bool,
-    /// Categories enabled for debug logging; empty with `debug_logging` = all categories.
+    /// Categories enabled for debug logging; empty with `debug_logging` = the default ones.
     enabled_categories: Vec<&'static str>,
 }
 
@@ -119,6 +128,8 @@ impl Logger {
         } else if on {
             if !self.debug_logging {
                 self.enabled_categories.clear();
+            } else if self.enabled_categories.is_empty() {
+                self.enabled_categories = DEFAULT_CATEGORIES.to_vec();
             }
             self.debug_logging = true;
             for c in known {
@@ -128,7 +139,7 @@ impl Logger {
             }
         } else if self.debug_logging {
             if self.enabled_categories.is_empty() {
-                self.enabled_categories = LOG_CATEGORIES.iter().map(|(c, _)| *c).collect();
+                self.enabled_categories = DEFAULT_CATEGORIES.to_vec();
             }
             self.enabled_categories.retain(|c| !known.contains(c));
             self.debug_logging = !self.enabled_categories.is_empty();
@@ -139,14 +150,19 @@ impl Logger {
     /// Whether a debug message of a category would be sent.
     pub fn is_enabled(&self, category: &str) -> bool {
         self.debug_logging
-            && (self.enabled_categories.is_empty() || self.enabled_categories.contains(&category))
+            && if self.enabled_categories.is_empty() {
+                DEFAULT_CATEGORIES.contains(&category)
+            } else {
+                self.enabled_categories.contains(&category)
+            }
     }
 
-    /// Sends a message with a status. Errors, fatal errors and discards are always sent;
-    /// other statuses only when their category is enabled.
+    /// Sends a message with a status. Warnings, discards, errors and fatal errors are always
+    /// sent; other statuses only when their category is enabled.
     pub fn log(&self, status: Status, text: &str) {
         let category = category_of(status);
-        let always = matches!(status, Status::Discard | Status::Error | Status::Fatal);
+        let always =
+            matches!(status, Status::Warning | Status::Discard | Status::Error | Status::Fatal);
         if always || self.is_enabled(category) {
             self.send(status, category, text);
         }
@@ -211,6 +227,8 @@ mod tests {
         let mut logger = Logger::new(None, std::ptr::null_mut(), "i", false);
         assert!(!logger.is_enabled("logEvents"));
         logger.set_debug_logging(true, &[]).unwrap();
+        assert!(logger.is_enabled("logEvents") && !logger.is_enabled("logCalls"));
+        logger.set_debug_logging(true, &["logCalls".to_string()]).unwrap();
         assert!(logger.is_enabled("logEvents") && logger.is_enabled("logCalls"));
         logger.set_debug_logging(false, &["logCalls".to_string()]).unwrap();
         assert!(logger.is_enabled("logEvents") && !logger.is_enabled("logCalls"));

@@ -313,6 +313,11 @@ impl MotionTracker {
         TankKinematics::from_channels(&self.q, &self.qdot)
     }
 
+    /// The latest recorded sample: its time, pose and rates (where given).
+    pub fn last_sample(&self) -> Option<(f64, [f64; POSE_CHANNELS], [Option<f64>; POSE_CHANNELS])> {
+        self.history.last().map(|s| (s.t, s.q, s.rate))
+    }
+
     /// Records the input at the current communication point t. A second sample at the same
     /// time (within `1e-9·max(1,|t|)`) replaces the first.
     pub fn record(&mut self, t: f64, input: &TankInput) {

@@ -238,9 +238,13 @@ impl Instance {
         self.logger.debug(
             "logEvents",
             &format!(
-                "{}: liquid at rest relative to the tank at t = {} s",
+                "{}: liquid at rest relative to the tank at t = {} s; mesh {}×{}×{}: {}",
                 function.name(),
-                self.time
+                self.time,
+                simulation.config().mesh.nx,
+                simulation.config().mesh.ny,
+                simulation.config().mesh.nz,
+                crate::sizing::estimate(&simulation.config().mesh)
             ),
         );
         self.simulation = Some(simulation);

@@ -13,6 +13,11 @@ pub fn time_tolerance(t: f64, h: f64) -> f64 {
     1e-9 * t.abs().max(1.0) + 4.0 * f64::EPSILON * h.abs()
 }
 
+/// How to go on after a discarded step (the calls legal in state stepFailed, FMI 2.0 §4.2.4).
+pub const RECOVERY: &str = "To go on: restore a state saved before with fmi2SetFMUstate (or fmi2DeSerializeFMUstate) and repeat the step with smoother inputs or a smaller communication step, or call fmi2Reset and start over; fmi2DoStep and fmi2SetReal are not allowed in state stepFailed";
+/// How to go on after an fmi2Error that left the instance in state error.
+pub const AFTER_ERROR: &str = "To go on: call fmi2Reset (or restore a saved state with fmi2SetFMUstate)";
+
 impl Instance {
     /// fmi2DoStep (§4.2.2): checks the arguments, passes the inputs, advances to FMU time + h.
     pub fn do_step(&mut self, current_communication_point: f64, step_size: f64) -> Status {
@@ -60,25 +65,37 @@ impl Instance {
             return self.refuse(f, Status::Error, "no simulation (internal inconsistency)");
         };
         let result = simulation.set_input(&input).and_then(|()| simulation.advance_to(target));
+        let warnings = simulation.take_warnings();
         self.input_derivatives = [[None; POSE_CHANNELS]; 2];
+        for w in &warnings {
+            self.logger.log(Status::Warning, &format!("{}: t = {} s: {w}", f.name(), self.time));
+        }
         match result {
             Ok(()) => {
                 self.time = target;
                 self.last_successful_time = target;
                 self.write_output_if_due();
-                Status::Ok
+                if warnings.is_empty() {
+                    Status::Ok
+                } else {
+                    Status::Warning
+                }
             }
             Err(
                 e @ (SimError::NonFinite { .. }
                 | SimError::NewtonFailed { .. }
-                | SimError::TooManySteps { .. }),
+                | SimError::TooManySteps { .. }
+                | SimError::Invalid(_)),
             ) => {
                 self.state = FmiState::StepFailed;
                 self.last_successful_time = self.time;
                 self.refuse(
                     f,
                     Status::Discard,
-                    format!("step from t = {} s to {target} s discarded: {e}", self.time),
+                    format!(
+                        "step from t = {} s to {target} s discarded: {e} (at t = {} s). {RECOVERY}",
+                        self.time, self.time
+                    ),
                 )
             }
             // Refused before anything changed (a non-finite input; a step too short to move the
@@ -88,7 +105,7 @@ impl Instance {
             }
             Err(e) => {
                 self.state = FmiState::Error;
-                self.refuse(f, Status::Error, e.to_string())
+                self.refuse(f, Status::Error, format!("{e}. {AFTER_ERROR}"))
             }
         }
     }

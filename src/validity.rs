@@ -1,0 +1,238 @@
+//! Validity guards: whether the state a communication step produced can be trusted.
+//!
+//! After every successful advance the simulation checks its outputs against [`Limits`]:
+//!
+//! - the smallest J = det F over the quadrature points (an element collapsed or inverted:
+//!   J ≤ 0 means the mesh turned inside out, and far below 1 the (J − 1) penalty no longer
+//!   models an incompressible liquid);
+//! - the relative volume error |V/V0 − 1| (the incompressibility penalty overwhelmed);
+//! - the largest penetration of the liquid boundary into the tank wall, relative to the tank
+//!   radius (the penalty contact overwhelmed: the liquid is leaving the tank);
+//! - non-finite outputs.
+//!
+//! Beyond a *hard* limit the step is refused and the state of its start kept (the FMU returns
+//! fmi2Discard); between the *soft* and the hard limit the step is kept and a warning is
+//! raised once per episode (an episode ends when the quantity is back inside its soft limit).
+//! The paper's scenes (default mesh) stay at min J ≥ 0.91, |V/V0 − 1| ≤ 0.0072 and a
+//! penetration ≤ 0.047 m = 0.034 R; the soft limits lie 2.8×, 4× and 4.4× beyond those
+//! excursions, the hard limits where the answer is plainly wrong (an element compressed to half
+//! its volume at a point, a tenth of the liquid lost, the boundary half a radius in the wall).
+
+use crate::simulation::Outputs;
+use std::fmt;
+
+/// The guarded limits. The defaults are documented in the README ("Validity guards").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Soft lower limit of min J \[1\].
+    pub min_jacobian_soft: f64,
+    /// Hard lower limit of min J \[1\]: at or below it the step is discarded.
+    pub min_jacobian_hard: f64,
+    /// Soft limit of |V/V0 − 1| \[1\].
+    pub volume_error_soft: f64,
+    /// Hard limit of |V/V0 − 1| \[1\].
+    pub volume_error_hard: f64,
+    /// Soft limit of the largest penetration, as a fraction of the tank radius \[1\].
+    pub penetration_soft: f64,
+    /// Hard limit of the largest penetration, as a fraction of the tank radius \[1\].
+    pub penetration_hard: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            min_jacobian_soft: 0.75,
+            min_jacobian_hard: 0.5,
+            volume_error_soft: 0.03,
+            volume_error_hard: 0.1,
+            penetration_soft: 0.15,
+            penetration_hard: 0.5,
+        }
+    }
+}
+
+/// A guarded quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    MinJacobian,
+    VolumeError,
+    Penetration,
+    NonFinite,
+}
+
+impl Quantity {
+    /// The FMI output that shows the quantity.
+    pub fn output_name(self) -> &'static str {
+        match self {
+            Quantity::MinJacobian => "liquid.minJacobian",
+            Quantity::VolumeError => "liquid.volumeError",
+            Quantity::Penetration => "contact.maxPenetration",
+            Quantity::NonFinite => "outputs",
+        }
+    }
+
+    /// The likely cause, in words for the log.
+    pub fn likely_cause(self) -> &'static str {
+        match self {
+            Quantity::MinJacobian | Quantity::VolumeError | Quantity::Penetration => {
+                "the tank moved too far or too fast within one step (a jump of the pose inputs, a velocity not given at initialization, or a communication step too long for the motion)"
+            }
+            Quantity::NonFinite => "the integration diverged",
+        }
+    }
+}
+
+const ALL: [Quantity; 3] = [Quantity::MinJacobian, Quantity::VolumeError, Quantity::Penetration];
+
+/// How bad a violation is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    /// Between the soft and the hard limit: the answer is doubtful.
+    Soft,
+    /// Beyond the hard limit: the answer is wrong.
+    Hard,
+}
+
+/// One quantity outside a limit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Violation {
+    pub quantity: Quantity,
+    pub severity: Severity,
+    /// The value (for the penetration: in metres).
+    pub value: f64,
+    /// The limit crossed, in the unit of `value`.
+    pub limit: f64,
+    pub time: f64,
+}
+
+impl fmt::Display for Violation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let q = self.quantity;
+        let (which, rel) = match (q, self.severity) {
+            (Quantity::MinJacobian, Severity::Hard) => ("hard", "at or below"),
+            (Quantity::MinJacobian, Severity::Soft) => ("soft", "below"),
+            (_, Severity::Hard) => ("hard", "beyond"),
+            (_, Severity::Soft) => ("soft", "beyond"),
+        };
+        if q == Quantity::NonFinite {
+            return write!(f, "a non-finite output at t = {} s; likely cause: {}", self.time, q.likely_cause());
+        }
+        write!(
+            f,
+            "{} = {:.4} at t = {} s is {rel} its {which} limit {}; likely cause: {}",
+            q.output_name(),
+            self.value,
+            self.time,
+            self.limit,
+            q.likely_cause()
+        )
+    }
+}
+
+/// Checks outputs against the limits; `radius` is the tank radius \[m\]. Returns every
+/// quantity outside its soft limit (hard ones first).
+pub fn check(outputs: &Outputs, limits: &Limits, radius: f64) -> Vec<Violation> {
+    let time = outputs.time;
+    let finite = [outputs.min_jacobian, outputs.volume_error, outputs.max_penetration]
+        .iter()
+        .chain(&outputs.force_world)
+        .chain(&outputs.moment_world)
+        .chain(&outputs.centroid_world)
+        .all(|x| x.is_finite());
+    if !finite {
+        let q = Quantity::NonFinite;
+        return vec![Violation { quantity: q, severity: Severity::Hard, value: f64::NAN, limit: 0.0, time }];
+    }
+    let mut out = Vec::new();
+    for q in ALL {
+        let (value, soft, hard, below) = match q {
+            Quantity::MinJacobian => {
+                (outputs.min_jacobian, limits.min_jacobian_soft, limits.min_jacobian_hard, true)
+            }
+            Quantity::VolumeError => (
+                outputs.volume_error.abs(),
+                limits.volume_error_soft,
+                limits.volume_error_hard,
+                false,
+            ),
+            _ => (
+                outputs.max_penetration,
+                limits.penetration_soft * radius,
+                limits.penetration_hard * radius,
+                false,
+            ),
+        };
+        let beyond = |limit: f64| if below { value <= limit } else { value > limit };
+        let reported = if q == Quantity::VolumeError { outputs.volume_error } else { value };
+        if beyond(hard) {
+            out.push(Violation { quantity: q, severity: Severity::Hard, value: reported, limit: hard, time });
+        } else if if below { value < soft } else { value > soft } {
+            out.push(Violation { quantity: q, severity: Severity::Soft, value: reported, limit: soft, time });
+        }
+    }
+    out.sort_by_key(|v| v.severity != Severity::Hard);
+    out
+}
+
+/// Remembers which soft episodes are open, so that each warns once.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Monitor {
+    open: Vec<Quantity>,
+}
+
+impl Monitor {
+    /// The soft violations among `found` that start an episode; closes the episodes of the
+    /// quantities no longer found.
+    pub fn new_episodes(&mut self, found: &[Violation]) -> Vec<Violation> {
+        self.open.retain(|q| found.iter().any(|v| v.quantity == *q));
+        let mut fresh = Vec::new();
+        for v in found.iter().filter(|v| v.severity == Severity::Soft) {
+            if !self.open.contains(&v.quantity) {
+                self.open.push(v.quantity);
+                fresh.push(v.clone());
+            }
+        }
+        fresh
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outputs(j: f64, dv: f64, pen: f64) -> Outputs {
+        Outputs { min_jacobian: j, volume_error: dv, max_penetration: pen, ..Default::default() }
+    }
+
+    #[test]
+    fn classifies_by_limit() {
+        let l = Limits::default();
+        assert!(check(&outputs(1.0, 0.0, 0.001), &l, 1.4).is_empty());
+        let v = check(&outputs(-7.0, -1.01, 2.77), &l, 1.4);
+        assert_eq!(v.len(), 3);
+        assert!(v.iter().all(|v| v.severity == Severity::Hard));
+        let v = check(&outputs(0.7, 0.0, 0.0), &l, 1.4);
+        assert_eq!((v[0].quantity, v[0].severity), (Quantity::MinJacobian, Severity::Soft));
+        let v = check(&outputs(f64::NAN, 0.0, 0.0), &l, 1.4);
+        assert_eq!(v[0].quantity, Quantity::NonFinite);
+    }
+
+    #[test]
+    fn soft_warns_once_per_episode() {
+        let l = Limits::default();
+        let mut m = Monitor::default();
+        let soft = check(&outputs(0.7, 0.0, 0.0), &l, 1.4);
+        assert_eq!(m.new_episodes(&soft).len(), 1);
+        assert!(m.new_episodes(&soft).is_empty());
+        assert!(m.new_episodes(&[]).is_empty());
+        assert_eq!(m.new_episodes(&soft).len(), 1);
+    }
+
+    #[test]
+    fn message_names_quantity_value_limit_and_cause() {
+        let v = &check(&outputs(-7.0, 0.0, 0.0), &Limits::default(), 1.4)[0];
+        let m = v.to_string();
+        assert!(m.contains("liquid.minJacobian = -7.0000") && m.contains("limit 0.5"), "{m}");
+        assert!(m.contains("likely cause"), "{m}");
+    }
+}
