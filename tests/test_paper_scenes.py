@@ -18,6 +18,9 @@ real changes and 10⁶ on the side of round-off. The floor keeps nearly constant
 (force.z ≈ −m g, centroid.z) from getting a tolerance of nothing: their tolerance is 1e-5 of
 their magnitude (about 4 N of 3.6e5 N, 6 µm of 0.59 m).
 
+The run must not raise a single warning of the FMU's validity guards or input checks (issue 17):
+the scenes are the model's home ground, and a guard that fires there is set too tight.
+
 When a change of the results is intended, regenerate the references
 (``.venv/bin/python scripts/make_reference.py``) and say why in the commit.
 """
@@ -57,7 +60,14 @@ def test_paper_scene_matches_reference(fmu_path, model_description, name):
                     "run scripts/make_reference.py", pytrace=False)
 
     ref = ts.read_csv(csv_path)
-    got = run(fmu_path, name)
+    warnings = []
+
+    def logger(env, instance, status, category, message):
+        if status >= 1:  # fmi2Warning or worse: a guard or consistency warning
+            warnings.append(message.decode(errors="replace") if isinstance(message, bytes) else str(message))
+
+    got = run(fmu_path, name, logger=logger)
+    assert not warnings, f"scene {name}: the FMU warned: {warnings}"
     assert got.size == ref.size, f"{got.size} output rows, the reference has {ref.size}"
     np.testing.assert_allclose(got["time"], ref["time"], rtol=0, atol=1e-9)
 

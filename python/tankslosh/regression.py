@@ -61,10 +61,11 @@ def effective_parameters(model_description, overrides):
     return values
 
 
-def run(fmu_path, name):
-    """The regression run of one paper scene: the compared columns, every REFERENCE_EVERY-th row."""
+def run(fmu_path, name, **simulate_kwargs):
+    """The regression run of one paper scene: the compared columns, every REFERENCE_EVERY-th row
+    (``simulate_kwargs`` go to fmpy.simulate_fmu, e.g. ``logger``)."""
     sc, step = run_settings(name)
-    result = run_scene(fmu_path, sc, parameters=PARAMETERS, step=step, output=COLUMNS)
+    result = run_scene(fmu_path, sc, parameters=PARAMETERS, step=step, output=COLUMNS, **simulate_kwargs)
     return result[::REFERENCE_EVERY] if REFERENCE_EVERY > 1 else result
 
 
