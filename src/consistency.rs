@@ -24,10 +24,11 @@ pub const RATE_NAMES: [&str; POSE_CHANNELS] =
 pub const POSE_NAMES: [&str; POSE_CHANNELS] =
     ["tank.x", "tank.y", "tank.z", "tank.roll", "tank.pitch", "tank.yaw"];
 
-/// Largest communication step as a fraction of the first sloshing period (README, "Safe
-/// communication steps": up to T1/20 the centroid stays within 1 % of the tank radius of the
-/// 10 ms run on the paper's lateral scene).
-pub const MAX_STEP_PER_PERIOD: f64 = 1.0 / 20.0;
+/// Largest communication step as a fraction of the first sloshing period T1 (README, "Safe
+/// communication steps", measured on the paper's lateral scene against the 10 ms run: up to
+/// 0.05 s ≈ T1/40 the force at the communication points stays within 2 % of its swing and the
+/// centroid within 0.01 % of the radius; at 0.1 s the force is 7 % off).
+pub const MAX_STEP_PER_PERIOD: f64 = 1.0 / 38.0;
 
 /// Tolerated disagreement of a rate: absolute (m/s for translations, rad/s for angles) plus
 /// a fraction of the larger rate.
