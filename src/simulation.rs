@@ -11,8 +11,8 @@
 //!   (the NaN guard: non-finite state is caught after every internal step);
 //! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
-use crate::consistency;
 use crate::config::{IntegratorKind, MeshParameters, ParameterError, SimulationConfig};
+use crate::consistency;
 use crate::integrator::explicit::{self, MAX_SUBSTEPS};
 use crate::integrator::implicit::{self, JacobianAnchor};
 use crate::integrator::liquid::TankLiquid;
@@ -20,10 +20,10 @@ use crate::integrator::statics::hydrostatic_equilibrium;
 use crate::integrator::{Failure, Profile, State, StepFailure, StepReport};
 use crate::model::{column3, set_column3, ForceEvaluation, Model};
 use crate::sizing::{self, Estimate, MEMORY_LIMIT_BYTES};
-use crate::validity::{self, Limits, Monitor, Severity, Violation};
 use crate::tank::motion::{
     rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics, POSE_CHANNELS,
 };
+use crate::validity::{self, Limits, Monitor, Severity, Violation};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -286,7 +286,10 @@ impl Simulation {
         }
         let estimate = sizing::estimate(&config.mesh);
         if !sizing::fits(&config.mesh) {
-            return Err(SimError::MeshTooLarge { estimate, fits: sizing::largest_fitting(&config.mesh) });
+            return Err(SimError::MeshTooLarge {
+                estimate,
+                fits: sizing::largest_fitting(&config.mesh),
+            });
         }
         sizing::reserve(&estimate).map_err(|bytes| SimError::OutOfMemory { bytes })?;
         let model = Model::new(&config).map_err(|e| SimError::Model(e.0))?;

@@ -115,7 +115,12 @@ impl fmt::Display for Violation {
             (_, Severity::Soft) => ("soft", "beyond"),
         };
         if q == Quantity::NonFinite {
-            return write!(f, "a non-finite output at t = {} s; likely cause: {}", self.time, q.likely_cause());
+            return write!(
+                f,
+                "a non-finite output at t = {} s; likely cause: {}",
+                self.time,
+                q.likely_cause()
+            );
         }
         write!(
             f,
@@ -141,7 +146,13 @@ pub fn check(outputs: &Outputs, limits: &Limits, radius: f64) -> Vec<Violation> 
         .all(|x| x.is_finite());
     if !finite {
         let q = Quantity::NonFinite;
-        return vec![Violation { quantity: q, severity: Severity::Hard, value: f64::NAN, limit: 0.0, time }];
+        return vec![Violation {
+            quantity: q,
+            severity: Severity::Hard,
+            value: f64::NAN,
+            limit: 0.0,
+            time,
+        }];
     }
     let mut out = Vec::new();
     for q in ALL {
@@ -165,9 +176,21 @@ pub fn check(outputs: &Outputs, limits: &Limits, radius: f64) -> Vec<Violation> 
         let beyond = |limit: f64| if below { value <= limit } else { value > limit };
         let reported = if q == Quantity::VolumeError { outputs.volume_error } else { value };
         if beyond(hard) {
-            out.push(Violation { quantity: q, severity: Severity::Hard, value: reported, limit: hard, time });
+            out.push(Violation {
+                quantity: q,
+                severity: Severity::Hard,
+                value: reported,
+                limit: hard,
+                time,
+            });
         } else if if below { value < soft } else { value > soft } {
-            out.push(Violation { quantity: q, severity: Severity::Soft, value: reported, limit: soft, time });
+            out.push(Violation {
+                quantity: q,
+                severity: Severity::Soft,
+                value: reported,
+                limit: soft,
+                time,
+            });
         }
     }
     out.sort_by_key(|v| v.severity != Severity::Hard);

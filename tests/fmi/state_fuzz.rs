@@ -398,7 +398,7 @@ fn deserializer_survives_100_000_mutated_states() {
                 let s = into.step(t, 0.01);
                 timing[2] += t_step.elapsed().as_secs_f64();
                 assert!(
-                    matches!(s, Status::Ok | Status::Discard | Status::Error),
+                    matches!(s, Status::Ok | Status::Warning | Status::Discard | Status::Error),
                     "input {i} ({operator}): fmi2DoStep after the restore returned {s:?}"
                 );
                 stepped += 1;

@@ -16,7 +16,8 @@ pub fn time_tolerance(t: f64, h: f64) -> f64 {
 /// How to go on after a discarded step (the calls legal in state stepFailed, FMI 2.0 §4.2.4).
 pub const RECOVERY: &str = "To go on: restore a state saved before with fmi2SetFMUstate (or fmi2DeSerializeFMUstate) and repeat the step with smoother inputs or a smaller communication step, or call fmi2Reset and start over; fmi2DoStep and fmi2SetReal are not allowed in state stepFailed";
 /// How to go on after an fmi2Error that left the instance in state error.
-pub const AFTER_ERROR: &str = "To go on: call fmi2Reset (or restore a saved state with fmi2SetFMUstate)";
+pub const AFTER_ERROR: &str =
+    "To go on: call fmi2Reset (or restore a saved state with fmi2SetFMUstate)";
 
 impl Instance {
     /// fmi2DoStep (§4.2.2): checks the arguments, passes the inputs, advances to FMU time + h.
