@@ -229,194 +229,212 @@
       <Real unit="m/s2" min="0.0" start="9.81"/>
     </ScalarVariable>
     <!-- 33 -->
+    <ScalarVariable name="guard.minJacobianWarning" valueReference="123" description="Validity guard: below this smallest J = det F a step is kept with a warning (soft limit, 0 to 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.75"/>
+    </ScalarVariable>
+    <!-- 34 -->
+    <ScalarVariable name="guard.minJacobianDiscard" valueReference="124" description="Validity guard: at or below this smallest J = det F a step is discarded (hard limit, 0 to 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="1.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- 35 -->
+    <ScalarVariable name="guard.volumeErrorWarning" valueReference="125" description="Validity guard: beyond this relative volume error |V/V0 - 1| a step is kept with a warning (soft limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.03"/>
+    </ScalarVariable>
+    <!-- 36 -->
+    <ScalarVariable name="guard.volumeErrorDiscard" valueReference="126" description="Validity guard: beyond this relative volume error |V/V0 - 1| a step is discarded (hard limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <!-- 37 -->
+    <ScalarVariable name="guard.penetrationWarning" valueReference="127" description="Validity guard: beyond this largest penetration into the wall, as a fraction of tank.radius, a step is kept with a warning (soft limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.15"/>
+    </ScalarVariable>
+    <!-- 38 -->
+    <ScalarVariable name="guard.penetrationDiscard" valueReference="128" description="Validity guard: beyond this largest penetration into the wall, as a fraction of tank.radius, a step is discarded (hard limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- 39 -->
     <ScalarVariable name="solver.viscousThreshold" valueReference="121" description="The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (&gt;= 0; 0 = always; water in the default tank: 7e-7)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.0001"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 40 -->
     <ScalarVariable name="vtk.interval" valueReference="120" description="Time between VTK snapshots when vtk.directory is set: written at the start time and at the first communication point at or after each further multiple (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" start="0.1"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 41 -->
     <ScalarVariable name="contact.pointsPerEdge" valueReference="201" description="Contact sample points per element edge on boundary faces (1..8; n x n per face)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="8" start="4"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 42 -->
     <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="32" start="1"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 43 -->
     <ScalarVariable name="mesh.ny" valueReference="203" description="Liquid elements across the tank (1..32)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="32" start="3"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 44 -->
     <ScalarVariable name="mesh.nz" valueReference="204" description="Liquid elements vertically (1..32; nx ny nz &lt;= 4096)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="32" start="2"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 45 -->
     <ScalarVariable name="solver.method" valueReference="205" description="Time integrator: 1 explicit central difference, 2 implicit generalized-alpha" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="SolverMethod" start="2"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 46 -->
     <ScalarVariable name="solver.quadrature" valueReference="206" description="Gauss points per direction of the element quadrature (2..4)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="2" max="4" start="4"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 47 -->
     <ScalarVariable name="solver.volumetricRule" valueReference="207" description="Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="VolumetricRule" start="1"/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 48 -->
     <ScalarVariable name="vtk.pointsPerEdge" valueReference="208" description="VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape" causality="parameter" variability="fixed" initial="exact">
       <Integer min="3" max="16" start="6"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 49 -->
     <ScalarVariable name="motion.velocityInputs" valueReference="301" description="true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 50 -->
     <ScalarVariable name="solver.jacobianReuse" valueReference="302" description="true: the implicit integrator keeps its factorized iteration matrix across steps and refreshes it when Newton contracts slowly; false: forms and factorizes it at the start of every step" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 51 -->
     <ScalarVariable name="vtk.directory" valueReference="401" description="VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 52 -->
     <ScalarVariable name="fill.heightUsed" valueReference="501" description="The fill height at rest the simulation uses: fill.height, or the height of fill.volumeFraction" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 53 -->
     <ScalarVariable name="force.x" valueReference="1001" description="Force of the liquid on the tank, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 54 -->
     <ScalarVariable name="force.y" valueReference="1002" description="Force of the liquid on the tank, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 55 -->
     <ScalarVariable name="force.z" valueReference="1003" description="Force of the liquid on the tank, world z (about -weight at rest)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 56 -->
     <ScalarVariable name="moment.x" valueReference="1004" description="Moment of the liquid force about the tank origin, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 57 -->
     <ScalarVariable name="moment.y" valueReference="1005" description="Moment of the liquid force about the tank origin, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 52 -->
+    <!-- 58 -->
     <ScalarVariable name="moment.z" valueReference="1006" description="Moment of the liquid force about the tank origin, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 53 -->
+    <!-- 59 -->
     <ScalarVariable name="centroid.x" valueReference="1007" description="Liquid centroid, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 54 -->
+    <!-- 60 -->
     <ScalarVariable name="centroid.y" valueReference="1008" description="Liquid centroid, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 61 -->
     <ScalarVariable name="centroid.z" valueReference="1009" description="Liquid centroid, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 62 -->
     <ScalarVariable name="forceTank.x" valueReference="1010" description="Force of the liquid on the tank, tank x (along the axis)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 63 -->
     <ScalarVariable name="forceTank.y" valueReference="1011" description="Force of the liquid on the tank, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 64 -->
     <ScalarVariable name="forceTank.z" valueReference="1012" description="Force of the liquid on the tank, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 65 -->
     <ScalarVariable name="momentTank.x" valueReference="1013" description="Moment of the liquid force about the tank origin, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 66 -->
     <ScalarVariable name="momentTank.y" valueReference="1014" description="Moment of the liquid force about the tank origin, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 67 -->
     <ScalarVariable name="momentTank.z" valueReference="1015" description="Moment of the liquid force about the tank origin, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 68 -->
     <ScalarVariable name="centroidTank.x" valueReference="1016" description="Liquid centroid, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 69 -->
     <ScalarVariable name="centroidTank.y" valueReference="1017" description="Liquid centroid, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 70 -->
     <ScalarVariable name="centroidTank.z" valueReference="1018" description="Liquid centroid, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 71 -->
     <ScalarVariable name="liquid.mass" valueReference="1019" description="Liquid mass (integral of density over the reference volume; constant)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 72 -->
     <ScalarVariable name="liquid.volume" valueReference="1020" description="Current liquid volume (integral of J over the reference volume)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m3"/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 73 -->
     <ScalarVariable name="liquid.volumeError" valueReference="1021" description="Relative volume error V/V0 - 1 (incompressibility penalty quality)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 68 -->
+    <!-- 74 -->
     <ScalarVariable name="liquid.kineticEnergy" valueReference="1022" description="Kinetic energy of the liquid, world frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 69 -->
+    <!-- 75 -->
     <ScalarVariable name="liquid.potentialEnergy" valueReference="1023" description="Gravity (relative to z = 0), penalty and contact energies" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 76 -->
     <ScalarVariable name="liquid.minJacobian" valueReference="1024" description="Smallest J = det F over the quadrature points (mesh quality; must stay &gt; 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 71 -->
+    <!-- 77 -->
     <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 72 -->
+    <!-- 78 -->
     <ScalarVariable name="liquid.maxRelativeSpeed" valueReference="1026" description="Largest node speed relative to the tank&apos;s rigid motion" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 73 -->
+    <!-- 79 -->
     <ScalarVariable name="forceMean.x" valueReference="1027" description="Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid&apos;s momentum balance), world x: feed this back to conserve momentum exactly" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 74 -->
+    <!-- 80 -->
     <ScalarVariable name="forceMean.y" valueReference="1028" description="The same, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 75 -->
+    <!-- 81 -->
     <ScalarVariable name="forceMean.z" valueReference="1029" description="The same, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 76 -->
+    <!-- 82 -->
     <ScalarVariable name="solver.steps" valueReference="2001" description="Internal integration steps since the start (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 77 -->
+    <!-- 83 -->
     <ScalarVariable name="solver.newtonIterations" valueReference="2002" description="Newton iterations since the start, implicit integrator (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
-      <Unknown index="49" dependencies=""/>
-      <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
       <Unknown index="55" dependencies=""/>
@@ -442,14 +460,14 @@
       <Unknown index="75" dependencies=""/>
       <Unknown index="76" dependencies=""/>
       <Unknown index="77" dependencies=""/>
+      <Unknown index="78" dependencies=""/>
+      <Unknown index="79" dependencies=""/>
+      <Unknown index="80" dependencies=""/>
+      <Unknown index="81" dependencies=""/>
+      <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
       <Unknown index="52"/>
       <Unknown index="53"/>
       <Unknown index="54"/>
@@ -476,6 +494,12 @@
       <Unknown index="75"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -225,6 +225,65 @@ pub struct SolverParameters {
     pub viscous_threshold: f64,
 }
 
+/// The validity guards' limits, checked after every communication step (`crate::validity`):
+/// beyond a hard limit the step is discarded, between the soft and the hard limit it is kept
+/// with a warning. The defaults lie 2.8–4.4× beyond the largest excursions of the paper's
+/// scenes on the default mesh (min J 0.91, |V/V0 − 1| 0.0072, penetration 0.034 R).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GuardLimits {
+    /// Soft lower limit of min J \[1\] (`guard.minJacobianWarning`, default 0.75).
+    pub min_jacobian_soft: f64,
+    /// Hard lower limit of min J \[1\] (`guard.minJacobianDiscard`, default 0.5): at or below
+    /// it the step is discarded.
+    pub min_jacobian_hard: f64,
+    /// Soft limit of |V/V0 − 1| \[1\] (`guard.volumeErrorWarning`, default 0.03).
+    pub volume_error_soft: f64,
+    /// Hard limit of |V/V0 − 1| \[1\] (`guard.volumeErrorDiscard`, default 0.1).
+    pub volume_error_hard: f64,
+    /// Soft limit of the largest penetration, as a fraction of the tank radius \[1\]
+    /// (`guard.penetrationWarning`, default 0.15).
+    pub penetration_soft: f64,
+    /// Hard limit of the largest penetration, as a fraction of the tank radius \[1\]
+    /// (`guard.penetrationDiscard`, default 0.5).
+    pub penetration_hard: f64,
+}
+
+impl Default for GuardLimits {
+    fn default() -> Self {
+        GuardLimits {
+            min_jacobian_soft: 0.75,
+            min_jacobian_hard: 0.5,
+            volume_error_soft: 0.03,
+            volume_error_hard: 0.1,
+            penetration_soft: 0.15,
+            penetration_hard: 0.5,
+        }
+    }
+}
+
+impl GuardLimits {
+    /// min J limits in [0, 1], the others ≥ 0. A warning limit beyond its discard limit is
+    /// allowed: it never warns before the discard.
+    fn validate(&self) -> Result<(), ParameterError> {
+        let g = self;
+        for (name, value) in [
+            ("guard.minJacobianWarning", g.min_jacobian_soft),
+            ("guard.minJacobianDiscard", g.min_jacobian_hard),
+        ] {
+            check(name, value, (0.0..=1.0).contains(&value), format!("0 ≤ {name} ≤ 1"))?;
+        }
+        for (name, value) in [
+            ("guard.volumeErrorWarning", g.volume_error_soft),
+            ("guard.volumeErrorDiscard", g.volume_error_hard),
+            ("guard.penetrationWarning", g.penetration_soft),
+            ("guard.penetrationDiscard", g.penetration_hard),
+        ] {
+            check(name, value, value >= 0.0, format!("{name} ≥ 0"))?;
+        }
+        Ok(())
+    }
+}
+
 /// Everything that defines a simulation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimulationConfig {
@@ -238,6 +297,8 @@ pub struct SimulationConfig {
     pub solver: SolverParameters,
     /// Magnitude of gravity [m/s²] (`gravity`, default 9.81), acting along −z of the world.
     pub gravity: f64,
+    /// The validity guards' limits.
+    pub guard: GuardLimits,
 }
 
 impl Default for SimulationConfig {
@@ -273,6 +334,7 @@ impl Default for SimulationConfig {
                 viscous_threshold: VISCOUS_DAMPING_THRESHOLD,
             },
             gravity: 9.81,
+            guard: GuardLimits::default(),
         }
     }
 }
@@ -399,6 +461,7 @@ impl SimulationConfig {
             (1..=8).contains(&c.points_per_edge),
             "an integer 1 ≤ contact.pointsPerEdge ≤ 8",
         )?;
+        self.guard.validate()?;
         check_count("mesh.nx", self.mesh.nx)?;
         check_count("mesh.ny", self.mesh.ny)?;
         check_count("mesh.nz", self.mesh.nz)?;

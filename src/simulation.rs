@@ -319,6 +319,7 @@ impl Simulation {
             IntegratorKind::Explicit => Method::Explicit(explicit::Memory::default()),
             IntegratorKind::Implicit => Method::Implicit(implicit::Memory::default()),
         };
+        let limits = config.guard;
         let mut sim = Simulation {
             config,
             model,
@@ -328,7 +329,7 @@ impl Simulation {
             method,
             outputs: Outputs::default(),
             profile: Profile::default(),
-            limits: Limits::default(),
+            limits,
             monitor: Monitor::default(),
             warnings: Vec::new(),
             first_motion_warned: [false; POSE_CHANNELS],

@@ -21,35 +21,8 @@
 use crate::simulation::Outputs;
 use std::fmt;
 
-/// The guarded limits. The defaults are documented in the README ("Validity guards").
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
-    /// Soft lower limit of min J \[1\].
-    pub min_jacobian_soft: f64,
-    /// Hard lower limit of min J \[1\]: at or below it the step is discarded.
-    pub min_jacobian_hard: f64,
-    /// Soft limit of |V/V0 − 1| \[1\].
-    pub volume_error_soft: f64,
-    /// Hard limit of |V/V0 − 1| \[1\].
-    pub volume_error_hard: f64,
-    /// Soft limit of the largest penetration, as a fraction of the tank radius \[1\].
-    pub penetration_soft: f64,
-    /// Hard limit of the largest penetration, as a fraction of the tank radius \[1\].
-    pub penetration_hard: f64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            min_jacobian_soft: 0.75,
-            min_jacobian_hard: 0.5,
-            volume_error_soft: 0.03,
-            volume_error_hard: 0.1,
-            penetration_soft: 0.15,
-            penetration_hard: 0.5,
-        }
-    }
-}
+/// The guarded limits: the configuration's (`SimulationConfig::guard`).
+pub use crate::config::GuardLimits as Limits;
 
 /// A guarded quantity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

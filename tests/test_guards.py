@@ -131,3 +131,24 @@ def test_logging_on_writes_a_few_lines_per_paper_scene(fmu_path, name):
             stepper.advance()
     assert 1 <= len(log.lines) <= 5, log.lines
     assert not [l for l in log.lines if l[0] >= WARNING], log.lines
+
+
+def test_guard_limits_are_parameters(fmu_path):
+    """A warning limit set just inside what the lateral scene reaches (min J < 1 from its
+    first steps) warns; the same run with the defaults does not."""
+    sc = ts.scene("lateral")
+
+    def warnings(params):
+        log = Log()
+        with slave(fmu_path, log) as s:
+            s.setup(parameters={**PARAMETERS, **params}, inputs=sc.inputs_at(0.0))
+            t = 0.0
+            for _ in range(20):
+                s.set(sc.inputs_at(t))
+                status_of(s.fmu, t, 0.01)
+                t += 0.01
+        return log.with_status(WARNING)
+
+    assert warnings({}) == []
+    tight = warnings({"guard.minJacobianWarning": 0.9999})
+    assert any("liquid.minJacobian" in w for w in tight), tight

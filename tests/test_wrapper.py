@@ -46,3 +46,35 @@ def test_guarded_run_reports_a_refused_parameter(fmu_path):
     assert r["status"] == "init failed" and "fill.height" in r["error"]
     ok = ts.guarded_run(fmu_path, ts.scene("lateral", stop_time=0.1), SMALL, progress=False)
     assert ok["status"] == "ok" and ok["t_end"] == pytest.approx(0.1) and ok["result"].size == 11
+
+
+def test_a_custom_logger_leaves_fmpy_default_logging_working(fmu_path):
+    """fmpy's native logger proxy keeps one Python logger for the whole process: a Slave with
+    its own logger must hand fmpy's default back when freed, or a later default instance that
+    logs calls freed memory (it crashed the test process). Run in a child process, since the
+    failure is a segmentation fault."""
+    import subprocess
+    import sys
+
+    script = f"""
+import gc, fmpy, tankslosh
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi1 import FMICallException
+def run_with_own_logger():
+    with tankslosh.Slave({fmu_path!r}, logger=lambda *args: None) as s:
+        s.setup()
+run_with_own_logger()
+gc.collect()
+d = fmpy.extract({fmu_path!r})
+md = fmpy.read_model_description(d)
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="TankSlosh", instanceName="x")
+fmu.instantiate()
+try:
+    fmu.deserializeFMUState(b"not a state")  # logs an error through fmpy's default logger
+except FMICallException:
+    pass
+fmu.freeInstance()
+print("alive")
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and "alive" in done.stdout, done.stderr[-2000:]

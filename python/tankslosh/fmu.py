@@ -228,6 +228,30 @@ def run_scene(fmu_path: str, sc: Scene, parameters: Optional[Mapping[str, Any]] 
 # Stepping the FMU yourself: fmpy.fmi2.FMU2Slave
 # --------------------------------------------------------------------------------------------
 
+#: Callback structs handed to fmpy's logger proxy: never freed, since the proxy's single slot
+#: may still point to their logger (see :func:`_restore_default_logger`).
+_LOGGERS_KEPT: list = []
+
+
+def _restore_default_logger() -> None:
+    """Points fmpy's logger proxy back at fmpy's own printLogMessage.
+
+    fmpy formats an FMU's variadic log message in a native proxy that stores one Python logger
+    for the whole process; ``addLoggerProxy`` of a custom logger replaces it for every instance,
+    fmpy's default ones included, and a default instance that logs after the custom logger is
+    gone calls freed memory. Registering a fresh struct with fmpy's printLogMessage restores
+    the default slot."""
+    from ctypes import byref
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
+    from fmpy.logging import addLoggerProxy
+
+    default = fmi2CallbackFunctions()
+    default.logger = fmi2CallbackLoggerTYPE(printLogMessage)
+    addLoggerProxy(byref(default))
+    _LOGGERS_KEPT.append(default)
+
+
 class Slave:
     """One instance of the FMU driven step by step through ``fmpy.fmi2.FMU2Slave``, with
     variables addressed by name. A context manager; ``close()`` terminates and frees it.
@@ -275,6 +299,11 @@ class Slave:
             from fmpy.logging import addLoggerProxy
 
             addLoggerProxy(byref(callbacks))  # formats the variadic message, as fmpy does
+            # fmpy's native proxy keeps ONE Python logger for the whole process, fmpy's own
+            # default instances included: keep this one alive for as long as the process may
+            # call it, and put fmpy's default back when this instance is freed
+            _LOGGERS_KEPT.append(callbacks)
+        self._custom_logger = logger is not None
         self.fmu.instantiate(callbacks=callbacks, loggingOn=debug_logging)
         self._instantiated = True
         self._initialized = False
@@ -374,6 +403,8 @@ class Slave:
             finally:
                 self.fmu.freeInstance()
                 self._instantiated = False
+                if self._custom_logger:
+                    _restore_default_logger()
         if self._tempdir is not None:
             shutil.rmtree(self._tempdir, ignore_errors=True)
             self._tempdir = None

@@ -5,7 +5,7 @@ use std::ffi::{c_char, c_int, CString};
 use std::ptr::{null, null_mut};
 use tankslosh::fmi::exports::*;
 use tankslosh::fmi::types::{FmuStatePointer, Status, FMI2_FALSE, FMI2_TRUE};
-use tankslosh::fmi::variables::{Causality, VariableType};
+use tankslosh::fmi::variables::{Causality, VariableType, VARIABLES};
 
 /// Unknown value references and wrong types, for every setter and getter, single and within
 /// an array (the valid elements of the array are still processed).
@@ -162,7 +162,15 @@ fn every_non_finite_real_input_and_parameter_is_refused_twice() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 3 * (12 + 22), "12 Real inputs and 22 Real parameters");
+    let real_inputs_and_parameters = VARIABLES
+        .iter()
+        .filter(|v| {
+            v.variable_type == VariableType::Real
+                && matches!(v.causality, Causality::Input | Causality::Parameter)
+        })
+        .count();
+    assert!(real_inputs_and_parameters >= 12 + 22, "the 12 Real inputs and the Real parameters");
+    assert_eq!(checked, 3 * real_inputs_and_parameters, "every Real input and parameter, 3 values");
 }
 
 /// (needs the core) After initialization, every Real input with NaN/±inf: fmi2SetReal refuses,
@@ -363,7 +371,9 @@ fn every_parameter_is_fixed_after_initialization() {
         fmu.assert_logged(&[&format!("{} is a fixed parameter", v.name)]);
         count += 1;
     }
-    assert_eq!(count, 22 + 8 + 2 + 1);
+    let parameters = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).count();
+    assert!(parameters >= 22 + 8 + 2 + 1, "the documented parameters at least");
+    assert_eq!(count, parameters, "every parameter");
     assert_eq!(fmu.set_real("tank.y", 0.01), Status::Ok, "inputs remain settable");
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok);
     // still fixed after a step, and after fmi2Terminate setting is an illegal call

@@ -296,6 +296,12 @@ pub static VARIABLES: &[Variable] = &[
     real("solver.newtonTolerance", 116, "1", between(0.0, 1.0), "Relative tolerance of the Newton iterations (0 < tol < 1)", |p| &mut p.simulation.solver.newton_tolerance),
     real("solver.explicitSafety", 117, "1", between(0.0, 1.0), "Safety factor on the estimated explicit stability limit (0 < s <= 1)", |p| &mut p.simulation.solver.explicit_safety),
     real("gravity", 118, "m/s2", at_least(0.0), "Magnitude of gravity, acting along world -z (>= 0)", |p| &mut p.simulation.gravity),
+    real("guard.minJacobianWarning", 123, "1", between(0.0, 1.0), "Validity guard: below this smallest J = det F a step is kept with a warning (soft limit, 0 to 1)", |p| &mut p.simulation.guard.min_jacobian_soft),
+    real("guard.minJacobianDiscard", 124, "1", between(0.0, 1.0), "Validity guard: at or below this smallest J = det F a step is discarded (hard limit, 0 to 1)", |p| &mut p.simulation.guard.min_jacobian_hard),
+    real("guard.volumeErrorWarning", 125, "1", at_least(0.0), "Validity guard: beyond this relative volume error |V/V0 - 1| a step is kept with a warning (soft limit, >= 0)", |p| &mut p.simulation.guard.volume_error_soft),
+    real("guard.volumeErrorDiscard", 126, "1", at_least(0.0), "Validity guard: beyond this relative volume error |V/V0 - 1| a step is discarded (hard limit, >= 0)", |p| &mut p.simulation.guard.volume_error_hard),
+    real("guard.penetrationWarning", 127, "1", at_least(0.0), "Validity guard: beyond this largest penetration into the wall, as a fraction of tank.radius, a step is kept with a warning (soft limit, >= 0)", |p| &mut p.simulation.guard.penetration_soft),
+    real("guard.penetrationDiscard", 128, "1", at_least(0.0), "Validity guard: beyond this largest penetration into the wall, as a fraction of tank.radius, a step is discarded (hard limit, >= 0)", |p| &mut p.simulation.guard.penetration_hard),
     real("solver.viscousThreshold", 121, "1", at_least(0.0), "The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (>= 0; 0 = always; water in the default tank: 7e-7)", |p| &mut p.simulation.solver.viscous_threshold),
     real("vtk.interval", 120, "s", at_least(0.0), "Time between VTK snapshots when vtk.directory is set: written at the start time and at the first communication point at or after each further multiple (> 0)", |p| &mut p.vtk.interval),
     // ---- Integer parameters ----
