@@ -16,14 +16,16 @@
 //!   the loop kernel, so its figure is not comparable).
 //! - the mesh kernel (`element::batched_mesh`, what `Model::forces` runs for the Full rule):
 //!   the same count per point, for the 6 elements of a 1×3×2-like mesh in one call (label
-//!   `q4-Full-6el`: scripts/benchmark.py divides its time by the 6 elements).
+//!   `q4-Full-6el`: scripts/benchmark.py divides its time by the 6 elements), on the path the
+//!   model runs (`mesh`, AVX2/FMA where the CPU has it) and on the portable one
+//!   (`mesh-portable`).
 //!
 //! Run: `cargo bench --bench element_kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use tankslosh::config::VolumetricRule;
-use tankslosh::element::batched_mesh::MeshForceKernel;
+use tankslosh::element::batched_mesh::{KernelPath, MeshForceKernel};
 use tankslosh::element::brick::{straight_box, BrickElement};
 use tankslosh::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
 use tankslosh::element::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
@@ -140,23 +142,28 @@ fn mesh_kernel(c: &mut Criterion) {
             .iter()
             .map(|_| ElementCoordinates::from_fn(|i, a| 0.1 * ((i + a) % 3) as f64))
             .collect();
-        let kernel = MeshForceKernel::new(&elements, quadrature);
         let points = (quadrature * quadrature * quadrature) as u64;
         let mut group = c.benchmark_group("internal_force");
         group.throughput(Throughput::Elements(sizes.len() as u64 * points * 2100));
-        group.bench_function(
-            BenchmarkId::new("mesh", format!("q{quadrature}-Full-{}el", sizes.len())),
-            |b| {
-                b.iter(|| {
-                    black_box(kernel.internal_forces(
-                        &elements,
-                        &mat,
-                        black_box(&e),
-                        black_box(&edot),
-                    ))
-                })
-            },
-        );
+        // the path the model runs (label `mesh`), then the portable one for comparison
+        for (name, path) in
+            [("mesh", KernelPath::detected()), ("mesh-portable", KernelPath::Portable)]
+        {
+            let kernel = MeshForceKernel::new(&elements, quadrature).with_path(path);
+            group.bench_function(
+                BenchmarkId::new(name, format!("q{quadrature}-Full-{}el", sizes.len())),
+                |b| {
+                    b.iter(|| {
+                        black_box(kernel.internal_forces(
+                            &elements,
+                            &mat,
+                            black_box(&e),
+                            black_box(&edot),
+                        ))
+                    })
+                },
+            );
+        }
         group.finish();
     }
 }

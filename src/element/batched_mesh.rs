@@ -30,6 +30,13 @@
 //! vectorizes, with the reductions (volume, energy, min J) after it. The stresses are those of
 //! `point_stress` (which the viscous case calls point by point), the terms of `fluid`; tested
 //! against the point loop `fluid::internal_forces` in `tests.rs`.
+//!
+//! The per-point algebra is compiled twice (`KernelPath`): for the x86-64 baseline (SSE2, the
+//! portable path every machine runs) and, on x86-64, with AVX2 and FMA enabled, chosen at run
+//! time when the CPU has both. The AVX2/FMA path fuses the multiply-adds, so its results differ
+//! from the portable path's by rounding (about 1e-16 relative per operation); on a given
+//! machine the choice is fixed for the process, so runs are deterministic. The products go
+//! through matrixmultiply, which picks its own SIMD kernels at run time.
 
 use super::brick::BrickElement;
 use super::fluid::{
@@ -40,6 +47,48 @@ use super::shape::{shape_functions, ShapeGradients};
 use super::{ElementCoordinates, SHAPE_FUNCTIONS};
 use nalgebra::{DMatrixView, DMatrixViewMut, Matrix3};
 use std::cell::RefCell;
+use std::sync::OnceLock;
+
+/// Which compilation of the per-point algebra a [`MeshForceKernel`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelPath {
+    /// The x86-64 baseline (SSE2), separate multiplies and adds: the reference path.
+    Portable,
+    /// AVX2 with fused multiply-adds (x86-64 CPUs that have both features only).
+    Avx2Fma,
+}
+
+/// The environment variable that forces the portable path in every new kernel
+/// (`TANKSLOSH_KERNEL=portable`), so that whole runs can be compared across paths.
+pub const KERNEL_ENV: &str = "TANKSLOSH_KERNEL";
+
+impl KernelPath {
+    /// The fastest path this CPU runs, unless [`KERNEL_ENV`] is `portable`; detected once per
+    /// process.
+    pub fn detected() -> KernelPath {
+        static PATH: OnceLock<KernelPath> = OnceLock::new();
+        *PATH.get_or_init(|| {
+            let portable = std::env::var(KERNEL_ENV).is_ok_and(|v| v == "portable");
+            if !portable && avx2_fma_available() {
+                KernelPath::Avx2Fma
+            } else {
+                KernelPath::Portable
+            }
+        })
+    }
+}
+
+/// Whether the CPU has AVX2 and FMA (cached by std's feature detection).
+fn avx2_fma_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
 
 /// The constant data of the mesh kernel.
 #[derive(Clone, Debug)]
@@ -54,6 +103,8 @@ pub struct MeshForceKernel {
     maps: Vec<f64>,
     /// Quadrature weights w_q of each element: weights[el n_q + q].
     weights: Vec<f64>,
+    /// The compilation of the per-point algebra that runs.
+    path: KernelPath,
     /// The products' operands and results, kept between calls (every entry is written before
     /// it is read, so they are never zeroed again: 96 KB less to allocate and clear per
     /// evaluation on the default mesh).
@@ -173,8 +224,20 @@ impl MeshForceKernel {
             scales,
             maps,
             weights,
+            path: KernelPath::detected(),
             work: RefCell::new(MeshWork::default()),
         }
+    }
+
+    /// The same kernel on `path` (`Avx2Fma` only where the CPU has it, else `Portable`).
+    pub fn with_path(mut self, path: KernelPath) -> Self {
+        self.path = if avx2_fma_available() { path } else { KernelPath::Portable };
+        self
+    }
+
+    /// The path this kernel runs.
+    pub fn path(&self) -> KernelPath {
+        self.path
     }
 
     /// Internal forces of every element (in the order of `elements`) at coordinates `e` and
@@ -242,35 +305,15 @@ impl MeshForceKernel {
                     }
                 }
             } else {
-                let mut q0 = 0;
-                while q0 + LANES <= nq {
-                    stress_chunk::<LANES>(
-                        mat,
-                        q0,
-                        nq,
-                        rows,
-                        fcols,
-                        maps,
-                        weights,
-                        scols,
-                        j,
-                        energy_density,
-                    );
-                    q0 += LANES;
-                }
-                for q in q0..nq {
-                    stress_chunk::<1>(
-                        mat,
-                        q,
-                        nq,
-                        rows,
-                        fcols,
-                        maps,
-                        weights,
-                        scols,
-                        j,
-                        energy_density,
-                    );
+                let args = StressArgs { mat, nq, rows, fcols, maps, weights };
+                match self.path {
+                    #[cfg(target_arch = "x86_64")]
+                    KernelPath::Avx2Fma if avx2_fma_available() => {
+                        // SAFETY: stress_points_avx2_fma only needs AVX2 and FMA, which the
+                        // CPU has (checked on this line).
+                        unsafe { stress_points_avx2_fma(&args, scols, j, energy_density) }
+                    }
+                    _ => stress_points::<false>(&args, scols, j, energy_density),
                 }
             }
             let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
@@ -300,12 +343,87 @@ impl MeshForceKernel {
     }
 }
 
+/// The read-only operands of the per-point algebra of one element.
+struct StressArgs<'a> {
+    mat: &'a FluidMaterial,
+    nq: usize,
+    rows: usize,
+    fcols: &'a [f64],
+    maps: &'a [f64],
+    weights: &'a [f64],
+}
+
+/// [`stress_points`] compiled with AVX2 and FMA (fused multiply-adds).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn stress_points_avx2_fma(
+    args: &StressArgs,
+    scols: &mut [f64],
+    j: &mut [f64],
+    energy_density: &mut [f64],
+) {
+    stress_points::<true>(args, scols, j, energy_density)
+}
+
+/// The per-point algebra of one element, `LANES` points at a time, then the rest one by one;
+/// `FMA`: fused multiply-adds.
+#[inline(always)]
+fn stress_points<const FMA: bool>(
+    args: &StressArgs,
+    scols: &mut [f64],
+    j: &mut [f64],
+    energy_density: &mut [f64],
+) {
+    let &StressArgs { mat, nq, rows, fcols, maps, weights } = args;
+    let mut q0 = 0;
+    while q0 + LANES <= nq {
+        stress_chunk::<LANES, FMA>(
+            mat,
+            q0,
+            nq,
+            rows,
+            fcols,
+            maps,
+            weights,
+            scols,
+            j,
+            energy_density,
+        );
+        q0 += LANES;
+    }
+    for q in q0..nq {
+        stress_chunk::<1, FMA>(mat, q, nq, rows, fcols, maps, weights, scols, j, energy_density);
+    }
+}
+
+/// a b + c, fused (one rounding) with `FMA`.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// a b − c d (the products fused into the difference with `FMA`).
+#[inline(always)]
+fn msub<const FMA: bool>(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    madd::<FMA>(a, b, -(c * d))
+}
+
+/// a₀ b₀ + a₁ b₁ + a₂ b₂, summed in that order.
+#[inline(always)]
+fn dot3<const FMA: bool>(a: [f64; 3], b: [f64; 3]) -> f64 {
+    madd::<FMA>(a[2], b[2], madd::<FMA>(a[1], b[1], a[0] * b[0]))
+}
+
 /// The Full rule's stress (`point_stress` without the viscous term) at the points
 /// q0..q0+L of one element, from the component runs of F̂, F̂̇ (`fcols`) and T (`maps`):
 /// writes P̂ = w P Tᵀ into `scols` and J, the energy density into `j`, `energy_density`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn stress_chunk<const L: usize>(
+fn stress_chunk<const L: usize, const FMA: bool>(
     mat: &FluidMaterial,
     q0: usize,
     nq: usize,
@@ -340,12 +458,11 @@ fn stress_chunk<const L: usize>(
     for i in 0..3 {
         for a in 0..3 {
             for l in 0..L {
-                f[3 * i + a][l] = fh[3 * i][l] * t[a][l]
-                    + fh[3 * i + 1][l] * t[3 + a][l]
-                    + fh[3 * i + 2][l] * t[6 + a][l];
-                fd[3 * i + a][l] = fdh[3 * i][l] * t[a][l]
-                    + fdh[3 * i + 1][l] * t[3 + a][l]
-                    + fdh[3 * i + 2][l] * t[6 + a][l];
+                let tc = [t[a][l], t[3 + a][l], t[6 + a][l]];
+                f[3 * i + a][l] =
+                    dot3::<FMA>([fh[3 * i][l], fh[3 * i + 1][l], fh[3 * i + 2][l]], tc);
+                fd[3 * i + a][l] =
+                    dot3::<FMA>([fdh[3 * i][l], fdh[3 * i + 1][l], fdh[3 * i + 2][l]], tc);
             }
         }
     }
@@ -355,25 +472,26 @@ fn stress_chunk<const L: usize>(
     for l in 0..L {
         let m = |r: usize, col: usize| f[3 * r + col][l];
         // cof F = [f2 × f3, f3 × f1, f1 × f2] with the columns f_I of F; by_column[3 col + r]
+        let d = msub::<FMA>;
         let by_column = [
-            m(1, 1) * m(2, 2) - m(2, 1) * m(1, 2),
-            m(2, 1) * m(0, 2) - m(0, 1) * m(2, 2),
-            m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2),
-            m(1, 2) * m(2, 0) - m(2, 2) * m(1, 0),
-            m(2, 2) * m(0, 0) - m(0, 2) * m(2, 0),
-            m(0, 2) * m(1, 0) - m(1, 2) * m(0, 0),
-            m(1, 0) * m(2, 1) - m(2, 0) * m(1, 1),
-            m(2, 0) * m(0, 1) - m(0, 0) * m(2, 1),
-            m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1),
+            d(m(1, 1), m(2, 2), m(2, 1), m(1, 2)),
+            d(m(2, 1), m(0, 2), m(0, 1), m(2, 2)),
+            d(m(0, 1), m(1, 2), m(1, 1), m(0, 2)),
+            d(m(1, 2), m(2, 0), m(2, 2), m(1, 0)),
+            d(m(2, 2), m(0, 0), m(0, 2), m(2, 0)),
+            d(m(0, 2), m(1, 0), m(1, 2), m(0, 0)),
+            d(m(1, 0), m(2, 1), m(2, 0), m(1, 1)),
+            d(m(2, 0), m(0, 1), m(0, 0), m(2, 1)),
+            d(m(0, 0), m(1, 1), m(1, 0), m(0, 1)),
         ];
         // row-major like F: cof[3 r + col]
         let cof: [f64; 9] = std::array::from_fn(|x| by_column[3 * (x % 3) + x / 3]);
-        let j = m(0, 0) * cof[0] + m(1, 0) * cof[3] + m(2, 0) * cof[6];
+        let j = dot3::<FMA>([m(0, 0), m(1, 0), m(2, 0)], [cof[0], cof[3], cof[6]]);
         let mut jdot = 0.0;
         for r in 0..9 {
-            jdot += cof[r] * fd[r][l];
+            jdot = madd::<FMA>(cof[r], fd[r][l], jdot);
         }
-        let p = k * (j - 1.0) + c * jdot;
+        let p = madd::<FMA>(c, jdot, k * (j - 1.0));
         for r in 0..9 {
             piola[r][l] = p * cof[r];
         }
@@ -383,9 +501,9 @@ fn stress_chunk<const L: usize>(
             let mut e = [0.0; 9];
             for a in 0..3 {
                 for b in 0..3 {
-                    e[3 * a + b] = 0.5
-                        * (m(0, a) * m(0, b) + m(1, a) * m(1, b) + m(2, a) * m(2, b)
-                            - if a == b { 1.0 } else { 0.0 });
+                    let gram =
+                        dot3::<FMA>([m(0, a), m(1, a), m(2, a)], [m(0, b), m(1, b), m(2, b)]);
+                    e[3 * a + b] = 0.5 * (gram - if a == b { 1.0 } else { 0.0 });
                 }
             }
             let tr = (e[0] + e[4] + e[8]) / 3.0;
@@ -394,13 +512,13 @@ fn stress_chunk<const L: usize>(
             e[8] -= tr;
             let mut dd = 0.0;
             for x in e {
-                dd += x * x;
+                dd = madd::<FMA>(x, x, dd);
             }
             energy += g * dd;
             for r in 0..3 {
                 for b in 0..3 {
-                    piola[3 * r + b][l] +=
-                        2.0 * g * (m(r, 0) * e[b] + m(r, 1) * e[3 + b] + m(r, 2) * e[6 + b]);
+                    let fs = dot3::<FMA>([m(r, 0), m(r, 1), m(r, 2)], [e[b], e[3 + b], e[6 + b]]);
+                    piola[3 * r + b][l] = madd::<FMA>(2.0 * g, fs, piola[3 * r + b][l]);
                 }
             }
         }
@@ -413,9 +531,10 @@ fn stress_chunk<const L: usize>(
             let mut v = [0.0; L];
             for l in 0..L {
                 v[l] = w[l]
-                    * (piola[3 * i][l] * t[3 * b][l]
-                        + piola[3 * i + 1][l] * t[3 * b + 1][l]
-                        + piola[3 * i + 2][l] * t[3 * b + 2][l]);
+                    * dot3::<FMA>(
+                        [piola[3 * i][l], piola[3 * i + 1][l], piola[3 * i + 2][l]],
+                        [t[3 * b][l], t[3 * b + 1][l], t[3 * b + 2][l]],
+                    );
             }
             let start = b * nq + q0 + rows * i;
             scols[start..start + L].copy_from_slice(&v);
@@ -423,4 +542,91 @@ fn stress_chunk<const L: usize>(
     }
     j_out[q0..q0 + L].copy_from_slice(&jv);
     energy_out[q0..q0 + L].copy_from_slice(&ev);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::VolumetricRule;
+    use crate::element::brick::straight_box;
+    use crate::element::fluid::internal_forces;
+
+    /// Three elements of different sizes on slightly curved references, each deformed and
+    /// moving, for the Full rule at `q`³ points.
+    fn case(q: usize) -> (Vec<BrickElement>, Vec<ElementCoordinates>, Vec<ElementCoordinates>) {
+        let sizes = [[1.2, 0.8, 0.6], [0.5, 1.7, 0.9], [2.0, 0.4, 1.1]];
+        let wobble = |seed: usize, scale: f64| {
+            ElementCoordinates::from_fn(|i, a| scale * ((seed * 31 + i * 7 + a * 3) as f64).sin())
+        };
+        let refs: Vec<ElementCoordinates> =
+            sizes.iter().enumerate().map(|(k, &sz)| straight_box(sz) + wobble(k, 0.02)).collect();
+        let elements = sizes
+            .iter()
+            .zip(&refs)
+            .map(|(&sz, e0)| BrickElement::new([0; 8], sz, e0, q, false).expect("valid"))
+            .collect();
+        let e = refs.iter().enumerate().map(|(k, e0)| e0 + wobble(k + 5, 0.03)).collect();
+        let edot = (0..sizes.len()).map(|k| wobble(k + 9, 0.3)).collect();
+        (elements, e, edot)
+    }
+
+    fn material(shear_modulus: f64) -> FluidMaterial {
+        FluidMaterial {
+            viscosity: 0.0,
+            bulk_modulus: 2e6,
+            bulk_viscosity: 3e4,
+            rule: VolumetricRule::Full,
+            shear_modulus,
+            include_viscous: false,
+        }
+    }
+
+    fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+        let norm = b.iter().map(|x| x * x).sum::<f64>().sqrt();
+        a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt() / norm
+    }
+
+    #[test]
+    fn dispatched_path_agrees_with_the_portable_one_and_the_point_loop() {
+        let detected = KernelPath::detected();
+        for q in [2, 3, 4] {
+            let (elements, e, edot) = case(q);
+            let portable = MeshForceKernel::new(&elements, q).with_path(KernelPath::Portable);
+            let fast = MeshForceKernel::new(&elements, q).with_path(detected);
+            assert_eq!(portable.path(), KernelPath::Portable);
+            for mat in [material(0.0), material(1e3)] {
+                let a = portable.internal_forces(&elements, &mat, &e, &edot);
+                let b = fast.internal_forces(&elements, &mat, &e, &edot);
+                for (k, (a, b)) in a.iter().zip(&b).enumerate() {
+                    let slow = internal_forces(&elements[k], &mat, &e[k], &edot[k]);
+                    let d = rel_diff(b.force.as_slice(), a.force.as_slice());
+                    assert!(d < 1e-13, "q {q} element {k}: {detected:?} vs portable {d:e}");
+                    let d = rel_diff(b.force.as_slice(), slow.force.as_slice());
+                    assert!(d < 1e-12, "q {q} element {k}: {detected:?} vs point loop {d:e}");
+                    assert!((a.energy - b.energy).abs() <= 1e-13 * a.energy.abs());
+                    assert!((a.volume - b.volume).abs() <= 1e-14 * a.volume);
+                    assert!((a.min_jacobian - b.min_jacobian).abs() <= 1e-14);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_path_is_deterministic() {
+        let (elements, e, edot) = case(4);
+        let mat = material(1e3);
+        for path in [KernelPath::Portable, KernelPath::detected()] {
+            let first = MeshForceKernel::new(&elements, 4)
+                .with_path(path)
+                .internal_forces(&elements, &mat, &e, &edot);
+            let kernel = MeshForceKernel::new(&elements, 4).with_path(path);
+            for _ in 0..3 {
+                let again = kernel.internal_forces(&elements, &mat, &e, &edot);
+                for (a, b) in again.iter().zip(&first) {
+                    assert_eq!(a.force, b.force, "{path:?}: bit-identical run to run");
+                    assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+                }
+            }
+        }
+    }
 }

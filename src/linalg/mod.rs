@@ -2,15 +2,19 @@
 //! - [`SymmetricBandedCholesky`]: the scalar mass matrix M̄, factorized once;
 //! - [`DenseCholesky`]: the symmetric iteration matrices (implicit steps, static solve), a
 //!   blocked Cholesky with the trailing updates as matrix products;
+//! - [`BandCholesky`]: the same for the iteration matrices of larger meshes, whose nonzeros
+//!   lie in a band much narrower than the matrix (work n b², memory n b);
 //! - [`DenseLu`]: the implicit integrator's iteration matrix, a blocked LU whose trailing
 //!   updates are matrix products (matrixmultiply's SIMD kernels, chosen at run time);
 //! - [`gemm_a_bt`]: C = βC + α A Bᵀ on column-major slices, the product the element
 //!   iteration matrices use.
 
+mod band_cholesky;
 mod banded;
 mod cholesky;
 mod lu;
 
+pub use band_cholesky::{bandwidth, BandCholesky};
 pub use banded::SymmetricBandedCholesky;
 pub use cholesky::DenseCholesky;
 pub use lu::DenseLu;
@@ -23,15 +27,29 @@ use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
 /// 1.2e-3 in the lateral scene at t = 2.5 s; the static solve's matrix is symmetric.
 pub const SYMMETRY_TOLERANCE: f64 = 1e-2;
 
+/// Largest ratio of the half-bandwidth b (plus one panel) to the order n for which
+/// [`Factorization`] takes the band Cholesky instead of the dense one: the band factor
+/// does n b (b + 32) multiply-adds against the dense n³/3 at a similar rate, so it pays once
+/// the band is well under half the matrix (measured crossover: docs/performance.md).
+pub const BAND_FRACTION: f64 = 0.5;
+
+/// Whether a matrix of order n and half-bandwidth b is factorized as a band matrix.
+pub fn prefers_band(n: usize, bandwidth: usize) -> bool {
+    ((bandwidth + 32) as f64) < BAND_FRACTION * n as f64
+}
+
 /// A factorized iteration matrix for the Newton iterations: the Cholesky factor of the
 /// symmetric part ½(A + Aᵀ) when A is symmetric to within [`SYMMETRY_TOLERANCE`] and that
-/// part is positive definite (half the work of an LU, `cholesky`), else the LU of A. A
+/// part is positive definite (half the work of an LU, `cholesky`), else the LU of A. The
+/// Cholesky factor is a band one ([`BandCholesky`]) when the nonzeros lie in a band narrow
+/// enough for it to be faster ([`prefers_band`]: larger meshes), else a dense one. A
 /// Newton matrix only has to be close to the Jacobian: the symmetric part of a nearly
 /// symmetric one contracts as well (4 s lateral scene: see examples/timing.rs), and the
 /// secant updates of `integrator::implicit` correct for the rest.
 #[derive(Clone, Debug)]
 pub enum Factorization {
     Cholesky(DenseCholesky),
+    Band(BandCholesky),
     Lu(DenseLu),
 }
 
@@ -42,7 +60,15 @@ impl Factorization {
     /// 0.25 ms against 0.75 ms in f64, examples/timing.rs); the static solve's K is not.
     pub fn new(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "Factorization: square matrix expected");
-        if let Some(c) = DenseCholesky::of_symmetric_part(&a, SYMMETRY_TOLERANCE, single_precision)
+        let b = bandwidth(&a);
+        if prefers_band(a.nrows(), b) {
+            if let Some(c) =
+                BandCholesky::of_symmetric_part(&a, b, SYMMETRY_TOLERANCE, single_precision)
+            {
+                return Some(Factorization::Band(c));
+            }
+        } else if let Some(c) =
+            DenseCholesky::of_symmetric_part(&a, SYMMETRY_TOLERANCE, single_precision)
         {
             return Some(Factorization::Cholesky(c));
         }
@@ -53,13 +79,14 @@ impl Factorization {
     pub fn solve_in_place(&self, b: &mut [f64]) {
         match self {
             Factorization::Cholesky(c) => c.solve_in_place(b),
+            Factorization::Band(c) => c.solve_in_place(b),
             Factorization::Lu(lu) => lu.solve_in_place(b),
         }
     }
 
     /// Whether the symmetric part was factorized.
     pub fn is_cholesky(&self) -> bool {
-        matches!(self, Factorization::Cholesky(_))
+        matches!(self, Factorization::Cholesky(_) | Factorization::Band(_))
     }
 }
 
