@@ -216,13 +216,26 @@ fn solves<T: RealField + Copy>(n: usize, bandwidth: usize, panels: &[Vec<T>], b:
         let w = BLOCK.min(n - c0);
         let h = panel_height(n, bandwidth, c0, w);
         for c in (0..w).rev() {
-            let mut s = b[c0 + c];
-            for (x, l) in b[c0 + c + 1..c0 + h].iter().zip(&panel[c + 1 + c * h..(c + 1) * h]) {
-                s -= *l * *x;
-            }
-            b[c0 + c] = s / panel[c + c * h];
+            let s = dot(&b[c0 + c + 1..c0 + h], &panel[c + 1 + c * h..(c + 1) * h]);
+            b[c0 + c] = (b[c0 + c] - s) / panel[c + c * h];
         }
     }
+}
+
+/// Σ x_i y_i over equal-length slices, in `LANES` interleaved partial sums (independent
+/// accumulators the compiler keeps in SIMD registers; a single running sum would serialize).
+fn dot<T: RealField + Copy>(x: &[T], y: &[T]) -> T {
+    const LANES: usize = 8;
+    let mut acc = [T::zero(); LANES];
+    let (xc, yc) = (x.chunks_exact(LANES), y.chunks_exact(LANES));
+    let tail: T =
+        xc.remainder().iter().zip(yc.remainder()).fold(T::zero(), |s, (a, b)| s + *a * *b);
+    for (a, b) in xc.zip(yc) {
+        for k in 0..LANES {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    acc.iter().fold(tail, |s, a| s + *a)
 }
 
 #[cfg(test)]
@@ -278,6 +291,46 @@ mod tests {
                 .expect("positive definite");
             let es = solve_error(|x| single.solve_in_place(x), &a);
             assert!(es < 1e-4, "n {n} b {b}: single precision {es:e}");
+        }
+    }
+
+    #[test]
+    fn agrees_with_the_dense_factor_on_assembled_iteration_matrices() {
+        use crate::config::{MeshParameters, SimulationConfig};
+        use crate::element::iteration::IterationTerms;
+        use crate::model::Model;
+        use crate::tank::motion::TankKinematics;
+        for [nx, ny, nz] in [[1, 1, 1], [1, 3, 2], [3, 2, 2], [2, 2, 3], [4, 1, 1]] {
+            let config =
+                SimulationConfig { mesh: MeshParameters { nx, ny, nz }, ..Default::default() };
+            let model = Model::new(&config).expect("model");
+            let x = model.reference_state();
+            let v =
+                DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| 0.01 * ((i + 3 * j) as f64).sin());
+            let zero = DMatrix::zeros(x.nrows(), x.ncols());
+            let tank = TankKinematics::at_rest(&[0.0; 6]);
+            // the implicit step's matrix (damping: slightly asymmetric) and the static solve's
+            let matrices = [
+                model.iteration_matrix(&x, &v, &tank, 0.9, 2.7e-5, 5.4e-3, IterationTerms::PENALTY),
+                model.iteration_matrix(&x, &zero, &tank, 1.0, 1.0, 0.0, IterationTerms::AT_REST),
+            ];
+            for a in matrices {
+                let b = bandwidth(&a);
+                // the mesh's node numbering: neighbours within (ny+1)(nz+1) + (nz+1) + 1 nodes,
+                // 12 DOFs per node
+                let reach = (ny + 1) * (nz + 1) + (nz + 1) + 1;
+                assert!(b <= 12 * reach + 11, "{nx}x{ny}x{nz}: bandwidth {b}");
+                let band = BandCholesky::of_symmetric_part(&a, b, 1e-2, false).expect("definite");
+                let dense = DenseCholesky::of_symmetric_part(&a, 1e-2, false).expect("definite");
+                let n = a.nrows();
+                let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+                let (mut xb, mut xd) = (rhs.clone(), rhs);
+                band.solve_in_place(&mut xb);
+                dense.solve_in_place(&mut xd);
+                let scale = xd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let d = xb.iter().zip(&xd).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                assert!(d <= 1e-10 * scale, "{nx}x{ny}x{nz}: band and dense differ by {d:e}");
+            }
         }
     }
 

@@ -29,9 +29,10 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-2;
 
 /// Largest ratio of the half-bandwidth b (plus one panel) to the order n for which
 /// [`Factorization`] takes the band Cholesky instead of the dense one: the band factor
-/// does n b (b + 32) multiply-adds against the dense n³/3 at a similar rate, so it pays once
-/// the band is well under half the matrix (measured crossover: docs/performance.md).
-pub const BAND_FRACTION: f64 = 0.5;
+/// does n b (b + 32) multiply-adds against the dense n³/3 at a similar rate; below this
+/// ratio its factorization is faster and its solves about as fast (measured crossover:
+/// docs/performance.md; the default 1×3×2 mesh, at 0.82, stays dense).
+pub const BAND_FRACTION: f64 = 0.7;
 
 /// Whether a matrix of order n and half-bandwidth b is factorized as a band matrix.
 pub fn prefers_band(n: usize, bandwidth: usize) -> bool {
@@ -148,5 +149,27 @@ mod tests {
         let f = Factorization::new(nearly.clone(), false).expect("regular");
         assert!(f.is_cholesky());
         assert!(Factorization::new(DMatrix::zeros(4, 4), false).is_none(), "singular");
+    }
+
+    #[test]
+    fn narrow_bands_take_the_band_cholesky() {
+        let n = 200;
+        let a = DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+            0 => 30.0,
+            d if d <= 12 => ((i + j) as f64 * 0.31).sin(),
+            _ => 0.0,
+        });
+        for single in [false, true] {
+            let f = Factorization::new(a.clone(), single).expect("regular");
+            assert!(matches!(f, Factorization::Band(_)) && f.is_cholesky());
+            assert!(solves(&f, &a) < if single { 1e-5 } else { 1e-12 });
+        }
+        // the same matrix with one far entry pair: dense
+        let mut wide = a.clone();
+        wide[(0, n - 1)] = 0.5;
+        wide[(n - 1, 0)] = 0.5;
+        let f = Factorization::new(wide.clone(), false).expect("regular");
+        assert!(matches!(f, Factorization::Cholesky(_)));
+        assert!(solves(&f, &wide) < 1e-12);
     }
 }
