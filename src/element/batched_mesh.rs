@@ -143,8 +143,11 @@ impl MeshWork {
     }
 }
 
-/// Points per chunk of the vectorized per-point algebra.
+/// Points per chunk of the vectorized per-point algebra (two SSE2 registers of f64).
 const LANES: usize = 4;
+
+/// Points per chunk on the AVX2 path (two AVX2 registers of f64).
+const WIDE_LANES: usize = 8;
 
 /// The stress of the Full rule at one point.
 pub struct PointStress {
@@ -313,7 +316,7 @@ impl MeshForceKernel {
                         // CPU has (checked on this line).
                         unsafe { stress_points_avx2_fma(&args, scols, j, energy_density) }
                     }
-                    _ => stress_points::<false>(&args, scols, j, energy_density),
+                    _ => stress_points::<LANES, false>(&args, scols, j, energy_density),
                 }
             }
             let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
@@ -362,13 +365,13 @@ fn stress_points_avx2_fma(
     j: &mut [f64],
     energy_density: &mut [f64],
 ) {
-    stress_points::<true>(args, scols, j, energy_density)
+    stress_points::<WIDE_LANES, true>(args, scols, j, energy_density)
 }
 
-/// The per-point algebra of one element, `LANES` points at a time, then the rest one by one;
+/// The per-point algebra of one element, `L` points at a time, then the rest one by one;
 /// `FMA`: fused multiply-adds.
 #[inline(always)]
-fn stress_points<const FMA: bool>(
+fn stress_points<const L: usize, const FMA: bool>(
     args: &StressArgs,
     scols: &mut [f64],
     j: &mut [f64],
@@ -376,20 +379,9 @@ fn stress_points<const FMA: bool>(
 ) {
     let &StressArgs { mat, nq, rows, fcols, maps, weights } = args;
     let mut q0 = 0;
-    while q0 + LANES <= nq {
-        stress_chunk::<LANES, FMA>(
-            mat,
-            q0,
-            nq,
-            rows,
-            fcols,
-            maps,
-            weights,
-            scols,
-            j,
-            energy_density,
-        );
-        q0 += LANES;
+    while q0 + L <= nq {
+        stress_chunk::<L, FMA>(mat, q0, nq, rows, fcols, maps, weights, scols, j, energy_density);
+        q0 += L;
     }
     for q in q0..nq {
         stress_chunk::<1, FMA>(mat, q, nq, rows, fcols, maps, weights, scols, j, energy_density);

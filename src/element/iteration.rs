@@ -28,6 +28,7 @@
 //! (symmetric in i, j and in a, b); the last two are entries of one product Z = Σ_q w y yᵀ
 //! (y in the DOF order 3a + k): G Z_(3a+j),(3b+i) − ⅔G Z_(3a+i),(3b+j).
 
+use super::batched_mesh::KernelPath;
 use super::brick::BrickElement;
 use super::fluid::{cofactor_rate, internal_tangent, FluidMaterial, PointKinematics};
 use super::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS, SHAPE_FUNCTIONS};
@@ -75,8 +76,53 @@ pub struct IterationWorkspace {
 /// only with `terms.geometric`), plus c_K times the shear-stabilization stiffness with
 /// `terms.shear`. The viscous terms of `mat` are ignored (the lean tangent); the
 /// mean-dilatation rule falls back to the loop kernel (always with the geometric part).
+///
+/// Runs the point loop compiled with AVX2 and FMA where the CPU has them
+/// (`KernelPath::detected`); no operation is fused there (Rust does not contract a b + c on its
+/// own), so both compilations give the same numbers.
 #[allow(clippy::too_many_arguments)]
 pub fn iteration_matrix(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+    c_k: f64,
+    c_c: f64,
+    terms: IterationTerms,
+    out: &mut ElementMatrix,
+    work: &mut IterationWorkspace,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if KernelPath::detected() == KernelPath::Avx2Fma {
+        // SAFETY: iteration_matrix_avx2_fma only needs AVX2 and FMA, and `detected` returns
+        // Avx2Fma only when the CPU has both.
+        return unsafe { iteration_matrix_avx2_fma(el, mat, e, edot, c_k, c_c, terms, out, work) };
+    }
+    iteration_matrix_body(el, mat, e, edot, c_k, c_c, terms, out, work)
+}
+
+/// [`iteration_matrix_body`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn iteration_matrix_avx2_fma(
+    el: &BrickElement,
+    mat: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+    c_k: f64,
+    c_c: f64,
+    terms: IterationTerms,
+    out: &mut ElementMatrix,
+    work: &mut IterationWorkspace,
+) {
+    iteration_matrix_body(el, mat, e, edot, c_k, c_c, terms, out, work)
+}
+
+/// [`iteration_matrix`] on whichever target features its caller was compiled with.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn iteration_matrix_body(
     el: &BrickElement,
     mat: &FluidMaterial,
     e: &ElementCoordinates,
@@ -258,6 +304,37 @@ fn add_shear_stiffness(
                     out[(3 * a + i, 3 * b + j)] += cg * (gg + zz);
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod dispatch_tests {
+    use super::*;
+    use crate::element::brick::straight_box;
+
+    #[test]
+    fn dispatched_point_loop_gives_the_portable_numbers() {
+        let size = [1.2, 0.8, 0.6];
+        let e0 = straight_box(size);
+        let el = BrickElement::new([0; 8], size, &e0, 4, true).expect("element");
+        let e = e0 + ElementCoordinates::from_fn(|i, a| 0.01 * ((i * 7 + a * 3) as f64).sin());
+        let edot = ElementCoordinates::from_fn(|i, a| 0.1 * ((i + 2 * a) as f64).cos());
+        let mat = FluidMaterial {
+            viscosity: 9.3e-4,
+            bulk_modulus: 1e6,
+            bulk_viscosity: 1e4,
+            rule: VolumetricRule::Full,
+            shear_modulus: 10.0,
+            include_viscous: false,
+        };
+        for terms in [IterationTerms::PENALTY, IterationTerms::AT_REST] {
+            let (mut a, mut b) =
+                (Box::new(ElementMatrix::zeros()), Box::new(ElementMatrix::zeros()));
+            let mut work = IterationWorkspace::default();
+            iteration_matrix(&el, &mat, &e, &edot, 2.7e-5, 5.4e-3, terms, &mut a, &mut work);
+            iteration_matrix_body(&el, &mat, &e, &edot, 2.7e-5, 5.4e-3, terms, &mut b, &mut work);
+            assert_eq!(*a, *b, "{terms:?}: the same numbers on both compilations");
         }
     }
 }
