@@ -17,8 +17,8 @@
 //! - the mesh kernel (`element::batched_mesh`, what `Model::forces` runs for the Full rule):
 //!   the same count per point, for the 6 elements of a 1×3×2-like mesh in one call (label
 //!   `q4-Full-6el`: scripts/benchmark.py divides its time by the 6 elements), on the path the
-//!   model runs (`mesh`, AVX2/FMA where the CPU has it) and on the portable one
-//!   (`mesh-portable`).
+//!   model runs (`mesh`: `KernelPath::detected`) and on each path (`mesh-portable`,
+//!   `mesh-avx2`, `mesh-avx2fma`: the fused multiply-adds).
 //!
 //! Run: `cargo bench --bench element_kernels`.
 
@@ -146,9 +146,12 @@ fn mesh_kernel(c: &mut Criterion) {
         let mut group = c.benchmark_group("internal_force");
         group.throughput(Throughput::Elements(sizes.len() as u64 * points * 2100));
         // the path the model runs (label `mesh`), then the portable one for comparison
-        for (name, path) in
-            [("mesh", KernelPath::detected()), ("mesh-portable", KernelPath::Portable)]
-        {
+        for (name, path) in [
+            ("mesh", KernelPath::detected()),
+            ("mesh-portable", KernelPath::Portable),
+            ("mesh-avx2", KernelPath::Avx2),
+            ("mesh-avx2fma", KernelPath::Avx2Fma),
+        ] {
             let kernel = MeshForceKernel::new(&elements, quadrature).with_path(path);
             group.bench_function(
                 BenchmarkId::new(name, format!("q{quadrature}-Full-{}el", sizes.len())),

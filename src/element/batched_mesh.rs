@@ -31,11 +31,14 @@
 //! `point_stress` (which the viscous case calls point by point), the terms of `fluid`; tested
 //! against the point loop `fluid::internal_forces` in `tests.rs`.
 //!
-//! The per-point algebra is compiled twice (`KernelPath`): for the x86-64 baseline (SSE2, the
-//! portable path every machine runs) and, on x86-64, with AVX2 and FMA enabled, chosen at run
-//! time when the CPU has both. The AVX2/FMA path fuses the multiply-adds, so its results differ
-//! from the portable path's by rounding (about 1e-16 relative per operation); on a given
-//! machine the choice is fixed for the process, so runs are deterministic. The products go
+//! The per-point algebra is compiled for the x86-64 baseline (SSE2, the portable path every
+//! machine runs) and, on x86-64, with AVX2 and FMA enabled, chosen at run time when the CPU has
+//! both (`KernelPath`). The AVX2 path runs the same operations in the same order, so it gives
+//! the portable path's numbers to the bit (results do not depend on the machine). A third path
+//! also fuses the multiply-adds (`KernelPath::Avx2Fma`, opt-in): its results differ by
+//! rounding (< 1e-13 relative per evaluation), and the dynamics amplify such differences over
+//! a run past the paper-scene regression's tolerance (docs/performance.md), so it is not the
+//! default. A process keeps its path, so runs are deterministic. The products go
 //! through matrixmultiply, which picks its own SIMD kernels at run time.
 
 use super::brick::BrickElement;
@@ -54,26 +57,28 @@ use std::sync::OnceLock;
 pub enum KernelPath {
     /// The x86-64 baseline (SSE2), separate multiplies and adds: the reference path.
     Portable,
+    /// AVX2 without fused operations: the portable path's numbers, twice the SIMD width
+    /// (x86-64 CPUs with AVX2 and FMA only).
+    Avx2,
     /// AVX2 with fused multiply-adds (x86-64 CPUs that have both features only).
     Avx2Fma,
 }
 
-/// The environment variable that forces the portable path in every new kernel
-/// (`TANKSLOSH_KERNEL=portable`), so that whole runs can be compared across paths.
+/// The environment variable that chooses the path of every kernel of the process:
+/// `portable` forces the portable path, `fma` asks for [`KernelPath::Avx2Fma`] (where the CPU
+/// has it), so that whole runs can be compared across paths.
 pub const KERNEL_ENV: &str = "TANKSLOSH_KERNEL";
 
 impl KernelPath {
-    /// The fastest path this CPU runs, unless [`KERNEL_ENV`] is `portable`; detected once per
-    /// process.
+    /// [`KernelPath::Avx2`] where the CPU has AVX2 and FMA, else the portable path, unless
+    /// [`KERNEL_ENV`] says otherwise; decided once per process.
     pub fn detected() -> KernelPath {
         static PATH: OnceLock<KernelPath> = OnceLock::new();
-        *PATH.get_or_init(|| {
-            let portable = std::env::var(KERNEL_ENV).is_ok_and(|v| v == "portable");
-            if !portable && avx2_fma_available() {
-                KernelPath::Avx2Fma
-            } else {
-                KernelPath::Portable
-            }
+        *PATH.get_or_init(|| match std::env::var(KERNEL_ENV).as_deref() {
+            _ if !avx2_fma_available() => KernelPath::Portable,
+            Ok("portable") => KernelPath::Portable,
+            Ok("fma") => KernelPath::Avx2Fma,
+            _ => KernelPath::Avx2,
         })
     }
 }
@@ -232,7 +237,8 @@ impl MeshForceKernel {
         }
     }
 
-    /// The same kernel on `path` (`Avx2Fma` only where the CPU has it, else `Portable`).
+    /// The same kernel on `path` (the AVX2 paths only where the CPU has AVX2 and FMA, else
+    /// `Portable`).
     pub fn with_path(mut self, path: KernelPath) -> Self {
         self.path = if avx2_fma_available() { path } else { KernelPath::Portable };
         self
@@ -314,7 +320,12 @@ impl MeshForceKernel {
                     KernelPath::Avx2Fma if avx2_fma_available() => {
                         // SAFETY: stress_points_avx2_fma only needs AVX2 and FMA, which the
                         // CPU has (checked on this line).
-                        unsafe { stress_points_avx2_fma(&args, scols, j, energy_density) }
+                        unsafe { stress_points_avx2_fma::<true>(&args, scols, j, energy_density) }
+                    }
+                    #[cfg(target_arch = "x86_64")]
+                    KernelPath::Avx2 if avx2_fma_available() => {
+                        // SAFETY: as above.
+                        unsafe { stress_points_avx2_fma::<false>(&args, scols, j, energy_density) }
                     }
                     _ => stress_points::<LANES, false>(&args, scols, j, energy_density),
                 }
@@ -356,16 +367,16 @@ struct StressArgs<'a> {
     weights: &'a [f64],
 }
 
-/// [`stress_points`] compiled with AVX2 and FMA (fused multiply-adds).
+/// [`stress_points`] compiled with AVX2 and FMA, the multiply-adds fused with `FUSED`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn stress_points_avx2_fma(
+fn stress_points_avx2_fma<const FUSED: bool>(
     args: &StressArgs,
     scols: &mut [f64],
     j: &mut [f64],
     energy_density: &mut [f64],
 ) {
-    stress_points::<WIDE_LANES, true>(args, scols, j, energy_density)
+    stress_points::<WIDE_LANES, FUSED>(args, scols, j, energy_density)
 }
 
 /// The per-point algebra of one element, `L` points at a time, then the rest one by one;
@@ -579,25 +590,33 @@ mod tests {
     }
 
     #[test]
-    fn dispatched_path_agrees_with_the_portable_one_and_the_point_loop() {
-        let detected = KernelPath::detected();
+    fn avx2_paths_agree_with_the_portable_one_and_the_point_loop() {
         for q in [2, 3, 4] {
             let (elements, e, edot) = case(q);
             let portable = MeshForceKernel::new(&elements, q).with_path(KernelPath::Portable);
-            let fast = MeshForceKernel::new(&elements, q).with_path(detected);
             assert_eq!(portable.path(), KernelPath::Portable);
             for mat in [material(0.0), material(1e3)] {
                 let a = portable.internal_forces(&elements, &mat, &e, &edot);
-                let b = fast.internal_forces(&elements, &mat, &e, &edot);
-                for (k, (a, b)) in a.iter().zip(&b).enumerate() {
-                    let slow = internal_forces(&elements[k], &mat, &e[k], &edot[k]);
-                    let d = rel_diff(b.force.as_slice(), a.force.as_slice());
-                    assert!(d < 1e-13, "q {q} element {k}: {detected:?} vs portable {d:e}");
-                    let d = rel_diff(b.force.as_slice(), slow.force.as_slice());
-                    assert!(d < 1e-12, "q {q} element {k}: {detected:?} vs point loop {d:e}");
-                    assert!((a.energy - b.energy).abs() <= 1e-13 * a.energy.abs());
-                    assert!((a.volume - b.volume).abs() <= 1e-14 * a.volume);
-                    assert!((a.min_jacobian - b.min_jacobian).abs() <= 1e-14);
+                for path in [KernelPath::Avx2, KernelPath::Avx2Fma] {
+                    let fast = MeshForceKernel::new(&elements, q).with_path(path);
+                    let b = fast.internal_forces(&elements, &mat, &e, &edot);
+                    for (k, (a, b)) in a.iter().zip(&b).enumerate() {
+                        let slow = internal_forces(&elements[k], &mat, &e[k], &edot[k]);
+                        let d = rel_diff(b.force.as_slice(), slow.force.as_slice());
+                        assert!(d < 1e-12, "q {q} element {k}: {path:?} vs point loop {d:e}");
+                        if fast.path() != KernelPath::Avx2Fma {
+                            // the same operations in the same order: the same bits
+                            assert_eq!(a.force, b.force, "q {q} element {k}: {path:?}");
+                            assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+                            assert_eq!(a.volume.to_bits(), b.volume.to_bits());
+                            continue;
+                        }
+                        let d = rel_diff(b.force.as_slice(), a.force.as_slice());
+                        assert!(d < 1e-13, "q {q} element {k}: fused vs portable {d:e}");
+                        assert!((a.energy - b.energy).abs() <= 1e-13 * a.energy.abs());
+                        assert!((a.volume - b.volume).abs() <= 1e-14 * a.volume);
+                        assert!((a.min_jacobian - b.min_jacobian).abs() <= 1e-14);
+                    }
                 }
             }
         }
@@ -607,7 +626,7 @@ mod tests {
     fn each_path_is_deterministic() {
         let (elements, e, edot) = case(4);
         let mat = material(1e3);
-        for path in [KernelPath::Portable, KernelPath::detected()] {
+        for path in [KernelPath::Portable, KernelPath::Avx2, KernelPath::Avx2Fma] {
             let first = MeshForceKernel::new(&elements, 4)
                 .with_path(path)
                 .internal_forces(&elements, &mat, &e, &edot);

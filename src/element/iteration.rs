@@ -77,8 +77,8 @@ pub struct IterationWorkspace {
 /// `terms.shear`. The viscous terms of `mat` are ignored (the lean tangent); the
 /// mean-dilatation rule falls back to the loop kernel (always with the geometric part).
 ///
-/// Runs the point loop compiled with AVX2 and FMA where the CPU has them
-/// (`KernelPath::detected`); no operation is fused there (Rust does not contract a b + c on its
+/// Runs the point loop compiled with AVX2 and FMA where the CPU has them and
+/// `KernelPath::detected` is not `Portable`; no operation is fused there (Rust does not contract a b + c on its
 /// own), so both compilations give the same numbers.
 #[allow(clippy::too_many_arguments)]
 pub fn iteration_matrix(
@@ -93,9 +93,9 @@ pub fn iteration_matrix(
     work: &mut IterationWorkspace,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if KernelPath::detected() == KernelPath::Avx2Fma {
+    if KernelPath::detected() != KernelPath::Portable {
         // SAFETY: iteration_matrix_avx2_fma only needs AVX2 and FMA, and `detected` returns
-        // Avx2Fma only when the CPU has both.
+        // a path other than Portable only when the CPU has both.
         return unsafe { iteration_matrix_avx2_fma(el, mat, e, edot, c_k, c_c, terms, out, work) };
     }
     iteration_matrix_body(el, mat, e, edot, c_k, c_c, terms, out, work)
