@@ -71,23 +71,22 @@ def criterion_median(*parts: str) -> float:
 
 
 def kernels(runs: int) -> dict:
-    """Minimum over `runs` of the medians, per element [µs]."""
+    """Minimum over `runs` of criterion's medians, per element [µs]: the mesh kernel on each
+    path, the iteration matrix on the detected and (TANKSLOSH_KERNEL=portable) portable path."""
     best = {}
     filt = "internal_force/mesh|iteration_matrix/products/q4-Full$"
     for _ in range(runs):
-        for env_path in ["detected", "portable"]:
+        for env_path in ["default", "portable"]:
             run(["cargo", "bench", "--bench", "element_kernels", "--", filt],
                 env={"TANKSLOSH_KERNEL": env_path})
-            found = {
-                f"mesh ({env_path} run)": criterion_median("internal_force", "mesh", "q4-Full-6el")
-                / KERNEL_ELEMENTS,
-                f"iteration ({env_path})": criterion_median("iteration_matrix", "products", "q4-Full"),
-            }
-            if env_path == "detected":
-                found["mesh-portable"] = criterion_median(
-                    "internal_force", "mesh-portable", "q4-Full-6el") / KERNEL_ELEMENTS
-            for k, v in found.items():
-                best[k] = min(best.get(k, float("inf")), v * 1e6)
+            found = {f"iteration {env_path}": criterion_median("iteration_matrix", "products",
+                                                               "q4-Full")}
+            if env_path == "default":
+                for label in ["mesh", "mesh-portable", "mesh-avx2", "mesh-avx2fma"]:
+                    found[label] = criterion_median("internal_force", label,
+                                                    "q4-Full-6el") / KERNEL_ELEMENTS
+            for key, v in found.items():
+                best[key] = min(best.get(key, float("inf")), v * 1e6)
     return best
 
 
@@ -97,10 +96,22 @@ def factorization(meshes) -> list:
 
 
 def driver(runs: int) -> dict:
+    """The driver's timing line on the default path, and the largest difference of the
+    force.y trace of each other path from the portable one, relative to its swing."""
     cmd = subprocess.run(["nice", "bash", "scripts/build_driver.sh"], cwd=ROOT, check=True,
-                         capture_output=True, text=True).stdout.split("\n")[-2].split()
-    out = run(cmd + [str(runs)])
-    return json.loads(out.strip().splitlines()[-1])
+                         capture_output=True, text=True).stdout.strip().splitlines()[-1].split()
+    out = json.loads(run(cmd + [str(runs)]).strip().splitlines()[-1])
+    traces = {}
+    for path in ["portable", "default", "fma"]:
+        text = run(cmd + ["1"], env={"TANKSLOSH_KERNEL": path, "FMU_DRIVER_TRACE": "1"})
+        traces[path] = [float(line.split()[1]) for line in text.splitlines()
+                        if not line.startswith("{")]
+    ref = traces["portable"]
+    swing = max(ref) - min(ref)
+    out["trace_swing"] = swing
+    for path in ["default", "fma"]:
+        out[f"trace_{path}"] = max(abs(a - b) for a, b in zip(traces[path], ref)) / swing
+    return out
 
 
 def ms(x) -> str:
@@ -125,20 +136,25 @@ def section(k: dict, rows: list, drv: dict, runs: int, loads, commit: str) -> st
         "",
         f"### Element kernels at 4³ points (minimum over {runs} runs of criterion's median)",
         "",
-        "The mesh kernel's per-point algebra runs compiled for AVX2 with fused multiply-adds "
-        "where the CPU has both (detected once per process; `TANKSLOSH_KERNEL=portable` forces "
-        "the baseline SSE2 path). The fused path rounds differently: it agrees with the portable "
-        "path to < 1e-13 relative (tested), and on one machine each path gives the same bits "
-        "run to run. The iteration matrix's point loop is dispatched the same way but without "
-        "fused operations, so its numbers are identical on both paths.",
+        "The mesh kernel's per-point algebra is compiled three ways and chosen once per process "
+        "(`element::batched_mesh::KernelPath`): portable (the x86-64 baseline, SSE2), AVX2 "
+        "(the default where the CPU has AVX2 and FMA: the same operations in the same order, "
+        "so the portable path's numbers to the bit) and AVX2 with fused multiply-adds "
+        "(`TANKSLOSH_KERNEL=fma`; within 1e-13 of the portable path per evaluation, tested). "
+        "`TANKSLOSH_KERNEL=portable` forces the portable path. The iteration matrix's point "
+        "loop is dispatched the same way without fused operations (identical numbers); its "
+        "products and the mesh kernel's run in matrixmultiply, which picks its SIMD kernels "
+        "itself.",
         "",
         "| kernel | path | µs / element | target | Chrono ChElementHexaANCF_3843 |",
         "|---|---|---|---|---|",
-        f"| mesh force kernel (6 elements per call) | AVX2/FMA | **{k['mesh (detected run)']:.2f}** "
+        f"| mesh force kernel (6 elements per call) | default (AVX2) | **{k['mesh']:.2f}** "
         f"| ≤ {TARGET_US} | {CHRONO_US} |",
-        f"| mesh force kernel | portable (SSE2) | {k['mesh-portable']:.2f} | | |",
-        f"| element iteration matrix (products) | AVX2/FMA | {k['iteration (detected)']:.1f} | | |",
-        f"| element iteration matrix (products) | portable | {k['iteration (portable)']:.1f} | | |",
+        f"| mesh force kernel | AVX2, selected explicitly | {k['mesh-avx2']:.2f} | | |",
+        f"| mesh force kernel | AVX2 + FMA | {k['mesh-avx2fma']:.2f} | | |",
+        f"| mesh force kernel | portable (SSE2; the code before dispatch) | {k['mesh-portable']:.2f} | | |",
+        f"| element iteration matrix (products) | default (AVX2) | {k['iteration default']:.1f} | | |",
+        f"| element iteration matrix (products) | portable | {k['iteration portable']:.1f} | | |",
         "",
         "### Newton iteration matrix: band against dense Cholesky (`cargo bench --bench factorization`)",
         "",
@@ -186,6 +202,12 @@ def section(k: dict, rows: list, drv: dict, runs: int, loads, commit: str) -> st
         "|---|---|---|---|",
         f"| {drv['init_s'] * 1e3:.2f} ms | {drv['do_step_s'] * 1e3:.3f} ms | {drv['rtf']:.4f} "
         f"| {drv['force_y']:.6g} N |",
+        "",
+        f"force.y over the run against the portable path (largest difference / swing of "
+        f"{drv['trace_swing'] / 1e3:.0f} kN): default (AVX2) {drv['trace_default']:.1e}, "
+        f"AVX2 + FMA {drv['trace_fma']:.1e}. The fused path's round-off differences grow over "
+        "the run past the 1e-3 of tests/test_paper_scenes.py, which is why it is not the "
+        "default.",
     ]
     return "\n".join(lines)
 
