@@ -106,6 +106,11 @@ def driver(runs: int) -> dict:
         text = run(cmd + ["1"], env={"TANKSLOSH_KERNEL": path, "FMU_DRIVER_TRACE": "1"})
         traces[path] = [float(line.split()[1]) for line in text.splitlines()
                         if not line.startswith("{")]
+    # larger meshes: the initialization (static solve, band factorization) and 10 steps
+    out["meshes"] = []
+    for mesh in ["2x3x2", "3x3x3", "4x4x4"]:
+        line = run(cmd + ["1", "0.1", "0.01"] + mesh.split("x")).strip().splitlines()[-1]
+        out["meshes"].append(dict(json.loads(line), mesh=mesh))
     ref = traces["portable"]
     swing = max(ref) - min(ref)
     out["trace_swing"] = swing
@@ -202,6 +207,16 @@ def section(k: dict, rows: list, drv: dict, runs: int, loads, commit: str) -> st
         "|---|---|---|---|",
         f"| {drv['init_s'] * 1e3:.2f} ms | {drv['do_step_s'] * 1e3:.3f} ms | {drv['rtf']:.4f} "
         f"| {drv['force_y']:.6g} N |",
+        "",
+        "Larger meshes, the same scene for 0.1 s (one run each: the initialization, whose "
+        "static solve factorizes with the band Cholesky from 2×2×2 on, and 10 steps):",
+        "",
+        "| mesh | instantiate → exitInitializationMode | mean fmi2DoStep | steps' RTF |",
+        "|---|---|---|---|",
+    ] + [
+        f"| {m['mesh']} | {m['init_s']:.3g} s | {m['do_step_s'] * 1e3:.3g} ms | {m['rtf']:.3g} |"
+        for m in drv["meshes"]
+    ] + [
         "",
         f"force.y over the run against the portable path (largest difference / swing of "
         f"{drv['trace_swing'] / 1e3:.0f} kN): default (AVX2) {drv['trace_default']:.1e}, "
