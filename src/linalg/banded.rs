@@ -162,7 +162,7 @@ impl SymmetricBandedCholesky {
     /// X Aᵀ (= (A Xᵀ)ᵀ, A symmetric) for a 3×n matrix X whose columns are the 3 components of
     /// one DOF: the mass times the state in the solver's layout, without transposing it. By
     /// 4×4 blocks when n allows (one column index per 16 entries, the 4 columns of X a block
-    /// needs contiguous: 96 DOFs 4.7 → 2.7 µs), else row by row over the nonzero entries
+    /// needs contiguous), else row by row over the nonzero entries
     /// ([`Self::multiply_components_by_rows`], the reference). Both add each row's terms in the
     /// same order (increasing column), so they give the same numbers.
     pub fn multiply_components(&self, x: &DMatrix<f64>) -> DMatrix<f64> {

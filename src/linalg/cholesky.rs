@@ -3,9 +3,8 @@
 //! factorized column by column over all rows below the diagonal, and the trailing lower
 //! triangle takes A₂₂ −= L₂₁ L₂₁ᵀ one block column at a time as matrix products
 //! (matrixmultiply's SIMD kernels), so that only the lower half is updated. No pivoting and
-//! half the multiply-adds of the LU (n³/3 against 2n³/3): measured on the default iteration
-//! matrix (288×288) in examples/timing.rs, 0.75 ms against 1.36 ms for the blocked LU, and
-//! 0.25 ms in single precision (`DenseCholesky::of_symmetric_part`).
+//! half the multiply-adds of the LU (n³/3 against 2n³/3), and a third of that again in single
+//! precision (`DenseCholesky::of_symmetric_part`; examples/timing.rs times all three).
 //!
 //! Only the lower triangle of the input is read: the caller passes a symmetric matrix (or
 //! decides which symmetric part to factorize, see `integrator::implicit`).
@@ -113,7 +112,7 @@ const SOLVE_BLOCK: usize = 4;
 
 /// L y = b, then Lᵀ x = y in place, for the factor layout of [`DenseCholesky`]; blocked: four
 /// columns at a time update the rest of b in one pass (b is read and written once per four
-/// columns instead of once per column: 288×288 in f32 15 → 8 µs). The plain column loop
+/// columns instead of once per column). The plain column loop
 /// [`triangular_solves_plain`] is the reference it is tested against.
 // Index loops: the substitutions read as their formulas, b[r] −= L[r, c] y[c].
 #[allow(clippy::needless_range_loop)]

@@ -2,8 +2,8 @@
 //! dgetrf scheme): each panel of `BLOCK` columns is factorized column by column, the block
 //! row of U is a unit-lower triangular solve, and the trailing submatrix takes the update
 //! A₂₂ −= L₂₁ U₁₂ as one matrix product, which is where the n³/3 multiply-adds are and where
-//! matrixmultiply's SIMD kernels pay (288×288: 0.5 ms against 1.9 ms for nalgebra's
-//! unblocked LU, see `tests` and examples/timing.rs). The pivots are the same as the
+//! matrixmultiply's SIMD kernels pay (examples/timing.rs compares it with nalgebra's
+//! unblocked LU). The pivots are the same as the
 //! unblocked algorithm's (the panel sees fully updated columns), so the factors agree with
 //! nalgebra's to rounding.
 

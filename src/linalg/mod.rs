@@ -57,8 +57,8 @@ pub enum Factorization {
 impl Factorization {
     /// Factorizes A (see the type); None if A is singular. With `single_precision` a
     /// Cholesky factorization and its solves run in f32 (`DenseCholesky::of_symmetric_part`):
-    /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; 288×288:
-    /// 0.25 ms against 0.75 ms in f64, examples/timing.rs); the static solve's K is not.
+    /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; about three
+    /// times faster than f64, examples/timing.rs); the static solve's K is not.
     pub fn new(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "Factorization: square matrix expected");
         let b = bandwidth(&a);
@@ -93,8 +93,8 @@ impl Factorization {
 
 /// C (m×n) = β C + α A Bᵀ for column-major A (m×k), B (n×k), C (m×n), all contiguous.
 /// Bᵀ is a strided view of B (no copy); nalgebra hands views of dynamic size to
-/// matrixmultiply, whose AVX2/FMA kernels it picks at run time (measured on this project's
-/// machine: 56 GFLOP/s for 96×64×96 against 9 GFLOP/s for nalgebra's own `gemm_tr`).
+/// matrixmultiply, whose AVX2/FMA kernels it picks at run time (several times the rate of
+/// nalgebra's own `gemm_tr`: docs/performance.md).
 #[allow(clippy::too_many_arguments)]
 pub fn gemm_a_bt(
     m: usize,
