@@ -372,7 +372,8 @@ fn every_parameter_is_fixed_after_initialization() {
         count += 1;
     }
     let parameters = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).count();
-    assert!(parameters >= 22 + 8 + 2 + 1, "the documented parameters at least");
+    let documented = 22 + 8 + 2 + 1; // Real, Integer, Boolean and String parameters of the README
+    assert!(parameters >= documented, "the documented parameters at least");
     assert_eq!(count, parameters, "every parameter");
     assert_eq!(fmu.set_real("tank.y", 0.01), Status::Ok, "inputs remain settable");
     assert_eq!(fmu.do_step(0.0, 0.01), Status::Ok);
