@@ -43,11 +43,15 @@ def test_paper_scene_matches_reference(fmu_path, model_description, name):
     with open(meta_path) as f:
         meta = json.load(f)
     sc, step = run_settings(name)
+    # parameters added to the FMU after the reference was made are not compared: at their
+    # defaults they must leave the run unchanged, which the comparison below checks
+    now = effective_parameters(model_description, PARAMETERS)
+    recorded_names = set(meta.get("parameters") or {})
     settings = {
         "stop_time": sc.stop_time,
         "step": step,
         "reference_every": REFERENCE_EVERY,
-        "parameters": effective_parameters(model_description, PARAMETERS),
+        "parameters": {k: v for k, v in now.items() if k in recorded_names},
     }
     recorded = {k: meta.get(k) for k in settings}
     if recorded != settings:
