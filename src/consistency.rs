@@ -16,14 +16,6 @@
 use crate::config::SimulationConfig;
 use crate::tank::motion::POSE_CHANNELS;
 
-/// The velocity inputs of the six pose channels (angles: the world angular velocity, which
-/// equals the angle rates for small angles).
-pub const RATE_NAMES: [&str; POSE_CHANNELS] =
-    ["tank.vx", "tank.vy", "tank.vz", "tank.wx", "tank.wy", "tank.wz"];
-/// The pose inputs.
-pub const POSE_NAMES: [&str; POSE_CHANNELS] =
-    ["tank.x", "tank.y", "tank.z", "tank.roll", "tank.pitch", "tank.yaw"];
-
 /// Largest communication step as a fraction of the first sloshing period T1 (README, "Safe
 /// communication steps", measured on the paper's lateral scene against the 10 ms run: up to
 /// 0.05 s ≈ T1/40 the force at the communication points stays within 2 % of its swing and the
@@ -50,17 +42,47 @@ pub fn largest_safe_step(config: &SimulationConfig) -> f64 {
     MAX_STEP_PER_PERIOD * first_sloshing_period(config)
 }
 
+/// A pose channel whose samples contradict a given rate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RateMismatch {
+    /// Pose channel 0…5 (x, y, z, roll, pitch, yaw).
+    pub channel: usize,
+    /// The rate the two samples imply (m/s, rad/s).
+    pub implied: f64,
+    /// The rate given (at initialization for the first motion, else the velocity inputs' mean).
+    pub given: f64,
+    /// Whether it is the first motion after initialization.
+    pub first_motion: bool,
+}
+
+impl RateMismatch {
+    /// The warning in words, with the names of the channel's pose and velocity inputs.
+    pub fn describe(&self, pose: &str, rate: &str) -> String {
+        let (implied, given) = (self.implied, self.given);
+        let unit = if self.channel < 3 { "m/s" } else { "rad/s" };
+        if self.first_motion {
+            format!(
+                "{pose} moved at {implied:.4} {unit} over the first step, but {rate} = {given} {unit} was given at initialization, so the liquid started with another velocity than the tank: set {rate} = {implied:.4} in initialization mode"
+            )
+        } else {
+            format!(
+                "the poses and the velocity inputs disagree: {pose} moved at {implied:.4} {unit} over the step, {rate} says {given:.4} {unit}: give velocities that match the poses, or switch the velocity inputs off"
+            )
+        }
+    }
+}
+
 /// Compares the rates implied by two pose samples (dt apart) with given rates; returns a
-/// warning per channel that disagrees. `first` selects the message of the first motion
-/// (`given` are then the rates of initialization).
+/// mismatch per channel that disagrees and has not warned before. `first_motion` marks the
+/// first motion (`given` are then the rates of initialization).
 pub fn check_rates(
     dt: f64,
     q0: &[f64; POSE_CHANNELS],
     q1: &[f64; POSE_CHANNELS],
     given: &[Option<f64>; POSE_CHANNELS],
-    first: bool,
+    first_motion: bool,
     warned: &mut [bool; POSE_CHANNELS],
-) -> Vec<String> {
+) -> Vec<RateMismatch> {
     let mut out = Vec::new();
     for c in 0..POSE_CHANNELS {
         let Some(rate) = given[c] else { continue };
@@ -69,18 +91,7 @@ pub fn check_rates(
             continue;
         }
         warned[c] = true;
-        let unit = if c < 3 { "m/s" } else { "rad/s" };
-        out.push(if first {
-            format!(
-                "{} moved at {implied:.4} {unit} over the first step, but {} = {rate} {unit} was given at initialization, so the liquid started with another velocity than the tank: set {} = {implied:.4} in initialization mode",
-                POSE_NAMES[c], RATE_NAMES[c], RATE_NAMES[c]
-            )
-        } else {
-            format!(
-                "the poses and the velocity inputs disagree: {} moved at {implied:.4} {unit} over the step, {} says {rate:.4} {unit}: give velocities that match the poses, or set motion.velocityInputs = false",
-                POSE_NAMES[c], RATE_NAMES[c]
-            )
-        });
+        out.push(RateMismatch { channel: c, implied, given: rate, first_motion });
     }
     out
 }
@@ -96,7 +107,9 @@ mod tests {
         let q1 = [0.2, 0.0, 0.0, 0.0, 0.0, 0.0];
         let w = check_rates(0.01, &q0, &q1, &[Some(0.0); POSE_CHANNELS], true, &mut warned);
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("set tank.vx = 20"), "{}", w[0]);
+        assert_eq!((w[0].channel, w[0].given), (0, 0.0));
+        assert!((w[0].implied - 20.0).abs() < 1e-9, "{}", w[0].implied);
+        assert!(w[0].describe("x", "vx").contains("set vx = 20"), "{}", w[0].describe("x", "vx"));
         assert!(check_rates(0.01, &q0, &q1, &[Some(0.0); 6], true, &mut warned).is_empty());
     }
 

@@ -12,7 +12,7 @@
 //! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
 use crate::config::{IntegratorKind, MeshParameters, ParameterError, SimulationConfig};
-use crate::consistency;
+use crate::consistency::{self, RateMismatch};
 use crate::integrator::explicit::{self, MAX_SUBSTEPS};
 use crate::integrator::implicit::{self, JacobianAnchor};
 use crate::integrator::liquid::TankLiquid;
@@ -74,6 +74,34 @@ pub struct Outputs {
     pub newton_iterations: u64,
     /// The internal step of the last advance \[s\].
     pub last_step_size: f64,
+}
+
+/// A warning of an advance: the answer is doubtful, or the inputs contradict each other. The
+/// shell around the core (the FMI layer) words it with its own names for the variables;
+/// `Display` uses the core's.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Advisory {
+    /// A quantity between its soft and its hard validity limit ([`crate::validity`]).
+    Doubtful(Violation),
+    /// Pose samples contradicting a given rate ([`crate::consistency`]).
+    Inputs(RateMismatch),
+    /// A communication step long against the first sloshing period \[s\].
+    LongStep { step: f64, period: f64, largest_safe: f64 },
+}
+
+impl fmt::Display for Advisory {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Advisory::Doubtful(v) => write!(f, "{v}"),
+            Advisory::Inputs(m) => {
+                f.write_str(&m.describe(&format!("pose[{}]", m.channel), &format!("rate[{}]", m.channel)))
+            }
+            Advisory::LongStep { step, period, largest_safe } => write!(
+                f,
+                "the communication step {step} s is long against the first sloshing period {period:.3} s (the inputs are extrapolated over the whole step): steps up to {largest_safe:.3} s keep the documented accuracy (README, Safe communication steps)"
+            ),
+        }
+    }
 }
 
 /// Why the simulation refused or failed.
@@ -263,7 +291,7 @@ pub struct Simulation {
     /// The open soft-limit episodes (not part of the saved state: a restore reopens them).
     monitor: Monitor,
     /// Warnings of the last advance (soft limits crossed, inconsistent inputs).
-    warnings: Vec<String>,
+    warnings: Vec<Advisory>,
     /// Input-consistency warnings already given, per pose channel (each warns once).
     first_motion_warned: [bool; POSE_CHANNELS],
     rates_warned: [bool; POSE_CHANNELS],
@@ -405,7 +433,7 @@ impl Simulation {
         } else {
             Vec::new()
         };
-        self.warnings.extend(found);
+        self.warnings.extend(found.into_iter().map(Advisory::Inputs));
     }
 
     /// The outputs at the current time.
@@ -425,7 +453,7 @@ impl Simulation {
 
     /// The warnings of the last `set_input` and `advance_to`: a soft validity limit crossed
     /// (once per episode) or inputs that contradict each other. Taking them clears them.
-    pub fn take_warnings(&mut self) -> Vec<String> {
+    pub fn take_warnings(&mut self) -> Vec<Advisory> {
         std::mem::take(&mut self.warnings)
     }
 
@@ -441,10 +469,11 @@ impl Simulation {
         let safe = consistency::largest_safe_step(&self.config);
         if span > safe * (1.0 + 1e-9) && !self.step_warned {
             self.step_warned = true;
-            self.warnings.push(format!(
-                "the communication step {span} s is long against the first sloshing period {:.3} s (the inputs are extrapolated over the whole step): steps up to {safe:.3} s keep the documented accuracy (README, Safe communication steps)",
-                consistency::first_sloshing_period(&self.config)
-            ));
+            self.warnings.push(Advisory::LongStep {
+                step: span,
+                period: consistency::first_sloshing_period(&self.config),
+                largest_safe: safe,
+            });
         }
         let momentum_start = self.model.momentum(&self.state.v);
         let t_start = self.state.time;
@@ -468,7 +497,7 @@ impl Simulation {
                     return Err(SimError::Invalid(hard));
                 }
                 let fresh = self.monitor.new_episodes(&found);
-                self.warnings.extend(fresh.iter().map(|v| v.to_string()));
+                self.warnings.extend(fresh.into_iter().map(Advisory::Doubtful));
                 Ok(())
             }
             Err(Failure { reason, .. }) => {

@@ -34,12 +34,13 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    /// The FMI output that shows the quantity.
-    pub fn output_name(self) -> &'static str {
+    /// The quantity in words (the field of [`Outputs`] that shows it); a shell that has its
+    /// own names for the outputs passes them to [`Violation::describe`].
+    pub fn label(self) -> &'static str {
         match self {
-            Quantity::MinJacobian => "liquid.minJacobian",
-            Quantity::VolumeError => "liquid.volumeError",
-            Quantity::Penetration => "contact.maxPenetration",
+            Quantity::MinJacobian => "min_jacobian",
+            Quantity::VolumeError => "volume_error",
+            Quantity::Penetration => "max_penetration",
             Quantity::NonFinite => "outputs",
         }
     }
@@ -78,32 +79,36 @@ pub struct Violation {
     pub time: f64,
 }
 
-impl fmt::Display for Violation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl Violation {
+    /// The violation in words, the quantity called `name`.
+    pub fn describe(&self, name: &str) -> String {
         let q = self.quantity;
+        if q == Quantity::NonFinite {
+            return format!(
+                "a non-finite output at t = {} s; likely cause: {}",
+                self.time,
+                q.likely_cause()
+            );
+        }
         let (which, rel) = match (q, self.severity) {
             (Quantity::MinJacobian, Severity::Hard) => ("hard", "at or below"),
             (Quantity::MinJacobian, Severity::Soft) => ("soft", "below"),
             (_, Severity::Hard) => ("hard", "beyond"),
             (_, Severity::Soft) => ("soft", "beyond"),
         };
-        if q == Quantity::NonFinite {
-            return write!(
-                f,
-                "a non-finite output at t = {} s; likely cause: {}",
-                self.time,
-                q.likely_cause()
-            );
-        }
-        write!(
-            f,
-            "{} = {:.4} at t = {} s is {rel} its {which} limit {}; likely cause: {}",
-            q.output_name(),
+        format!(
+            "{name} = {:.4} at t = {} s is {rel} its {which} limit {}; likely cause: {}",
             self.value,
             self.time,
             self.limit,
             q.likely_cause()
         )
+    }
+}
+
+impl fmt::Display for Violation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.describe(self.quantity.label()))
     }
 }
 
@@ -228,7 +233,8 @@ mod tests {
     fn message_names_quantity_value_limit_and_cause() {
         let v = &check(&outputs(-7.0, 0.0, 0.0), &Limits::default(), 1.4)[0];
         let m = v.to_string();
-        assert!(m.contains("liquid.minJacobian = -7.0000") && m.contains("limit 0.5"), "{m}");
+        assert!(m.contains("min_jacobian = -7.0000") && m.contains("limit 0.5"), "{m}");
+        assert!(v.describe("J_min").starts_with("J_min = -7.0000"), "{m}");
         assert!(m.contains("likely cause"), "{m}");
     }
 }

@@ -48,11 +48,13 @@ def test_guarded_run_reports_a_refused_parameter(fmu_path):
     assert ok["status"] == "ok" and ok["t_end"] == pytest.approx(0.1) and ok["result"].size == 11
 
 
-def test_a_custom_logger_leaves_fmpy_default_logging_working(fmu_path):
-    """fmpy's native logger proxy keeps one Python logger for the whole process: a Slave with
-    its own logger must hand fmpy's default back when freed, or a later default instance that
-    logs calls freed memory (it crashed the test process). Run in a child process, since the
-    failure is a segmentation fault."""
+
+def default_logging_survives(fmu_path, own_logger_run: str):
+    """Runs `own_logger_run` (code using its own logger) in a child process, then a default
+    fmpy instance that logs (a refused state); True when the child lived. fmpy's native
+    logger proxy keeps one Python logger for the whole process: what used a logger of its own
+    must hand fmpy's default back, or the default instance calls freed memory (it crashed the
+    test process with a segmentation fault, hence the child)."""
     import subprocess
     import sys
 
@@ -61,8 +63,7 @@ import gc, fmpy, tankslosh
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi1 import FMICallException
 def run_with_own_logger():
-    with tankslosh.Slave({fmu_path!r}, logger=lambda *args: None) as s:
-        s.setup()
+    {own_logger_run}
 run_with_own_logger()
 gc.collect()
 d = fmpy.extract({fmu_path!r})
@@ -78,3 +79,14 @@ print("alive")
 """
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0 and "alive" in done.stdout, done.stderr[-2000:]
+
+
+def test_a_slave_with_its_own_logger_leaves_default_logging_working(fmu_path):
+    default_logging_survives(
+        fmu_path, f"tankslosh.Slave({fmu_path!r}, logger=lambda *args: None).close()")
+
+
+def test_a_logger_given_to_simulate_fmu_leaves_default_logging_working(fmu_path):
+    default_logging_survives(
+        fmu_path, f"tankslosh.run_scene({fmu_path!r}, tankslosh.scene('lateral')"
+        ".with_(stop_time=0.05), logger=lambda *args: None)")

@@ -222,6 +222,9 @@ def run_scene(fmu_path: str, sc: Scene, parameters: Optional[Mapping[str, Any]] 
         )
     finally:
         bar.close()
+        if simulate_kwargs.get("logger") is not None:
+            # fmpy.simulate_fmu hands its logger to the process-wide proxy and leaves it there
+            _restore_default_logger()
 
 
 # --------------------------------------------------------------------------------------------

@@ -22,6 +22,7 @@
 //! within [`time_tolerance`], and the target is computed as *FMU time* + h, so a master that
 //! accumulates `t += h` (or passes steps a few ulps off) does not make the FMU drift.
 
+mod advisory;
 mod state;
 mod step;
 mod values;

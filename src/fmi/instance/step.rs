@@ -1,6 +1,6 @@
 //! Stepping and status (FMI 2.0 standard §4.2.2, §4.2.3).
 
-use super::{Instance, Outcome};
+use super::{advisory, Instance, Outcome};
 use crate::fmi::state_machine::{FmiFunction, FmiState};
 use crate::fmi::types::{Status, StatusKind};
 use crate::fmi::variables::store::{self, tank_input};
@@ -69,6 +69,7 @@ impl Instance {
         let warnings = simulation.take_warnings();
         self.input_derivatives = [[None; POSE_CHANNELS]; 2];
         for w in &warnings {
+            let w = advisory::advisory(w);
             self.logger.log(Status::Warning, &format!("{}: t = {} s: {w}", f.name(), self.time));
         }
         match result {
@@ -90,11 +91,17 @@ impl Instance {
             ) => {
                 self.state = FmiState::StepFailed;
                 self.last_successful_time = self.time;
+                let why = match &e {
+                    SimError::Invalid(v) => {
+                        format!("{}; the last good state is kept", advisory::violation(v))
+                    }
+                    _ => e.to_string(),
+                };
                 self.refuse(
                     f,
                     Status::Discard,
                     format!(
-                        "step from t = {} s to {target} s discarded: {e} (at t = {} s). {RECOVERY}",
+                        "step from t = {} s to {target} s discarded: {why} (at t = {} s). {RECOVERY}",
                         self.time, self.time
                     ),
                 )
