@@ -72,9 +72,10 @@ from tankslosh import sloshing
 from tankslosh.perf import FMI_CALLS, SCENE_OUT, TARGET_RTF, fmpy_split, fmpy_split_lines
 
 DOC = os.path.join(pc.ROOT, "docs", "performance.md")
-#: Sections of docs/performance.md written by other scripts (stress.py, sweep_benchmark.py),
-#: kept when this one regenerates the file.
-KEPT_SECTIONS = ("Stability", "Parameter studies", "Kernels, band factorization", "Scaling with the mesh")
+#: Sections of docs/performance.md written by other scripts (stress.py, sweep_benchmark.py,
+#: kernel_report.py, scaling.py, train_throughput.py), kept when this one regenerates the file.
+KEPT_SECTIONS = ("Stability", "Parameter studies", "Kernels, band factorization", "Scaling with the mesh",
+                 "Throughput for trains")
 PNG = os.path.join(pc.ROOT, "docs", "performance.png")
 CACHE = os.path.join(pc.ROOT, "out", "benchmark_cache")
 
