@@ -4,8 +4,8 @@
  * A = 0.1 m, f = 0.5 Hz, pose inputs only, the initial velocity tank.vy = 2 pi f A given in
  * initialization mode as scripts/scenes.py does; 4 s at 10 ms communication steps) and prints
  * one JSON line: the time from fmi2Instantiate to the end of fmi2ExitInitializationMode and
- * the mean fmi2DoStep time, each the minimum over the repeated runs, and the last lateral
- * force as a check.
+ * the mean fmi2DoStep time, each the minimum over the repeated runs, the last lateral
+ * force as a check, and the process's peak resident memory.
  * Usage: fmu_driver TankSlosh.so GUID [runs [stop_time [step [nx ny nz]]]]
  * With FMU_DRIVER_TRACE set, the first run also prints "t force.y" after every step (to compare
  * runs, e.g. the kernel paths of TANKSLOSH_KERNEL; the trace's own cost is in its step times).
@@ -26,6 +26,18 @@ typedef fmi2Status (*fmi2SetRealTYPE)(fmi2Component, const fmi2ValueReference *,
 typedef fmi2Status (*fmi2GetRealTYPE)(fmi2Component, const fmi2ValueReference *, size_t, double *);
 typedef fmi2Status (*fmi2SetIntegerTYPE)(fmi2Component, const fmi2ValueReference *, size_t, const int *);
 typedef fmi2Status (*fmi2DoStepTYPE)(fmi2Component, double, double, int);
+
+/* This process's peak resident memory [kB] (VmHWM of /proc/self/status: it starts afresh at
+ * exec, unlike getrusage's ru_maxrss, which keeps the forking parent's); -1 where unknown. */
+static long peak_rss_kb(void) {
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    long kb = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %ld kB", &kb) == 1) break;
+    if (f) fclose(f);
+    return kb;
+}
 
 static double now(void) {
     struct timespec t;
@@ -94,7 +106,8 @@ int main(int argc, char **argv) {
     }
     host_unload();
     printf("{\"scene\": \"lateral\", \"stop_time\": %g, \"step\": %g, \"runs\": %d, "
-           "\"init_s\": %.6e, \"do_step_s\": %.6e, \"rtf\": %.4f, \"force_y\": %.9g, \"log_messages\": %d}\n",
-           stop, h, runs, best_init, best_step, best_step / h, force, host_log_count);
+           "\"init_s\": %.6e, \"do_step_s\": %.6e, \"rtf\": %.4f, \"force_y\": %.9g, \"log_messages\": %d, "
+           "\"peak_rss_kb\": %ld}\n",
+           stop, h, runs, best_init, best_step, best_step / h, force, host_log_count, peak_rss_kb());
     return 0;
 }

@@ -630,10 +630,7 @@ def write_report(study: Study, meshes, md_path, png_path):
             w(f"- `{x['key']}` (parameters {x['extra']}): {failure_text(x, long=True)}")
         w("")
     # the sections other scripts write (scripts/transmissibility.py) are kept
-    kept = []
-    if os.path.exists(md_path):
-        with open(md_path) as fh:
-            kept = [s for s in perf.split_sections(fh.read())[1] if s[0].startswith(KEPT_SECTIONS)]
+    kept = perf.kept_sections(md_path, KEPT_SECTIONS)
     with open(md_path, "w") as fh:
         fh.write("\n".join(L).rstrip() + "\n")
         fh.write("".join(f"\n## {t}\n{b.rstrip()}\n" for t, b in kept))

@@ -652,10 +652,7 @@ def main(argv=None):
     text = report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, time.time() - started)
     pre, sections = pc.split_sections(text)
     # rewrite everything but keep the sections other scripts write
-    keep = []
-    if os.path.exists(args.doc):
-        with open(args.doc) as f:
-            keep = [s for s in pc.split_sections(f.read())[1] if s[0].startswith(KEPT_SECTIONS)]
+    keep = pc.kept_sections(args.doc, KEPT_SECTIONS)
     body = pre.rstrip() + "\n\n" + "".join(f"## {t}\n{b.rstrip()}\n\n" for t, b in sections + keep)
     os.makedirs(os.path.dirname(args.doc), exist_ok=True)
     with open(args.doc, "w") as f:

@@ -1,5 +1,5 @@
 """Model-independent speed measurements of TankSlosh → the "Kernels, band factorization and
-compiled driver" section of docs/performance.md (issue 16). Self-contained (standard library
+compiled driver" section of docs/performance.md. Self-contained (standard library
 only), so that it does not depend on the other scripts' layout.
 
 It measures, on this machine and with the load average recorded beside them:

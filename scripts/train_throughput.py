@@ -31,9 +31,7 @@ def main(argv=None):
     ap.add_argument("--md", default=DOC)
     args = ap.parse_args(argv)
     machine = perf.machine_info()
-    out = subprocess.run(["bash", os.path.join(perf.ROOT, "scripts", "build_driver.sh")],
-                         cwd=perf.ROOT, check=True, capture_output=True, text=True).stdout
-    cmd = out.strip().splitlines()[-1].split() + ["1", str(args.stop_time), "0.01"]
+    cmd = perf.driver_command() + ["1", str(args.stop_time), "0.01"]
     cores = os.cpu_count() or 1
 
     def car(_):

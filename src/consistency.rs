@@ -56,8 +56,9 @@ pub struct RateMismatch {
 }
 
 impl RateMismatch {
-    /// The warning in words, with the names of the channel's pose and velocity inputs.
-    pub fn describe(&self, pose: &str, rate: &str) -> String {
+    /// The warning in words, with the names of the channel's pose and velocity inputs and the
+    /// setting that switches the velocity inputs off.
+    pub fn describe(&self, pose: &str, rate: &str, velocity_inputs_off: &str) -> String {
         let (implied, given) = (self.implied, self.given);
         let unit = if self.channel < 3 { "m/s" } else { "rad/s" };
         if self.first_motion {
@@ -66,7 +67,7 @@ impl RateMismatch {
             )
         } else {
             format!(
-                "the poses and the velocity inputs disagree: {pose} moved at {implied:.4} {unit} over the step, {rate} says {given:.4} {unit}: give velocities that match the poses, or switch the velocity inputs off"
+                "the poses and the velocity inputs disagree: {pose} moved at {implied:.4} {unit} over the step, {rate} says {given:.4} {unit}: give velocities that match the poses, or {velocity_inputs_off}"
             )
         }
     }
@@ -109,7 +110,7 @@ mod tests {
         assert_eq!(w.len(), 1);
         assert_eq!((w[0].channel, w[0].given), (0, 0.0));
         assert!((w[0].implied - 20.0).abs() < 1e-9, "{}", w[0].implied);
-        assert!(w[0].describe("x", "vx").contains("set vx = 20"), "{}", w[0].describe("x", "vx"));
+        assert!(w[0].describe("x", "vx", "-").contains("set vx = 20"));
         assert!(check_rates(0.01, &q0, &q1, &[Some(0.0); 6], true, &mut warned).is_empty());
     }
 

@@ -23,7 +23,7 @@ use crate::sizing::{self, Estimate, MEMORY_LIMIT_BYTES};
 use crate::tank::motion::{
     rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics, POSE_CHANNELS,
 };
-use crate::validity::{self, Limits, Monitor, Severity, Violation};
+use crate::validity::{self, Monitor, Severity, Violation};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -94,7 +94,8 @@ impl fmt::Display for Advisory {
         match self {
             Advisory::Doubtful(v) => write!(f, "{v}"),
             Advisory::Inputs(m) => {
-                f.write_str(&m.describe(&format!("pose[{}]", m.channel), &format!("rate[{}]", m.channel)))
+                let (pose, rate) = (format!("pose[{}]", m.channel), format!("rate[{}]", m.channel));
+                f.write_str(&m.describe(&pose, &rate, "leave the velocities out of TankInput"))
             }
             Advisory::LongStep { step, period, largest_safe } => write!(
                 f,
@@ -286,8 +287,6 @@ pub struct Simulation {
     method: Method,
     outputs: Outputs,
     profile: Profile,
-    /// The validity limits checked after every advance.
-    limits: Limits,
     /// The open soft-limit episodes (not part of the saved state: a restore reopens them).
     monitor: Monitor,
     /// Warnings of the last advance (soft limits crossed, inconsistent inputs).
@@ -347,7 +346,6 @@ impl Simulation {
             IntegratorKind::Explicit => Method::Explicit(explicit::Memory::default()),
             IntegratorKind::Implicit => Method::Implicit(implicit::Memory::default()),
         };
-        let limits = config.guard;
         let mut sim = Simulation {
             config,
             model,
@@ -357,7 +355,6 @@ impl Simulation {
             method,
             outputs: Outputs::default(),
             profile: Profile::default(),
-            limits,
             monitor: Monitor::default(),
             warnings: Vec::new(),
             first_motion_warned: [false; POSE_CHANNELS],
@@ -441,16 +438,6 @@ impl Simulation {
         &self.outputs
     }
 
-    /// The validity limits checked after every advance.
-    pub fn limits(&self) -> &Limits {
-        &self.limits
-    }
-
-    /// Sets the validity limits.
-    pub fn set_limits(&mut self, limits: Limits) {
-        self.limits = limits;
-    }
-
     /// The warnings of the last `set_input` and `advance_to`: a soft validity limit crossed
     /// (once per episode) or inputs that contradict each other. Taking them clears them.
     pub fn take_warnings(&mut self) -> Vec<Advisory> {
@@ -488,7 +475,8 @@ impl Simulation {
                 let mean = self.model.total_mass * self.model.gravity
                     - (self.model.momentum(&self.state.v) - momentum_start) / (t - t_start);
                 self.update_outputs(&eval, &tank, report.last_step, mean);
-                let found = validity::check(&self.outputs, &self.limits, self.config.tank.radius);
+                let found =
+                    validity::check(&self.outputs, &self.config.guard, self.config.tank.radius);
                 if let Some(hard) = found.iter().find(|v| v.severity == Severity::Hard) {
                     let hard = hard.clone();
                     self.state = saved.0;

@@ -1,6 +1,7 @@
 //! Validity guards: whether the state a communication step produced can be trusted.
 //!
-//! After every successful advance the simulation checks its outputs against [`Limits`]:
+//! After every successful advance the simulation checks its outputs against the limits of `SimulationConfig::guard`
+//! ([`GuardLimits`]):
 //!
 //! - the smallest J = det F over the quadrature points (an element collapsed or inverted:
 //!   J ≤ 0 means the mesh turned inside out, and far below 1 the (J − 1) penalty no longer
@@ -21,8 +22,7 @@
 use crate::simulation::Outputs;
 use std::fmt;
 
-/// The guarded limits: the configuration's (`SimulationConfig::guard`).
-pub use crate::config::GuardLimits as Limits;
+use crate::config::GuardLimits;
 
 /// A guarded quantity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,7 +114,7 @@ impl fmt::Display for Violation {
 
 /// Checks outputs against the limits; `radius` is the tank radius \[m\]. Returns every
 /// quantity outside its soft limit (hard ones first).
-pub fn check(outputs: &Outputs, limits: &Limits, radius: f64) -> Vec<Violation> {
+pub fn check(outputs: &Outputs, limits: &GuardLimits, radius: f64) -> Vec<Violation> {
     let time = outputs.time;
     let finite = [outputs.min_jacobian, outputs.volume_error, outputs.max_penetration]
         .iter()
@@ -207,7 +207,7 @@ mod tests {
 
     #[test]
     fn classifies_by_limit() {
-        let l = Limits::default();
+        let l = GuardLimits::default();
         assert!(check(&outputs(1.0, 0.0, 0.001), &l, 1.4).is_empty());
         let v = check(&outputs(-7.0, -1.01, 2.77), &l, 1.4);
         assert_eq!(v.len(), 3);
@@ -220,7 +220,7 @@ mod tests {
 
     #[test]
     fn soft_warns_once_per_episode() {
-        let l = Limits::default();
+        let l = GuardLimits::default();
         let mut m = Monitor::default();
         let soft = check(&outputs(0.7, 0.0, 0.0), &l, 1.4);
         assert_eq!(m.new_episodes(&soft).len(), 1);
@@ -231,7 +231,7 @@ mod tests {
 
     #[test]
     fn message_names_quantity_value_limit_and_cause() {
-        let v = &check(&outputs(-7.0, 0.0, 0.0), &Limits::default(), 1.4)[0];
+        let v = &check(&outputs(-7.0, 0.0, 0.0), &GuardLimits::default(), 1.4)[0];
         let m = v.to_string();
         assert!(m.contains("min_jacobian = -7.0000") && m.contains("limit 0.5"), "{m}");
         assert!(v.describe("J_min").starts_with("J_min = -7.0000"), "{m}");

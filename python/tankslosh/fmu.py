@@ -234,6 +234,8 @@ def run_scene(fmu_path: str, sc: Scene, parameters: Optional[Mapping[str, Any]] 
 #: Callback structs handed to fmpy's logger proxy: never freed, since the proxy's single slot
 #: may still point to their logger (see :func:`_restore_default_logger`).
 _LOGGERS_KEPT: list = []
+#: The struct whose logger the proxy's slot holds after :func:`_restore_default_logger`.
+_DEFAULT_LOGGER: list = []
 
 
 def _restore_default_logger() -> None:
@@ -252,7 +254,7 @@ def _restore_default_logger() -> None:
     default = fmi2CallbackFunctions()
     default.logger = fmi2CallbackLoggerTYPE(printLogMessage)
     addLoggerProxy(byref(default))
-    _LOGGERS_KEPT.append(default)
+    _DEFAULT_LOGGER[:] = [default]  # the slot's logger now; the one it replaced is unused
 
 
 class Slave:

@@ -209,6 +209,25 @@ def finite_result(res) -> bool:
 # Sectioned markdown
 # ------------------------------------------------------------------------------------------
 
+def kept_sections(path: str, prefixes: "tuple[str, ...]") -> List[tuple]:
+    """The ``## `` sections of the file at ``path`` (if it exists) whose titles start with one
+    of ``prefixes``: what a report generator that rewrites the file keeps of the sections
+    other scripts write."""
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [s for s in split_sections(f.read())[1] if s[0].startswith(prefixes)]
+
+
+def driver_command(nice: bool = False) -> List[str]:
+    """The compiled FMU driver's command line (driver, library, GUID), built by
+    scripts/build_driver.sh (which builds the FMU first)."""
+    args = ["bash", os.path.join(ROOT, "scripts", "build_driver.sh")]
+    out = subprocess.run((["nice"] if nice else []) + args, cwd=ROOT, check=True,
+                         capture_output=True, text=True).stdout
+    return out.strip().splitlines()[-1].split()
+
+
 def split_sections(text: str) -> "tuple[str, List[tuple]]":
     """(preamble, [(title, body), ...]) for the ``## `` sections of a markdown text."""
     parts = re.split(r"(?m)^## ", text)

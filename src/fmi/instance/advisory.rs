@@ -42,8 +42,7 @@ pub fn advisory(a: &Advisory) -> String {
         Advisory::Doubtful(v) => violation(v),
         Advisory::Inputs(m) => {
             let (pose, rate) = input_names(m.channel);
-            m.describe(pose, rate)
-                .replace("switch the velocity inputs off", "set motion.velocityInputs = false")
+            m.describe(pose, rate, "set motion.velocityInputs = false")
         }
         Advisory::LongStep { .. } => a.to_string(),
     }

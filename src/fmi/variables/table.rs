@@ -3,7 +3,7 @@
 //! A row gives the name, the value reference, the unit and static range where there is one,
 //! the description, and the binding: the [`Parameters`] field, tank-motion channel or output
 //! it reads and writes. The type, causality, variability and `initial` follow from the row's
-//! constructor (`real`, `count`, `choice`, `flag`, `text`: fixed parameters; `pose`, `velocity`:
+//! constructor (`real`, `count`, `choice`, `flag`, `text`: fixed parameters; `input`:
 //! continuous Real inputs; `output`, `counter`: calculated outputs; `calculated`: a calculated
 //! parameter). Everything else (modelDescription.xml, the documentation page, every get and
 //! set, the configuration) is derived from this table.
@@ -63,42 +63,16 @@ const fn row(
 
 const NONE: Range = (None, None);
 
-const fn pose(
+/// A continuous Real input bound to a pose or velocity channel ([`Binding::Pose`],
+/// [`Binding::Velocity`]).
+const fn input(
     name: &'static str,
     vr: u32,
     unit: &'static str,
-    channel: usize,
+    binding: Binding,
     description: &'static str,
 ) -> Variable {
-    row(
-        name,
-        vr,
-        VariableType::Real,
-        Causality::Input,
-        Some(unit),
-        NONE,
-        description,
-        Binding::Pose(channel),
-    )
-}
-
-const fn velocity(
-    name: &'static str,
-    vr: u32,
-    unit: &'static str,
-    channel: usize,
-    description: &'static str,
-) -> Variable {
-    row(
-        name,
-        vr,
-        VariableType::Real,
-        Causality::Input,
-        Some(unit),
-        NONE,
-        description,
-        Binding::Velocity(channel),
-    )
+    row(name, vr, VariableType::Real, Causality::Input, Some(unit), NONE, description, binding)
 }
 
 const fn real(
@@ -263,18 +237,18 @@ fn set_code<T>(field: &mut T, value: Option<T>) -> bool {
 #[rustfmt::skip]
 pub static VARIABLES: &[Variable] = &[
     // ---- inputs: the tank's motion, world frame ----
-    pose("tank.x", 1, "m", 0, "Tank origin (centre of the tank on its axis), world x"),
-    pose("tank.y", 2, "m", 1, "Tank origin, world y (lateral)"),
-    pose("tank.z", 3, "m", 2, "Tank origin, world z (up; gravity acts along -z)"),
-    pose("tank.roll", 4, "rad", 3, "Roll angle about the tank x axis (intrinsic z-y-x: applied last)"),
-    pose("tank.pitch", 5, "rad", 4, "Pitch angle about the once-rotated y axis (intrinsic z-y-x)"),
-    pose("tank.yaw", 6, "rad", 5, "Yaw angle about the world z axis (intrinsic z-y-x: applied first)"),
-    velocity("tank.vx", 7, "m/s", 0, "Velocity of the tank origin, world x; used when motion.velocityInputs, and always as the initial velocity"),
-    velocity("tank.vy", 8, "m/s", 1, "Velocity of the tank origin, world y; used when motion.velocityInputs, and always as the initial velocity"),
-    velocity("tank.vz", 9, "m/s", 2, "Velocity of the tank origin, world z; used when motion.velocityInputs, and always as the initial velocity"),
-    velocity("tank.wx", 10, "rad/s", 3, "Angular velocity of the tank, world x; used when motion.velocityInputs, and always as the initial angular velocity"),
-    velocity("tank.wy", 11, "rad/s", 4, "Angular velocity of the tank, world y; used when motion.velocityInputs, and always as the initial angular velocity"),
-    velocity("tank.wz", 12, "rad/s", 5, "Angular velocity of the tank, world z; used when motion.velocityInputs, and always as the initial angular velocity"),
+    input("tank.x", 1, "m", Binding::Pose(0), "Tank origin (centre of the tank on its axis), world x"),
+    input("tank.y", 2, "m", Binding::Pose(1), "Tank origin, world y (lateral)"),
+    input("tank.z", 3, "m", Binding::Pose(2), "Tank origin, world z (up; gravity acts along -z)"),
+    input("tank.roll", 4, "rad", Binding::Pose(3), "Roll angle about the tank x axis (intrinsic z-y-x: applied last)"),
+    input("tank.pitch", 5, "rad", Binding::Pose(4), "Pitch angle about the once-rotated y axis (intrinsic z-y-x)"),
+    input("tank.yaw", 6, "rad", Binding::Pose(5), "Yaw angle about the world z axis (intrinsic z-y-x: applied first)"),
+    input("tank.vx", 7, "m/s", Binding::Velocity(0), "Velocity of the tank origin, world x; used when motion.velocityInputs, and always as the initial velocity"),
+    input("tank.vy", 8, "m/s", Binding::Velocity(1), "Velocity of the tank origin, world y; used when motion.velocityInputs, and always as the initial velocity"),
+    input("tank.vz", 9, "m/s", Binding::Velocity(2), "Velocity of the tank origin, world z; used when motion.velocityInputs, and always as the initial velocity"),
+    input("tank.wx", 10, "rad/s", Binding::Velocity(3), "Angular velocity of the tank, world x; used when motion.velocityInputs, and always as the initial angular velocity"),
+    input("tank.wy", 11, "rad/s", Binding::Velocity(4), "Angular velocity of the tank, world y; used when motion.velocityInputs, and always as the initial angular velocity"),
+    input("tank.wz", 12, "rad/s", Binding::Velocity(5), "Angular velocity of the tank, world z; used when motion.velocityInputs, and always as the initial angular velocity"),
     // ---- Real parameters ----
     real("tank.radius", 101, "m", at_least(0.0), "Radius R of the cylindrical shell (> 0)", |p| &mut p.simulation.tank.radius),
     real("tank.length", 102, "m", at_least(0.0), "Length L of the cylindrical part only, along the tank x axis, heads excluded (overall length L + 2 tank.headDepth; >= 0, > 0 with flat ends)", |p| &mut p.simulation.tank.cylinder_length),
