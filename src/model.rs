@@ -19,12 +19,15 @@ use crate::element::iteration::{
 };
 use crate::element::quadrature::gauss_legendre_01;
 use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
-use crate::linalg::SymmetricBandedCholesky;
+use crate::linalg::{
+    prefers_band_layout, BandLayout, BandMatrix, NewtonMatrix, SymmetricBandedCholesky,
+};
 use crate::mesh::{LiquidMesh, Side};
 use crate::tank::contact::{ContactLaw, PointContact, WallFrame};
 use crate::tank::motion::TankKinematics;
 use crate::tank::{Penetration, TankShape};
 use nalgebra::{DMatrix, Matrix3, Vector3};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// A contact sample point on the liquid's boundary.
@@ -93,6 +96,10 @@ pub struct Model {
     pub reference_volume: f64,
     /// Gravity vector, world [m/s²].
     pub gravity: Vector3<f64>,
+    /// The band layout of the Newton matrices ([`Model::newton_matrix`]): Some when the band
+    /// factorization is the faster ([`Model::band_layout`], [`prefers_band_layout`]), None for
+    /// the dense matrices of small meshes.
+    pub newton_layout: Option<Arc<BandLayout>>,
 }
 
 /// Why a model cannot be built.
@@ -157,6 +164,9 @@ impl Model {
         };
         let force_kernel = (material.rule == VolumetricRule::Full)
             .then(|| MeshForceKernel::new(&elements, config.solver.quadrature));
+        let layout = Self::band_layout(&config.mesh);
+        let newton_layout =
+            prefers_band_layout(layout.order, layout.bandwidth).then(|| Arc::new(layout));
         Ok(Model {
             mesh,
             elements,
@@ -181,7 +191,17 @@ impl Model {
             total_mass,
             reference_volume,
             gravity: Vector3::new(0.0, 0.0, -config.gravity),
+            newton_layout,
         })
+    }
+
+    /// The band layout of a mesh's 3n × 3n Newton matrices: the mesh's (nx+1)(ny+1)(nz+1)
+    /// node grid with its 12 degrees of freedom a node (4 coordinate vectors × 3 components,
+    /// DOF 3(4 node + m) + i), the axis with most nodes slowest ([`BandLayout::for_grid`]).
+    /// Every element, contact point and mass entry couples only the nodes of one element, so
+    /// the band holds them all.
+    pub fn band_layout(mesh: &crate::config::MeshParameters) -> BandLayout {
+        BandLayout::for_grid([mesh.nx + 1, mesh.ny + 1, mesh.nz + 1], 12)
     }
 
     /// Scale of the pressure's geometric stiffness per unit mass, g·depth / L² [1/s²], with
@@ -432,6 +452,65 @@ impl Model {
     ) -> DMatrix<f64> {
         let dofs = 3 * self.scalar_dofs();
         let mut jac = DMatrix::zeros(dofs, dofs);
+        self.assemble_iteration(&mut jac, x, v, tank, c_m, c_k, c_c, terms);
+        jac
+    }
+
+    /// [`Model::iteration_matrix`] in the storage the Newton iterations use: scattered into
+    /// band storage directly when the model has a band layout ([`Model::newton_layout`]),
+    /// else dense. Panics if the band's memory cannot be had (`sizing::reserve` has probed
+    /// it before the model was built; the FMI layer turns a panic into fmi2Error).
+    #[allow(clippy::too_many_arguments)]
+    pub fn newton_matrix(
+        &self,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+        c_m: f64,
+        c_k: f64,
+        c_c: f64,
+        terms: IterationTerms,
+    ) -> NewtonMatrix {
+        match &self.newton_layout {
+            Some(layout) => {
+                let mut jac = BandMatrix::zeros(layout.clone())
+                    .expect("the memory of a band Newton matrix (probed by sizing::reserve)");
+                self.assemble_iteration(&mut jac, x, v, tank, c_m, c_k, c_c, terms);
+                NewtonMatrix::Band(jac)
+            }
+            None => NewtonMatrix::Dense(self.iteration_matrix(x, v, tank, c_m, c_k, c_c, terms)),
+        }
+    }
+
+    /// Adds c_M M (M = M̄ ⊗ I3) to a Newton matrix of this model.
+    pub fn add_mass(&self, jac: &mut NewtonMatrix, c_m: f64) {
+        match jac {
+            NewtonMatrix::Dense(a) => self.add_mass_to(a, c_m),
+            NewtonMatrix::Band(a) => self.add_mass_to(a, c_m),
+        }
+    }
+
+    fn add_mass_to(&self, jac: &mut impl Assembly, c_m: f64) {
+        for (a, b, m) in self.mass.nonzeros() {
+            for i in 0..3 {
+                jac.add(3 * a + i, 3 * b + i, c_m * m);
+            }
+        }
+    }
+
+    /// Adds c_M M + c_K K + c_C C ([`Model::iteration_matrix`]) to `jac`.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble_iteration(
+        &self,
+        jac: &mut impl Assembly,
+        x: &DMatrix<f64>,
+        v: &DMatrix<f64>,
+        tank: &TankKinematics,
+        c_m: f64,
+        c_k: f64,
+        c_c: f64,
+        terms: IterationTerms,
+    ) {
         let mut el_matrix = Box::new(ElementMatrix::zeros());
         let mut work = IterationWorkspace::default();
         for (e, brick) in self.elements.iter().enumerate() {
@@ -448,17 +527,12 @@ impl Model {
                 &mut el_matrix,
                 &mut work,
             );
-            add_element_matrix(&mut jac, brick, &el_matrix);
+            add_element_matrix(jac, brick, &el_matrix);
         }
         self.for_each_contact(x, v, tank, |brick, s, c| {
-            add_point_tangent(&mut jac, brick, &s.shape, &(c_k * c.stiffness + c_c * c.damping));
+            add_point_tangent(jac, brick, &s.shape, &(c_k * c.stiffness + c_c * c.damping));
         });
-        for (a, b, m) in self.mass.nonzeros() {
-            for i in 0..3 {
-                jac[(3 * a + i, 3 * b + i)] += c_m * m;
-            }
-        }
-        jac
+        self.add_mass_to(jac, c_m);
     }
 
     fn tangent_with(
@@ -498,24 +572,57 @@ fn sample_position(e: &ElementCoordinates, s: &ContactSample) -> Vector3<f64> {
     r
 }
 
+/// Where the entries of an assembled matrix go: a dense matrix or band storage.
+trait Assembly {
+    /// a_ij += v.
+    fn add(&mut self, i: usize, j: usize, v: f64);
+    /// a_(i0+i, j0+j) += block(i, j) for the 3×3 block of two coordinate vectors (i0, j0
+    /// multiples of 3).
+    fn add_block3(&mut self, i0: usize, j0: usize, block: impl Fn(usize, usize) -> f64);
+}
+
+impl Assembly for DMatrix<f64> {
+    #[inline]
+    fn add(&mut self, i: usize, j: usize, v: f64) {
+        self[(i, j)] += v;
+    }
+
+    #[inline]
+    fn add_block3(&mut self, i0: usize, j0: usize, block: impl Fn(usize, usize) -> f64) {
+        for j in 0..3 {
+            for i in 0..3 {
+                self[(i0 + i, j0 + j)] += block(i, j);
+            }
+        }
+    }
+}
+
+impl Assembly for BandMatrix {
+    #[inline]
+    fn add(&mut self, i: usize, j: usize, v: f64) {
+        BandMatrix::add(self, i, j, v);
+    }
+
+    #[inline]
+    fn add_block3(&mut self, i0: usize, j0: usize, block: impl Fn(usize, usize) -> f64) {
+        BandMatrix::add_block3(self, i0, j0, block);
+    }
+}
+
 /// Adds an element's 96×96 matrix (DOF order 3a + i) to a global one.
-fn add_element_matrix(m: &mut DMatrix<f64>, brick: &BrickElement, el: &ElementMatrix) {
+fn add_element_matrix(m: &mut impl Assembly, brick: &BrickElement, el: &ElementMatrix) {
     for b in 0..SHAPE_FUNCTIONS {
         let gb = global_scalar(brick, b);
         for a in 0..SHAPE_FUNCTIONS {
             let ga = global_scalar(brick, a);
-            for j in 0..3 {
-                for i in 0..3 {
-                    m[(3 * ga + i, 3 * gb + j)] += el[(3 * a + i, 3 * b + j)];
-                }
-            }
+            m.add_block3(3 * ga, 3 * gb, |i, j| el[(3 * a + i, 3 * b + j)]);
         }
     }
 }
 
 /// Adds −s sᵀ ⊗ T of a point force's derivative T to a tangent of −Q.
 fn add_point_tangent(
-    m: &mut DMatrix<f64>,
+    m: &mut impl Assembly,
     brick: &BrickElement,
     shape: &[f64; SHAPE_FUNCTIONS],
     t: &Matrix3<f64>,
@@ -531,11 +638,7 @@ fn add_point_tangent(
             }
             let gb = global_scalar(brick, b);
             let w = shape[a] * shape[b];
-            for i in 0..3 {
-                for j in 0..3 {
-                    m[(3 * ga + i, 3 * gb + j)] -= w * t[(i, j)];
-                }
-            }
+            m.add_block3(3 * ga, 3 * gb, |i, j| -(w * t[(i, j)]));
         }
     }
 }

@@ -130,9 +130,9 @@ pub enum SimError {
     /// The step produced a state beyond a hard validity limit ([`crate::validity`]); the state
     /// of the step's start is kept.
     Invalid(Violation),
-    /// The mesh's dense matrices would exceed [`crate::sizing::MEMORY_LIMIT_BYTES`].
+    /// The mesh's Newton matrices would exceed [`crate::sizing::MEMORY_LIMIT_BYTES`].
     MeshTooLarge { estimate: Estimate, fits: MeshParameters },
-    /// The allocation of the mesh's dense matrices failed.
+    /// The allocation of the mesh's Newton matrices failed.
     OutOfMemory { bytes: u64 },
 }
 
@@ -172,7 +172,7 @@ impl fmt::Display for SimError {
             ),
             SimError::OutOfMemory { bytes } => write!(
                 f,
-                "could not allocate the {:.3} GB of the mesh's dense Newton matrices: choose a coarser mesh",
+                "could not allocate the {:.3} GB of the mesh's Newton matrices: choose a coarser mesh",
                 *bytes as f64 / 1e9
             ),
         }

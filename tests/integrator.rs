@@ -13,6 +13,7 @@ use tankslosh::config::{SimulationConfig, SolverParameters};
 use tankslosh::integrator::{
     explicit, implicit, Failure, IterationCoefficients, State, StepFailure, StepReport, System,
 };
+use tankslosh::linalg::NewtonMatrix;
 
 /// m ẍ = −k x − c ẋ; optionally a wall at x = `wall` beyond which Q is not finite.
 struct Oscillator {
@@ -65,8 +66,8 @@ impl System for Oscillator {
         _v: &DMatrix<f64>,
         _: &(),
         c: &IterationCoefficients,
-    ) -> DMatrix<f64> {
-        scalar(c.mass * self.m + c.stiffness * self.k + c.damping * self.c)
+    ) -> NewtonMatrix {
+        scalar(c.mass * self.m + c.stiffness * self.k + c.damping * self.c).into()
     }
     /// The force of a unit displacement (or unit acceleration, if larger).
     fn residual_scale(&self) -> f64 {

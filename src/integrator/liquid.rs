@@ -3,6 +3,7 @@
 
 use super::{IterationCoefficients, Profile, System};
 use crate::element::iteration::IterationTerms;
+use crate::linalg::NewtonMatrix;
 use crate::model::{ForceEvaluation, Model};
 use crate::tank::motion::{MotionSegment, TankKinematics};
 use nalgebra::{DMatrix, Vector3};
@@ -73,8 +74,8 @@ impl System for TankLiquid<'_> {
         a
     }
 
-    /// The lean iteration matrix of [`Model::iteration_matrix`], with the pressure's
-    /// geometric stiffness only where it matters against the mass
+    /// The lean iteration matrix of [`Model::newton_matrix`] (band storage on larger meshes),
+    /// with the pressure's geometric stiffness only where it matters against the mass
     /// ([`GEOMETRIC_STIFFNESS_SHARE`]).
     fn iteration_matrix(
         &mut self,
@@ -82,12 +83,12 @@ impl System for TankLiquid<'_> {
         v: &DMatrix<f64>,
         tank: &TankKinematics,
         c: &IterationCoefficients,
-    ) -> DMatrix<f64> {
+    ) -> NewtonMatrix {
         let start = Instant::now();
         let geometric = c.stiffness * self.model.geometric_stiffness_scale()
             > GEOMETRIC_STIFFNESS_SHARE * c.mass;
         let terms = IterationTerms { geometric, ..IterationTerms::PENALTY };
-        let jac = self.model.iteration_matrix(x, v, tank, c.mass, c.stiffness, c.damping, terms);
+        let jac = self.model.newton_matrix(x, v, tank, c.mass, c.stiffness, c.damping, terms);
         self.profile.tangent += start.elapsed().as_secs_f64();
         jac
     }

@@ -17,6 +17,7 @@ pub mod implicit;
 pub mod liquid;
 pub mod statics;
 
+use crate::linalg::NewtonMatrix;
 use nalgebra::DMatrix;
 
 /// A mechanical system M Ẍ = Q(X, Ẋ, t) that the integrators can step.
@@ -44,16 +45,16 @@ pub trait System {
     fn mass_times(&self, a: &DMatrix<f64>) -> DMatrix<f64>;
     /// M⁻¹ Q: the accelerations of a force.
     fn accelerations(&mut self, q: &DMatrix<f64>) -> DMatrix<f64>;
-    /// The iteration matrix c_M M + c_K K + c_C C (K = −∂Q/∂X, C = −∂Q/∂Ẋ) at (X, Ẋ), dense
-    /// over the degrees of freedom. It only has to approximate that Jacobian: Newton's
-    /// residual is exact.
+    /// The iteration matrix c_M M + c_K K + c_C C (K = −∂Q/∂X, C = −∂Q/∂Ẋ) at (X, Ẋ) over
+    /// the degrees of freedom, dense or in band storage. It only has to approximate that
+    /// Jacobian: Newton's residual is exact.
     fn iteration_matrix(
         &mut self,
         x: &DMatrix<f64>,
         v: &DMatrix<f64>,
         drive: &Self::Drive,
         coefficients: &IterationCoefficients,
-    ) -> DMatrix<f64>;
+    ) -> NewtonMatrix;
     /// The force scale Newton's tolerance is relative to (the liquid's weight m g).
     fn residual_scale(&self) -> f64;
     /// The implicit step's predictor: adds to Aₙ the change of acceleration expected from

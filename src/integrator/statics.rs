@@ -1,20 +1,34 @@
 //! Hydrostatic equilibrium Q(X, 0) = 0 of the liquid in the tank at rest.
 //!
-//! The fluid has no shear stiffness, so K is singular along the volume-preserving
-//! ("vortical") modes, and the contact stiffness 1.5 K δ^{1/2} vanishes at first touch.
-//! Pseudo-transient continuation regularizes both: each iteration solves
+//! Start ([`hydrostatic_start`]): the closed-form state of a penalty liquid at rest. The
+//! pressure is hydrostatic, p = ρ g d at depth d, and the penalty law p = k (1 − J) gives
+//! J = 1 − ρ g d / k; a vertical stretch with that J, anchored at the liquid's lowest point,
+//! compresses each node column, and the whole liquid sinks by the contact's static
+//! penetration at the bottom, δ = (ρ g d_max / K)^{2/3} (p = K δ^{3/2}). What it leaves —
+//! the curved walls' share of the contact, the shear stabilization — is small against the
+//! rest geometry's imbalance, so Newton starts close to the solution.
+//!
+//! Iterations: the fluid has no shear stiffness, so K is singular along the
+//! volume-preserving ("vortical") modes, and the contact stiffness 1.5 K δ^{1/2} vanishes at
+//! first touch. Pseudo-transient continuation regularizes both: each iteration solves
 //! (K + M/τ²) ΔX = Q(X) — an implicit-Euler step of pseudo-time τ with the velocity reset to
-//! zero — accepts it if the residual or the potential energy falls (Q = −∇E: a short
-//! pseudo-time step always lowers E, while |Q| may rise on the way down an ill-conditioned
-//! valley), and then lengthens τ (×2; pure Newton as τ → ∞), else shortens τ (÷4) and
-//! retries. It stops at |Q| ≤ tol · m g, or, when no step improves any more (round-off), at
-//! |Q| ≤ 100 tol · m g.
+//! zero. Q = −∇E for the potential energy E (gravity, penalty, shear stabilization, contact),
+//! so along ΔX the energy falls at the rate Qᵀ ΔX > 0 when K + M/τ² is positive definite. The
+//! full step is taken if the residual or the energy falls; else a line search on the energy
+//! along ΔX ([`energy_line_search`]: the minimum of the parabola through E(0), E′(0) and the
+//! last trial, safeguarded, down to [`MIN_STEP`]) takes the first step length that lowers E
+//! by Armijo's sufficient decrease. After a full step τ grows (×4; pure Newton as τ → ∞),
+//! after a shortened one it stays, and when nothing lowers E it shrinks (÷4). It stops at
+//! |Q| ≤ tol · m g, or, when no step improves any more (round-off), at |Q| ≤ 100 tol · m g.
+//!
+//! The Newton matrix is the model's ([`Model::newton_matrix`]): band storage on larger meshes,
+//! factorized by the band Cholesky, or the band LU where K + M/τ² is not positive definite.
 
 use crate::element::iteration::IterationTerms;
-use crate::linalg::Factorization;
-use crate::model::Model;
+use crate::linalg::{Factorization, NewtonMatrix};
+use crate::model::{column3, set_column3, ForceEvaluation, Model};
 use crate::tank::motion::TankKinematics;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
 
 /// Outcome of the static solve.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,96 +39,235 @@ pub struct StaticSolve {
     pub converged: bool,
 }
 
-/// Moves X to the hydrostatic equilibrium with the tank at rest at `tank`.
+/// Iterations before the solve gives up. A liquid mesh that starts far inside a wall (the
+/// heads at fills near full) must flow into the tank, along its soft vortical modes, in a few
+/// hundred iterations.
+pub const MAX_ITERATIONS: usize = 1000;
+/// The first pseudo-time step τ \[s\]: M/τ² then dominates the soft part of K (vortical modes,
+/// contact at first touch) and weighs about as much as the penalty stiffness k/(ρ L²) of
+/// the default mesh.
+const FIRST_TAU: f64 = 0.05;
+/// The largest τ \[s\]: M/τ² is then ~10⁻⁸ of the mass-normalized stiffness.
+const LARGEST_TAU: f64 = 1e4;
+/// Iterations without halving the best residual after which a residual within 100× the
+/// tolerance is taken as the round-off floor (see [`hydrostatic_equilibrium`]).
+const STALL_ITERATIONS: usize = 20;
+/// Halvings of τ within one iteration before it gives up on a definite K + M/τ².
+const MAX_SHIFTS: usize = 12;
+/// Armijo's sufficient-decrease factor of the line search.
+const ARMIJO: f64 = 1e-4;
+/// The shortest step length of the line search.
+const MIN_STEP: f64 = 1.0 / 64.0;
+
+/// The potential energy E whose gradient is −Q at rest: gravity −m g·c (c the centroid),
+/// the stored energy of penalty and shear stabilization, the contact energy \[J\].
+fn energy(model: &Model, x: &DMatrix<f64>, eval: &ForceEvaluation) -> f64 {
+    -model.gravity.dot(&model.centroid(x)) * model.total_mass
+        + eval.penalty_energy
+        + eval.contact_energy
+}
+
+/// A state with its forces and energy.
+struct Point {
+    x: DMatrix<f64>,
+    q: DMatrix<f64>,
+    residual: f64,
+    energy: f64,
+}
+
+impl Point {
+    fn at(model: &Model, x: DMatrix<f64>, tank: &TankKinematics, zero: &DMatrix<f64>) -> Self {
+        let scale = model.total_mass * model.gravity.norm().max(1e-12);
+        let eval = model.forces(&x, zero, tank);
+        let energy = energy(model, &x, &eval);
+        let residual = eval.total.norm() / scale;
+        Point { x, q: eval.total, residual, energy }
+    }
+}
+
+/// Moves X to the hydrostatic equilibrium with the tank at rest at `tank`, from the
+/// closed-form start of X's geometry ([`hydrostatic_start`]; see the module doc).
 pub fn hydrostatic_equilibrium(
     model: &Model,
     x: &mut DMatrix<f64>,
     tank: &TankKinematics,
     tolerance: f64,
 ) -> StaticSolve {
-    let n = model.scalar_dofs();
-    let zero = DMatrix::zeros(3, n);
-    let scale = model.total_mass * model.gravity.norm().max(1e-12);
-    let energy = |x: &DMatrix<f64>, eval: &crate::model::ForceEvaluation| {
-        -model.gravity.dot(&model.centroid(x)) * model.total_mass
-            + eval.penalty_energy
-            + eval.contact_energy
-    };
-    let eval = model.forces(x, &zero, tank);
-    let mut e_now = energy(x, &eval);
-    let mut q = eval.total;
-    let mut residual = q.norm() / scale;
-    let mut tau: f64 = 0.01;
+    let zero = DMatrix::zeros(3, model.scalar_dofs());
+    let mut start = x.clone();
+    hydrostatic_start(model, &mut start);
+    let rest = Point::at(model, x.clone(), tank, &zero);
+    let started = Point::at(model, start, tank, &zero);
+    // the closed form is a start only where it is better than the geometry given: lower in
+    // the energy the iterations descend
+    let mut now =
+        if started.residual.is_finite() && started.energy < rest.energy { started } else { rest };
+    let mut tau: f64 = FIRST_TAU;
     let mut iterations = 0;
     // The shear stabilization's stiffness, formed once at the starting state and reused while
-    // every step is accepted: it only holds the soft vortical modes (G = 10 Pa against
+    // every full step is accepted: it only holds the soft vortical modes (G = 10 Pa against
     // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
-    // for less work per iteration. After the first rejected step (large deformations: a soft
-    // contact, fills near full) it is re-formed at every iteration. The residual is exact,
-    // so is the solution.
-    let mut frozen_shear = Some(
-        model.iteration_matrix(x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST)
-            - model.iteration_matrix(x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY),
-    );
-    while iterations < 300 {
-        if residual <= tolerance {
-            return StaticSolve { iterations, residual, converged: true };
+    // for less work per iteration. After the first step that is not taken in full it is
+    // re-formed at every iteration. The residual is exact, so is the solution.
+    let mut frozen_shear = Some({
+        let mut shear =
+            model.newton_matrix(&now.x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST);
+        let penalty =
+            model.newton_matrix(&now.x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY);
+        shear.add_scaled(-1.0, &penalty);
+        shear
+    });
+    let (mut best, mut since_best) = (now.residual, 0);
+    while iterations < MAX_ITERATIONS {
+        if now.residual < 0.5 * best {
+            (best, since_best) = (now.residual, 0);
+        } else {
+            since_best += 1;
+        }
+        if since_best >= STALL_ITERATIONS && now.residual <= 100.0 * tolerance {
+            break;
+        }
+        if now.residual <= tolerance {
+            *x = now.x;
+            return StaticSolve { iterations, residual: now.residual, converged: true };
         }
         iterations += 1;
-        // K + M/τ² with the tangent at rest (the iteration matrix with the shear
-        // stabilization is exact there; its shear part possibly frozen, see above): the soft vortical
-        // modes are held only by the shear stabilization, which the lean dynamic iteration
-        // matrix leaves out (fine for dynamics, where M/(βh²) dominates, but singular here)
-        let k = match &frozen_shear {
-            Some(shear) => {
-                model.iteration_matrix(
-                    x,
-                    &zero,
-                    tank,
-                    1.0 / (tau * tau),
-                    1.0,
-                    0.0,
-                    IterationTerms::PENALTY,
-                ) + shear
-            }
-            None => model.iteration_matrix(
-                x,
-                &zero,
-                tank,
-                1.0 / (tau * tau),
-                1.0,
-                0.0,
-                IterationTerms::AT_REST,
-            ),
-        };
-        let Some(factor) = Factorization::new(k, false) else {
+        let mut k = static_matrix(model, &now.x, &zero, tank, tau, frozen_shear.as_ref());
+        // shifted Cholesky: K + M/τ² must be positive definite for ΔX to descend; where
+        // the pressure's geometric stiffness makes K indefinite, τ shortens until it is
+        let mut factor = Factorization::definite(&k);
+        let mut shifts = 0;
+        while factor.is_none() && shifts < MAX_SHIFTS {
+            let c_m = 1.0 / (tau * tau);
+            tau *= 0.5;
+            model.add_mass(&mut k, 1.0 / (tau * tau) - c_m);
+            factor = Factorization::definite(&k);
+            shifts += 1;
+        }
+        let Some(factor) = factor else {
             tau *= 0.25;
             frozen_shear = None;
             continue;
         };
-        let mut delta = q.clone();
+        let mut delta = now.q.clone();
         factor.solve_in_place(delta.as_mut_slice());
-        let trial = &*x + delta;
-        let eval_trial = model.forces(&trial, &zero, tank);
-        let e_trial = energy(&trial, &eval_trial);
-        let q_trial = eval_trial.total;
-        let r_trial = q_trial.norm() / scale;
-        let lower_energy = e_trial < e_now - 1e-14 * e_now.abs();
-        if r_trial.is_finite() && (r_trial < residual || lower_energy) {
-            *x = trial;
-            q = q_trial;
-            residual = r_trial;
-            e_now = e_trial;
-            tau = (tau * 2.0).min(1e4);
-        } else {
-            tau *= 0.25;
-            frozen_shear = None;
-            if tau < 1e-8 {
-                break;
+        let full = Point::at(model, &now.x + &delta, tank, &zero);
+        let lower_energy = full.energy < now.energy - 1e-14 * now.energy.abs();
+        if full.residual.is_finite() && (full.residual < now.residual || lower_energy) {
+            now = full;
+            tau = (tau * 4.0).min(LARGEST_TAU);
+            continue;
+        }
+        frozen_shear = None;
+        match energy_line_search(model, &now, &delta, full, tank, &zero) {
+            Some(shorter) => now = shorter,
+            None => {
+                tau *= 0.25;
+                if tau < 1e-8 {
+                    break;
+                }
             }
         }
     }
     // Stalled below the round-off floor of the assembled force (no step lowers |Q| or E any
     // more): accept a residual within 100× the tolerance, a force imbalance of ~10⁻⁸ m g.
-    StaticSolve { iterations, residual, converged: residual <= 100.0 * tolerance }
+    let (residual, converged) = (now.residual, now.residual <= 100.0 * tolerance);
+    *x = now.x;
+    StaticSolve { iterations, residual, converged }
+}
+
+/// K + M/τ² at rest: the iteration matrix with the shear stabilization (exact there; its
+/// shear part `frozen_shear` if given, see [`hydrostatic_equilibrium`]). The soft vortical
+/// modes are held only by the shear stabilization, which the lean dynamic iteration matrix
+/// leaves out (fine for dynamics, where M/(βh²) dominates, but singular here).
+fn static_matrix(
+    model: &Model,
+    x: &DMatrix<f64>,
+    zero: &DMatrix<f64>,
+    tank: &TankKinematics,
+    tau: f64,
+    frozen_shear: Option<&NewtonMatrix>,
+) -> NewtonMatrix {
+    let c_m = 1.0 / (tau * tau);
+    match frozen_shear {
+        Some(shear) => {
+            let mut k = model.newton_matrix(x, zero, tank, c_m, 1.0, 0.0, IterationTerms::PENALTY);
+            k.add_scaled(1.0, shear);
+            k
+        }
+        None => model.newton_matrix(x, zero, tank, c_m, 1.0, 0.0, IterationTerms::AT_REST),
+    }
+}
+
+/// The first step length α ∈ [[`MIN_STEP`], 1) along ΔX that lowers the energy by Armijo's
+/// condition E(X + αΔX) ≤ E(X) − c α Qᵀ ΔX, if ΔX is a descent direction (Qᵀ ΔX > 0). Each
+/// trial is the minimum of the parabola through E(X), its slope −Qᵀ ΔX and the last trial
+/// E(X + α ΔX), kept within [α/10, α/2].
+fn energy_line_search(
+    model: &Model,
+    now: &Point,
+    delta: &DMatrix<f64>,
+    full: Point,
+    tank: &TankKinematics,
+    zero: &DMatrix<f64>,
+) -> Option<Point> {
+    let slope = now.q.dot(delta);
+    if !(slope > 0.0) {
+        return None;
+    }
+    let (mut alpha, mut e_alpha) = (1.0, full.energy);
+    while alpha > MIN_STEP {
+        // E(α) ≈ E(0) − s α + c α², c from the trial: minimum at s / (2c)
+        let curvature = (e_alpha - now.energy + slope * alpha) / (alpha * alpha);
+        let guess = if curvature > 0.0 && e_alpha.is_finite() {
+            slope / (2.0 * curvature)
+        } else {
+            0.5 * alpha
+        };
+        alpha = guess.clamp(0.1 * alpha, 0.5 * alpha).max(MIN_STEP);
+        let trial = Point::at(model, &now.x + delta * alpha, tank, zero);
+        if trial.residual.is_finite() && trial.energy <= now.energy - ARMIJO * alpha * slope {
+            return Some(trial);
+        }
+        if alpha <= MIN_STEP {
+            break;
+        }
+        e_alpha = trial.energy;
+    }
+    None
+}
+
+/// The closed-form start of the module doc, applied to X (the liquid placed in the tank at
+/// rest, its free surface level): with u the upward unit vector, h = u·r the height and h_s,
+/// h_b the free surface's and the lowest point's, each position moves down by
+///
+/// ```text
+/// s(h) = δ + ∫_{h_b}^{h} (1 − J) dζ = δ + (ρ g / k) [h_s (h − h_b) − (h² − h_b²)/2],
+/// ```
+///
+/// and each gradient r_m by the stretch's deformation gradient F = I − (1 − J(h)) u uᵀ:
+/// r_m ← r_m − (1 − J(h)) (u·r_m) u (J(h) = 1 − ρ g (h_s − h)/k, so det F = J).
+pub fn hydrostatic_start(model: &Model, x: &mut DMatrix<f64>) {
+    let g = model.gravity.norm();
+    if !(g > 0.0) {
+        return;
+    }
+    let up: Vector3<f64> = -model.gravity / g;
+    let rho = model.total_mass / model.reference_volume;
+    let k = model.material.bulk_modulus;
+    let heights: Vec<f64> = (0..x.ncols()).step_by(4).map(|a| up.dot(&column3(x, a))).collect();
+    let h_s = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let h_b = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    let rate = rho * g / k;
+    let sink = (rho * g * (h_s - h_b) / model.law.stiffness).powf(2.0 / 3.0);
+    for (node, &h) in heights.iter().enumerate() {
+        let shift = sink + rate * (h_s * (h - h_b) - 0.5 * (h * h - h_b * h_b));
+        let a = 4 * node;
+        set_column3(x, a, &(column3(x, a) - shift * up));
+        let squeeze = rate * (h_s - h);
+        for m in 1..4 {
+            let r = column3(x, a + m);
+            set_column3(x, a + m, &(r - squeeze * up.dot(&r) * up));
+        }
+    }
 }

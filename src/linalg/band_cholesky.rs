@@ -11,6 +11,7 @@
 //! `cholesky`). Work n b (b + BLOCK) multiply-adds instead of the dense n³/3, memory
 //! n (b + BLOCK) instead of n².
 
+use super::band_matrix::BandMatrix;
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, RealField};
 
 /// Columns per panel.
@@ -66,13 +67,37 @@ impl BandCholesky {
         single_precision: bool,
     ) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "BandCholesky: square matrix expected");
-        let n = a.nrows();
+        Self::from_entries(a.nrows(), bandwidth, |i, j| a[(i, j)], tolerance, single_precision)
+    }
+
+    /// The factor of the symmetric part of a [`BandMatrix`] (of P A Pᵀ in its layout's band
+    /// numbering), read from the band storage directly; as [`Self::of_symmetric_part`].
+    pub fn of_band_matrix(a: &BandMatrix, tolerance: f64, single_precision: bool) -> Option<Self> {
+        Self::from_entries(
+            a.order(),
+            a.bandwidth(),
+            |r, c| a.band_entry(r, c),
+            tolerance,
+            single_precision,
+        )
+    }
+
+    /// The factor of the symmetric part of the order-n matrix whose entries `entry` gives
+    /// (nonzero only within `bandwidth` of the diagonal).
+    fn from_entries(
+        n: usize,
+        bandwidth: usize,
+        entry: impl Fn(usize, usize) -> f64,
+        tolerance: f64,
+        single_precision: bool,
+    ) -> Option<Self> {
         let factor = if single_precision {
-            let mut panels = band_of_symmetric_part::<f32>(a, bandwidth, tolerance, |x| x as f32)?;
+            let mut panels =
+                band_of_symmetric_part::<f32>(n, bandwidth, &entry, tolerance, |x| x as f32)?;
             factorize(n, bandwidth, &mut panels)?;
             Factor::Single(panels)
         } else {
-            let mut panels = band_of_symmetric_part::<f64>(a, bandwidth, tolerance, |x| x)?;
+            let mut panels = band_of_symmetric_part::<f64>(n, bandwidth, &entry, tolerance, |x| x)?;
             factorize(n, bandwidth, &mut panels)?;
             Factor::Double(panels)
         };
@@ -113,26 +138,29 @@ impl BandCholesky {
 /// ‖A − Aᵀ‖_F > `tolerance` ‖A‖_F. Entries outside the band must be zero (not checked here:
 /// [`bandwidth`] gives the band that holds them all).
 fn band_of_symmetric_part<T: RealField + Copy>(
-    a: &DMatrix<f64>,
+    n: usize,
     bandwidth: usize,
+    a: &impl Fn(usize, usize) -> f64,
     tolerance: f64,
     cast: impl Fn(f64) -> T,
 ) -> Option<Vec<Vec<T>>> {
-    let n = a.nrows();
     let (mut asym, mut total) = (0.0, 0.0);
-    let mut panels = Vec::with_capacity(n.div_ceil(BLOCK));
+    let mut panels = Vec::new();
+    panels.try_reserve_exact(n.div_ceil(BLOCK)).ok()?;
     for c0 in (0..n).step_by(BLOCK) {
         let w = BLOCK.min(n - c0);
         let h = panel_height(n, bandwidth, c0, w);
-        let mut panel = vec![T::zero(); h * w];
+        let mut panel = Vec::new();
+        panel.try_reserve_exact(h * w).ok()?;
+        panel.resize(h * w, T::zero());
         for c in 0..w {
             let j = c0 + c;
-            let x = a[(j, j)];
+            let x = a(j, j);
             total += x * x;
             panel[c + c * h] = cast(x);
             for r in c + 1..h {
                 let i = c0 + r;
-                let (lower, upper) = (a[(i, j)], a[(j, i)]);
+                let (lower, upper) = (a(i, j), a(j, i));
                 total += lower * lower + upper * upper;
                 asym += 2.0 * (lower - upper) * (lower - upper);
                 panel[r + c * h] = cast(0.5 * (lower + upper));
@@ -330,6 +358,50 @@ mod tests {
                 let scale = xd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
                 let d = xb.iter().zip(&xd).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
                 assert!(d <= 1e-10 * scale, "{nx}x{ny}x{nz}: band and dense differ by {d:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn band_assembly_equals_the_dense_matrix_and_solves_alike() {
+        use crate::config::{MeshParameters, SimulationConfig};
+        use crate::element::iteration::IterationTerms;
+        use crate::linalg::{Factorization, NewtonMatrix};
+        use crate::model::Model;
+        use crate::tank::motion::TankKinematics;
+        use std::sync::Arc;
+        for [nx, ny, nz] in [[1, 1, 1], [1, 3, 2], [3, 2, 2], [2, 4, 1]] {
+            let mesh = MeshParameters { nx, ny, nz };
+            let config = SimulationConfig { mesh: mesh.clone(), ..Default::default() };
+            let mut model = Model::new(&config).expect("model");
+            model.newton_layout = Some(Arc::new(Model::band_layout(&mesh)));
+            let x = model.reference_state();
+            let v =
+                DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| 0.01 * ((i + 3 * j) as f64).sin());
+            let zero = DMatrix::zeros(x.nrows(), x.ncols());
+            let tank = TankKinematics::at_rest(&[0.0; 6]);
+            let cases = [
+                (&v, 0.9, 2.7e-5, 5.4e-3, IterationTerms::PENALTY, true),
+                (&zero, 400.0, 1.0, 0.0, IterationTerms::AT_REST, false),
+            ];
+            for (vel, c_m, c_k, c_c, terms, single) in cases {
+                let dense = model.iteration_matrix(&x, vel, &tank, c_m, c_k, c_c, terms);
+                let band = model.newton_matrix(&x, vel, &tank, c_m, c_k, c_c, terms);
+                assert!(matches!(band, NewtonMatrix::Band(_)));
+                // the same additions in the same order: the same numbers
+                assert_eq!(band.to_dense(), dense, "{nx}x{ny}x{nz}");
+                let fb = Factorization::new(band, single).expect("regular");
+                let fd = Factorization::new(dense, single).expect("regular");
+                assert!(fb.is_cholesky() && fd.is_cholesky());
+                let n = x.len();
+                let rhs: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+                let (mut xb, mut xd) = (rhs.clone(), rhs);
+                fb.solve_in_place(&mut xb);
+                fd.solve_in_place(&mut xd);
+                let scale = xd.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let d = xb.iter().zip(&xd).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                let tol = if single { 1e-4 } else { 1e-9 };
+                assert!(d <= tol * scale, "{nx}x{ny}x{nz}: band and dense differ by {d:e}");
             }
         }
     }

@@ -4,22 +4,28 @@
 //!   blocked Cholesky with the trailing updates as matrix products;
 //! - [`BandCholesky`]: the same for the iteration matrices of larger meshes, whose nonzeros
 //!   lie in a band much narrower than the matrix (work n b², memory n b);
+//! - [`BandMatrix`] with its [`BandLayout`]: the Newton matrices of larger meshes, assembled
+//!   in band storage directly (memory n (2b + 1)), factorized by [`BandCholesky`] or, when
+//!   that fails, by the band LU [`BandLu`];
 //! - [`DenseLu`]: the implicit integrator's iteration matrix, a blocked LU whose trailing
 //!   updates are matrix products (matrixmultiply's SIMD kernels, chosen at run time);
 //! - [`gemm_a_bt`]: C = βC + α A Bᵀ on column-major slices, the product the element
 //!   iteration matrices use.
 
 mod band_cholesky;
+mod band_matrix;
 mod banded;
 mod cholesky;
 mod lu;
 
 pub use band_cholesky::{bandwidth, BandCholesky};
+pub use band_matrix::{BandLayout, BandLu, BandMatrix};
 pub use banded::SymmetricBandedCholesky;
 pub use cholesky::DenseCholesky;
 pub use lu::DenseLu;
 
 use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut};
+use std::sync::Arc;
 
 /// Largest relative asymmetry ‖A − Aᵀ‖_F / ‖A‖_F for which [`Factorization`] factorizes the
 /// symmetric part instead of A. The implicit iteration matrix is symmetric but for the
@@ -34,24 +40,92 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-2;
 /// docs/performance.md; the default 1×3×2 mesh, at 0.82, stays dense).
 pub const BAND_FRACTION: f64 = 0.7;
 
+/// Largest ratio of (b + 32) to n for which the model assembles its Newton matrices in band
+/// storage (`Model::newton_layout`) rather than dense. Below [`BAND_FRACTION`] the band
+/// factor is already faster, but at the default 1×3×2 mesh (0.52) the gain is within the
+/// noise (examples/band_newton.rs: 0.36 against 0.50 ms in f64, 0.28 against 0.33 ms in f32,
+/// assembly alike), and the dense path keeps that mesh's results bit-identical; twice as fine
+/// in every direction (2×6×4, 0.22) the band factor is 6× faster in f64 and 4× in f32.
+pub const BAND_LAYOUT_FRACTION: f64 = 0.5;
+
+/// Whether the Newton matrices of order n and half-bandwidth b (in the model's band layout)
+/// are assembled and factorized in band storage ([`BAND_LAYOUT_FRACTION`]).
+pub fn prefers_band_layout(n: usize, bandwidth: usize) -> bool {
+    ((bandwidth + 32) as f64) < BAND_LAYOUT_FRACTION * n as f64
+}
+
 /// Whether a matrix of order n and half-bandwidth b is factorized as a band matrix.
 pub fn prefers_band(n: usize, bandwidth: usize) -> bool {
     ((bandwidth + 32) as f64) < BAND_FRACTION * n as f64
 }
 
+/// A Newton matrix as assembled: dense (small meshes, where the dense factorization is as
+/// fast) or in band storage ([`BandMatrix`], `Model::newton_matrix` chooses).
+#[derive(Clone, Debug, PartialEq)]
+pub enum NewtonMatrix {
+    Dense(DMatrix<f64>),
+    Band(BandMatrix),
+}
+
+impl From<DMatrix<f64>> for NewtonMatrix {
+    fn from(a: DMatrix<f64>) -> Self {
+        NewtonMatrix::Dense(a)
+    }
+}
+
+impl NewtonMatrix {
+    /// Order n.
+    pub fn order(&self) -> usize {
+        match self {
+            NewtonMatrix::Dense(a) => a.nrows(),
+            NewtonMatrix::Band(a) => a.order(),
+        }
+    }
+
+    /// self += α other; both of the same storage (and layout).
+    pub fn add_scaled(&mut self, alpha: f64, other: &NewtonMatrix) {
+        match (self, other) {
+            (NewtonMatrix::Dense(a), NewtonMatrix::Dense(b)) => {
+                if alpha == 1.0 {
+                    *a += b;
+                } else if alpha == -1.0 {
+                    *a -= b;
+                } else {
+                    *a += b * alpha;
+                }
+            }
+            (NewtonMatrix::Band(a), NewtonMatrix::Band(b)) => a.add_scaled(alpha, b),
+            _ => panic!("NewtonMatrix::add_scaled: dense and band matrices mixed"),
+        }
+    }
+
+    /// The dense matrix (original numbering).
+    pub fn to_dense(&self) -> DMatrix<f64> {
+        match self {
+            NewtonMatrix::Dense(a) => a.clone(),
+            NewtonMatrix::Band(a) => a.to_dense(),
+        }
+    }
+}
+
 /// A factorized iteration matrix for the Newton iterations: the Cholesky factor of the
 /// symmetric part ½(A + Aᵀ) when A is symmetric to within [`SYMMETRY_TOLERANCE`] and that
-/// part is positive definite (half the work of an LU, `cholesky`), else the LU of A. The
-/// Cholesky factor is a band one ([`BandCholesky`]) when the nonzeros lie in a band narrow
-/// enough for it to be faster ([`prefers_band`]: larger meshes), else a dense one. A
-/// Newton matrix only has to be close to the Jacobian: the symmetric part of a nearly
-/// symmetric one contracts as well (4 s lateral scene: see examples/timing.rs), and the
-/// secant updates of `integrator::implicit` correct for the rest.
+/// part is positive definite (half the work of an LU, `cholesky`), else the LU of A.
+/// A dense A: the Cholesky factor is a band one ([`BandCholesky`]) when the nonzeros lie in a
+/// band narrow enough for it to be faster ([`prefers_band`]), else a dense one; the LU is
+/// dense. A [`BandMatrix`]: the band Cholesky of its storage, else the band LU
+/// ([`BandLu`]); nothing dense. A Newton matrix only has to be close to the Jacobian: the
+/// symmetric part of a nearly symmetric one contracts as well (4 s lateral scene: see
+/// examples/timing.rs), and the secant updates of `integrator::implicit` correct for the rest.
 #[derive(Clone, Debug)]
 pub enum Factorization {
     Cholesky(DenseCholesky),
     Band(BandCholesky),
     Lu(DenseLu),
+    /// The band Cholesky of a [`BandMatrix`], in its layout's numbering.
+    LayoutCholesky(BandCholesky, Arc<BandLayout>),
+    /// The band LU of a [`BandMatrix`], in its layout's numbering.
+    LayoutLu(BandLu, Arc<BandLayout>),
 }
 
 impl Factorization {
@@ -59,7 +133,33 @@ impl Factorization {
     /// Cholesky factorization and its solves run in f32 (`DenseCholesky::of_symmetric_part`):
     /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; about three
     /// times faster than f64, examples/timing.rs); the static solve's K is not.
-    pub fn new(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
+    pub fn new(a: impl Into<NewtonMatrix>, single_precision: bool) -> Option<Self> {
+        let a = match a.into() {
+            NewtonMatrix::Dense(a) => return Self::of_dense(a, single_precision),
+            NewtonMatrix::Band(a) => a,
+        };
+        let layout = a.layout().clone();
+        if let Some(c) = BandCholesky::of_band_matrix(&a, SYMMETRY_TOLERANCE, single_precision) {
+            return Some(Factorization::LayoutCholesky(c, layout));
+        }
+        BandLu::new(&a).map(|lu| Factorization::LayoutLu(lu, layout))
+    }
+
+    /// The Cholesky factor of A's symmetric part only (dense, or band for a [`BandMatrix`]):
+    /// None unless A is nearly symmetric and that part is positive definite. For the static
+    /// solve, whose Newton matrix must be definite to give a descent direction.
+    pub fn definite(a: &NewtonMatrix) -> Option<Self> {
+        match a {
+            NewtonMatrix::Dense(a) => {
+                DenseCholesky::of_symmetric_part(a, SYMMETRY_TOLERANCE, false)
+                    .map(Factorization::Cholesky)
+            }
+            NewtonMatrix::Band(a) => BandCholesky::of_band_matrix(a, SYMMETRY_TOLERANCE, false)
+                .map(|c| Factorization::LayoutCholesky(c, a.layout().clone())),
+        }
+    }
+
+    fn of_dense(a: DMatrix<f64>, single_precision: bool) -> Option<Self> {
         assert_eq!(a.nrows(), a.ncols(), "Factorization: square matrix expected");
         let b = bandwidth(&a);
         if prefers_band(a.nrows(), b) {
@@ -82,12 +182,33 @@ impl Factorization {
             Factorization::Cholesky(c) => c.solve_in_place(b),
             Factorization::Band(c) => c.solve_in_place(b),
             Factorization::Lu(lu) => lu.solve_in_place(b),
+            Factorization::LayoutCholesky(c, layout) => {
+                permuted_solve(layout, b, |x| c.solve_in_place(x))
+            }
+            Factorization::LayoutLu(lu, layout) => {
+                permuted_solve(layout, b, |x| lu.solve_in_place(x))
+            }
         }
     }
 
     /// Whether the symmetric part was factorized.
     pub fn is_cholesky(&self) -> bool {
-        matches!(self, Factorization::Cholesky(_) | Factorization::Band(_))
+        matches!(
+            self,
+            Factorization::Cholesky(_) | Factorization::Band(_) | Factorization::LayoutCholesky(..)
+        )
+    }
+}
+
+/// Solves A x = b for A in band numbering: b into band order, `solve`, back.
+fn permuted_solve(layout: &BandLayout, b: &mut [f64], solve: impl Fn(&mut [f64])) {
+    let mut x = vec![0.0; b.len()];
+    for (i, &p) in layout.position.iter().enumerate() {
+        x[p] = b[i];
+    }
+    solve(&mut x);
+    for (i, &p) in layout.position.iter().enumerate() {
+        b[i] = x[p];
     }
 }
 

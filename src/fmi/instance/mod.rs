@@ -229,6 +229,21 @@ impl Instance {
             .and_then(|p| p.simulation_config())
             .map_err(|e| self.refuse(function, Status::Error, e.to_string()))?;
         let input = tank_input(&self.values, true, self.input_derivatives);
+        let estimate = crate::sizing::estimate(&config.mesh);
+        let mesh = format!("mesh {}×{}×{}", config.mesh.nx, config.mesh.ny, config.mesh.nz);
+        self.logger.debug("logEvents", &format!("{}: {mesh}: {estimate}", function.name()));
+        if estimate.initialization_s > crate::sizing::INITIALIZATION_WARNING_S {
+            self.logger.log(
+                Status::Warning,
+                &format!(
+                    "{}: {mesh}: the initialization is estimated at {:.0} s (more than {} s) and                      a 10 ms step at {:.1} ms: a coarser mesh initializes faster",
+                    function.name(),
+                    estimate.initialization_s,
+                    crate::sizing::INITIALIZATION_WARNING_S,
+                    estimate.step_s * 1e3
+                ),
+            );
+        }
         let simulation = Simulation::new(config, self.time, &input).map_err(|e| {
             self.refuse(
                 function,
@@ -239,13 +254,9 @@ impl Instance {
         self.logger.debug(
             "logEvents",
             &format!(
-                "{}: liquid at rest relative to the tank at t = {} s; mesh {}×{}×{}: {}",
+                "{}: liquid at rest relative to the tank at t = {} s ({mesh})",
                 function.name(),
                 self.time,
-                simulation.config().mesh.nx,
-                simulation.config().mesh.ny,
-                simulation.config().mesh.nz,
-                crate::sizing::estimate(&simulation.config().mesh)
             ),
         );
         self.simulation = Some(simulation);
@@ -266,7 +277,16 @@ impl Instance {
         self.state = FmiState::StepComplete;
         self.output = None;
         self.start_output();
-        Status::Ok
+        // the long-initialization warning of ensure_simulation, as the call's status
+        let slow = self.simulation.as_ref().is_some_and(|s| {
+            crate::sizing::estimate(&s.config().mesh).initialization_s
+                > crate::sizing::INITIALIZATION_WARNING_S
+        });
+        if slow {
+            Status::Warning
+        } else {
+            Status::Ok
+        }
     }
 
     /// fmi2Terminate (§2.1.6).
