@@ -5,9 +5,11 @@ docs/scaling.png.
 For each mesh, the compiled driver (benches/fmu_driver.c, built by scripts/build_driver.sh)
 loads the FMU's .so without Python, runs the paper's lateral scene for a short time and
 reports the initialization (instantiate → exitInitializationMode, the hydrostatic solve
-included), the mean fmi2DoStep and its process's peak resident memory (VmHWM), the mesh's
-memory. The exponents of time and memory against
-the element count come from least squares on the logarithms.
+included), the mean fmi2DoStep and its process's peak resident memory (VmHWM). Beside each
+measurement stands the FMU's own estimate of the mesh (`tankslosh::sizing::estimate`, through
+`examples/sizing.rs`): the storage of the Newton matrices (dense or band, with the
+half-bandwidth), their memory, the initialization time and the step. The exponents of time and
+memory against the element count come from least squares on the logarithms.
 
     .venv/bin/python scripts/scaling.py [--meshes 1x1x1,1x3x2,...] [--stop-time S]
         [--max-init S]
@@ -31,7 +33,21 @@ ROOT = perf.ROOT
 DOC = os.path.join(ROOT, "docs", "performance.md")
 PNG = os.path.join(ROOT, "docs", "scaling.png")
 TITLE = "Scaling with the mesh"
-DEFAULT_MESHES = "1x1x1,1x2x2,1x3x2,2x2x2,2x3x2,2x3x3,3x3x3,3x4x4,4x4x4,5x5x5"
+DEFAULT_MESHES = "1x1x1,1x2x2,1x3x2,2x2x2,2x3x2,2x3x3,3x3x3,2x6x4,3x4x4,4x4x4,5x5x5,6x6x6,8x8x8"
+
+
+def sizing_command():
+    """The command of examples/sizing.rs (built here), which prints the FMU's estimate."""
+    subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "sizing"], cwd=ROOT,
+                   check=True)
+    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+    return [os.path.join(target, "release", "examples", "sizing")]
+
+
+def estimate(cmd, mesh):
+    """The FMU's cost estimate of a mesh (a dict, see examples/sizing.rs)."""
+    out = subprocess.run([*cmd, *map(str, mesh)], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def peak_memory(cmd, mesh, stop_time):
@@ -55,7 +71,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--meshes", default=DEFAULT_MESHES)
     ap.add_argument("--stop-time", type=float, default=0.2, help="simulated time a mesh [s]")
-    ap.add_argument("--max-init", type=float, default=120.0,
+    ap.add_argument("--max-init", type=float, default=200.0,
                     help="leave out meshes whose initialization would take longer [s]")
     ap.add_argument("--md", default=DOC)
     args = ap.parse_args(argv)
@@ -63,6 +79,7 @@ def main(argv=None):
     meshes.sort(key=lambda m: m[0] * m[1] * m[2])
     machine = perf.machine_info()
     cmd = perf.driver_command()
+    sizing = sizing_command()
     rows, skipped = [], []
     for mesh in meshes:
         elements = mesh[0] * mesh[1] * mesh[2]
@@ -72,9 +89,11 @@ def main(argv=None):
                 skipped.append((mesh, c * elements ** p))
                 continue
         res, rss = peak_memory(cmd, mesh, args.stop_time)
-        rows.append((mesh, elements, res["init_s"], res["do_step_s"], rss))
-        print(f"{'x'.join(map(str, mesh))}: init {res['init_s']:.3f} s, step {res['do_step_s'] * 1e3:.3f} ms, "
-              f"peak {rss / 1e6:.0f} MB", flush=True)
+        est = estimate(sizing, mesh)
+        rows.append((mesh, elements, res["init_s"], res["do_step_s"], rss, est))
+        print(f"{'x'.join(map(str, mesh))}: init {res['init_s']:.3f} s (estimate {est['initialization_s']:.3f}), "
+              f"step {res['do_step_s'] * 1e3:.3f} ms (estimate {est['step_s'] * 1e3:.3f}), "
+              f"peak {rss / 1e6:.0f} MB (Newton matrices {est['bytes'] / 1e6:.1f} MB)", flush=True)
     n = np.array([r[1] for r in rows], float)
     fits = {name: fit(n[-4:], np.array([r[k] for r in rows], float)[-4:])
             for name, k in (("init", 2), ("step", 3), ("memory", 4))}
@@ -87,17 +106,25 @@ def main(argv=None):
         "",
         *perf.machine_lines(machine),
         "",
-        "| mesh | elements | initialization [s] | mean fmi2DoStep [ms] | steps' RTF | peak memory [MB] |",
-        "|---|---|---|---|---|---|",
+        "| mesh | elements | unknowns | Newton matrices | initialization [s] | estimated [s] | "
+        "mean fmi2DoStep [ms] | estimated [ms] | steps' RTF | peak memory [MB] | "
+        "estimated matrices [MB] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for mesh, el, init, step, rss in rows:
-        lines.append(f"| {'×'.join(map(str, mesh))} | {el} | {init:.3f} | {step * 1e3:.3f} | "
-                     f"{step / 0.01:.3f} | {rss / 1e6:.0f} |")
+    for mesh, el, init, step, rss, est in rows:
+        storage = f"band, b = {est['bandwidth']}" if est["band"] else "dense"
+        lines.append(f"| {'×'.join(map(str, mesh))} | {el} | {est['unknowns']} | {storage} | "
+                     f"{init:.3f} | {est['initialization_s']:.3f} | {step * 1e3:.3f} | "
+                     f"{est['step_s'] * 1e3:.3f} | {step / 0.01:.3f} | {rss / 1e6:.0f} | "
+                     f"{est['bytes'] / 1e6:.1f} |")
     lines += ["", "Fitted growth with the element count N: "
               + ", ".join(f"{k} ∝ N^{p:.2f}" for k, (p, _) in fits.items())
-              + " (the target is about N¹; the Newton matrices are assembled dense, memory ∝ N², "
-                "and the static solve factorizes them dense, ∝ N³; the implicit steps' band factor "
-                "grows like N b², b the half-bandwidth)."]
+              + " (the target is about N¹. The Newton matrices of the larger meshes are assembled "
+                "in band storage, memory ∝ n b, and factorized in band form, ∝ n b², with n the "
+                "unknowns and b the half-bandwidth, set by the two smaller node counts: on cubes "
+                "b ∝ N^(2/3), so memory ∝ N^(5/3) and a factorization ∝ N^(7/3); with the cross "
+                "section fixed both are ∝ N. The initialization also grows with its iteration "
+                "count, which rises with the mesh.)"]
     if skipped:
         lines += ["", "Left out (extrapolated initialization above "
                   f"{args.max_init:g} s): " + ", ".join(f"{'×'.join(map(str, m))} (~{t:.0f} s)" for m, t in skipped) + "."]
@@ -111,7 +138,9 @@ def main(argv=None):
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     ax[0].loglog(n, [r[2] for r in rows], "o-", label="initialization [s]")
     ax[0].loglog(n, [r[3] for r in rows], "s-", label="mean fmi2DoStep [s]")
+    ax[0].loglog(n, [r[5]["initialization_s"] for r in rows], "o:", label="estimated initialization [s]")
     ax[1].loglog(n, [r[4] / 1e6 for r in rows], "o-", label="peak memory [MB]")
+    ax[1].loglog(n, [r[5]["bytes"] / 1e6 for r in rows], "s:", label="estimated Newton matrices [MB]")
     for a in ax:
         a.set_xlabel("elements")
         a.grid(True, which="both", alpha=0.3)

@@ -25,9 +25,15 @@ use std::fmt;
 pub const MEMORY_LIMIT_BYTES: u64 = 2 << 30;
 /// Estimated initialization above which fmi2ExitInitializationMode warns \[s\].
 pub const INITIALIZATION_WARNING_S: f64 = 10.0;
-/// Static-solve iterations of a typical initialization (the paper's tank, half full, at every
-/// bulk modulus: 7–11; fuller tanks take more, see docs/decisions.md).
+/// Static-solve iterations of a typical initialization at the default mesh (the paper's
+/// tank, half full, at every bulk modulus: 7–11; fuller tanks take more, see
+/// docs/decisions.md).
 pub const STATIC_ITERATIONS: f64 = 10.0;
+/// Growth of the static-solve iterations with the element count N: STATIC_ITERATIONS
+/// (N / 6)^this, at least STATIC_ITERATIONS (the soft vortical modes the solve relaxes grow
+/// in number with the mesh; fitted to scripts/scaling.py's initializations from 1×3×2 to
+/// 6×6×6, within a factor 2 of each).
+pub const ITERATION_GROWTH: f64 = 0.6;
 /// Assembly of one element's share of a static Newton matrix \[s\] (element kernel and
 /// scatter, examples/band_newton.rs: 0.3–0.6 ms).
 pub const ASSEMBLY_S_PER_ELEMENT: f64 = 4.0e-4;
@@ -35,11 +41,11 @@ pub const ASSEMBLY_S_PER_ELEMENT: f64 = 4.0e-4;
 /// Cholesky in f64 at 1e3–4e3 unknowns).
 pub const FACTORIZATION_RATE: f64 = 8.0e9;
 /// Cost of one 10 ms communication step per element \[s\] (the force evaluations of ~3
-/// Newton iterations and their share of the Jacobian refreshes).
-pub const STEP_S_PER_ELEMENT: f64 = 6.0e-5;
+/// Newton iterations).
+pub const STEP_S_PER_ELEMENT: f64 = 3.0e-5;
 /// Share of a Jacobian refresh (assembly and f32 factorization) in one 10 ms communication
-/// step: about one refresh every ten steps.
-pub const REFRESH_SHARE: f64 = 0.1;
+/// step: about one refresh every thirty steps.
+pub const REFRESH_SHARE: f64 = 0.03;
 
 /// The estimated cost of a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,10 +108,15 @@ pub fn estimate(mesh: &MeshParameters) -> Estimate {
         band,
         bytes: numbers.saturating_mul(8),
         factorization_flops: flops,
-        initialization_s: STATIC_ITERATIONS * (assembly + factorization),
+        initialization_s: iterations(elements) * (assembly + factorization),
         // the steps' factorizations run in f32, about twice the rate
         step_s: STEP_S_PER_ELEMENT * elements + REFRESH_SHARE * (assembly + 0.5 * factorization),
     }
+}
+
+/// Estimated static-solve iterations of a mesh of N elements ([`ITERATION_GROWTH`]).
+pub fn iterations(elements: f64) -> f64 {
+    STATIC_ITERATIONS * (elements / 6.0).powf(ITERATION_GROWTH).max(1.0)
 }
 
 /// Whether a mesh fits [`MEMORY_LIMIT_BYTES`].

@@ -6,8 +6,10 @@ and never takes the host down.
   way out; the way out (fmi2SetFMUstate to a saved state, then smooth inputs) works;
 - a car moving at 20 m/s whose tank.vx was not given at initialization warns on the first
   step that shows the motion, naming tank.vx and the value to set;
-- mesh 16×16×16 is refused at fmi2ExitInitializationMode with its memory estimate and the
-  largest mesh that fits, and the process lives;
+- mesh 16×16×16 is refused at fmi2ExitInitializationMode with its memory estimate (band
+  Newton matrices) and the largest mesh that fits, after a warning of its estimated
+  initialization time, and the process lives; the default mesh logs its estimate (dense
+  matrices, time, step) under logEvents and does not warn;
 - a 1 s communication step on the paper's lateral scene warns with the largest safe step;
 - loggingOn with the default categories writes a few lines per run of the paper's scenes,
   and none of them is a warning.
@@ -101,12 +103,28 @@ def test_mesh_16_cubed_is_refused_with_its_estimate_and_the_process_lives(fmu_pa
             s.fmu.exitInitializationMode()
         message = log.with_status(ERROR)[-1]
         assert "58956 unknowns" in message and "GB" in message, message
+        assert "band Newton matrices" in message, message
         assert "largest mesh" in message and "mesh.nx =" in message, message
+        # the estimated initialization, far above the 10 s threshold, was a warning before
+        warning = [w for w in log.with_status(WARNING) if "initialization is estimated" in w]
+        assert warning and "more than 10 s" in warning[0], log.lines
         s._instantiated = True  # freed by close()
     # the process lives and a normal instance still works
     with slave(fmu_path, Log()) as s:
         s.setup(parameters=PARAMETERS)
         assert status_of(s.fmu, 0.0, 0.01) == 0
+
+
+def test_the_default_mesh_logs_its_estimate_and_does_not_warn(fmu_path):
+    log = Log()
+    with slave(fmu_path, log, debug_logging=True) as s:
+        s.setup(parameters=PARAMETERS)
+        assert status_of(s.fmu, 0.0, 0.01) == 0
+    events = [text for _, category, text in log.lines if category == "logEvents"]
+    estimate = [e for e in events if "fmi2ExitInitializationMode: mesh 1×3×2" in e]
+    assert estimate and "288 unknowns" in estimate[0] and "dense Newton matrices" in estimate[0]
+    assert "initialization about" in estimate[0] and "per 10 ms step" in estimate[0], estimate
+    assert not log.with_status(WARNING), log.lines
 
 
 def test_long_communication_step_on_the_lateral_scene_warns(fmu_path):

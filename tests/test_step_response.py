@@ -57,14 +57,7 @@ def test_braking_step_never_exceeds_twice_the_rigid_force(fmu_path):
     assert float(np.max(np.abs(got))) < 2.0
 
 
-STATIC_SOLVE_SHORT = pytest.mark.xfail(
-    strict=True, reason="the hydrostatic solve does not converge in 300 iterations (residual "
-    "6e-3, 8e-3 of m g) in a 14 m tank with 1.2 m heads at 95 % fill for k = 1e8 and 3e8")
-
-
-@pytest.mark.parametrize("bulk_modulus", [
-    1e6, 1e7, 3e7, pytest.param(1e8, marks=STATIC_SOLVE_SHORT),
-    pytest.param(3e8, marks=STATIC_SOLVE_SHORT), 1e9, 2.2e9])
+@pytest.mark.parametrize("bulk_modulus", [1e6, 1e7, 3e7, 1e8, 3e8, 1e9, 2.2e9])
 @pytest.mark.parametrize("tank", ["14 m, 1.2 m heads"])
 def test_initialization_converges_at_every_bulk_modulus(fmu_path, bulk_modulus, tank):
     params = {"fill.height": 2.0 * RADIUS * 0.95, "liquid.bulkModulus": bulk_modulus,

@@ -15,8 +15,8 @@
 //! zero. Q = −∇E for the potential energy E (gravity, penalty, shear stabilization, contact),
 //! so along ΔX the energy falls at the rate Qᵀ ΔX > 0 when K + M/τ² is positive definite. The
 //! full step is taken if the residual or the energy falls; else a line search on the energy
-//! along ΔX ([`energy_line_search`]: the minimum of the parabola through E(0), E′(0) and the
-//! last trial, safeguarded, down to [`MIN_STEP`]) takes the first step length that lowers E
+//! along ΔX (`energy_line_search`: the minimum of the parabola through E(0), E′(0) and the
+//! last trial, safeguarded, down to a step of 1/64) takes the first step length that lowers E
 //! by Armijo's sufficient decrease. After a full step τ grows (×4; pure Newton as τ → ∞),
 //! after a shortened one it stays, and when nothing lowers E it shrinks (÷4). It stops at
 //! |Q| ≤ tol · m g, or, when no step improves any more (round-off), at |Q| ≤ 100 tol · m g.
@@ -269,5 +269,69 @@ pub fn hydrostatic_start(model: &Model, x: &mut DMatrix<f64>) {
             let r = column3(x, a + m);
             set_column3(x, a + m, &(r - squeeze * up.dot(&r) * up));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::SimulationConfig;
+
+    /// The paper's tank (12 m, flat ends) half full and 95 % full at every bulk modulus from
+    /// the paper's penalty to water's: the solve converges, to a state at rest (|Q| within
+    /// the tolerance) whose volume is the reference volume compressed by about the mean
+    /// hydrostatic pressure over k.
+    #[test]
+    fn converges_in_the_paper_tank_at_every_bulk_modulus() {
+        for fill in [1.4, 2.66] {
+            for k in [1e6, 1e7, 3e7, 1e8, 3e8, 1e9, 2.2e9] {
+                let mut config = SimulationConfig { fill_height: fill, ..Default::default() };
+                config.liquid.bulk_modulus = k;
+                let model = Model::new(&config).expect("model");
+                let tank = TankKinematics::at_rest(&[0.0; 6]);
+                let mut x = model.reference_state();
+                let solve = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10);
+                assert!(solve.converged, "fill {fill} k {k:e}: {solve:?}");
+                let zero = DMatrix::zeros(3, model.scalar_dofs());
+                let eval = model.forces(&x, &zero, &tank);
+                let scale = model.total_mass * model.gravity.norm();
+                assert!(eval.total.norm() / scale <= 1e-8, "fill {fill} k {k:e}");
+                // mean pressure ~ ρ g h/2 (a flat-bottomed column; the circular section's
+                // mean depth is less): the volume shrinks by less than ρ g h / k
+                let shrink = 1.0 - eval.volume / model.reference_volume;
+                let bound = 1000.0 * 9.81 * fill / k;
+                assert!(shrink > 0.0 && shrink < bound, "fill {fill} k {k:e}: {shrink:e}");
+            }
+        }
+    }
+
+    /// The closed-form start compresses the liquid by J = 1 − ρ g d / k: its volume is the
+    /// reference volume less ∫ ρ g d / k dV0, and the free surface stays level.
+    #[test]
+    fn the_hydrostatic_start_has_the_closed_form_compression() {
+        let mut config = SimulationConfig::default();
+        config.liquid.bulk_modulus = 1e6;
+        let model = Model::new(&config).expect("model");
+        let tank = TankKinematics::at_rest(&[0.0; 6]);
+        let zero = DMatrix::zeros(3, model.scalar_dofs());
+        let rest = model.reference_state();
+        let mut x = rest.clone();
+        hydrostatic_start(&model, &mut x);
+        let before = model.forces(&rest, &zero, &tank).volume;
+        let after = model.forces(&x, &zero, &tank).volume;
+        // ∫ d dV0 = V (h_s − z_c): the centroid's depth
+        let depth = model.mesh.free_surface - model.centroid(&rest).z;
+        let rho_g = model.total_mass / model.reference_volume * model.gravity.norm();
+        let expected = before * rho_g * depth / model.material.bulk_modulus;
+        let got = before - after;
+        assert!((got - expected).abs() <= 0.02 * expected, "{got:e} against {expected:e}");
+        // the top nodes (w = 1) keep one height
+        let nz = model.mesh.counts[2];
+        let heights: Vec<f64> = (0..model.mesh.node_count())
+            .filter(|k| k % (nz + 1) == nz)
+            .map(|k| x[(2, 4 * k)])
+            .collect();
+        let spread = heights.iter().fold(0.0f64, |m, h| m.max((h - heights[0]).abs()));
+        assert!(spread < 1e-12, "free surface spread {spread:e}");
     }
 }

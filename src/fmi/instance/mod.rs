@@ -232,6 +232,8 @@ impl Instance {
         let estimate = crate::sizing::estimate(&config.mesh);
         let mesh = format!("mesh {}×{}×{}", config.mesh.nx, config.mesh.ny, config.mesh.nz);
         self.logger.debug("logEvents", &format!("{}: {mesh}: {estimate}", function.name()));
+        // a logged warning, not the call's status: the initialization goes on, and strict
+        // masters stop at any status but fmi2OK
         if estimate.initialization_s > crate::sizing::INITIALIZATION_WARNING_S {
             self.logger.log(
                 Status::Warning,
@@ -277,16 +279,7 @@ impl Instance {
         self.state = FmiState::StepComplete;
         self.output = None;
         self.start_output();
-        // the long-initialization warning of ensure_simulation, as the call's status
-        let slow = self.simulation.as_ref().is_some_and(|s| {
-            crate::sizing::estimate(&s.config().mesh).initialization_s
-                > crate::sizing::INITIALIZATION_WARNING_S
-        });
-        if slow {
-            Status::Warning
-        } else {
-            Status::Ok
-        }
+        Status::Ok
     }
 
     /// fmi2Terminate (§2.1.6).
