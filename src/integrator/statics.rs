@@ -1,28 +1,36 @@
 //! Hydrostatic equilibrium Q(X, 0) = 0 of the liquid in the tank at rest.
 //!
-//! Start ([`hydrostatic_start`]): the closed-form state of a penalty liquid at rest. The
-//! pressure is hydrostatic, p = ρ g d at depth d, and the penalty law p = k (1 − J) gives
-//! J = 1 − ρ g d / k; a vertical stretch with that J, anchored at the liquid's lowest point,
-//! compresses each node column, and the whole liquid sinks by the contact's static
-//! penetration at the bottom, δ = (ρ g d_max / K)^{2/3} (p = K δ^{3/2}). What it leaves —
-//! the curved walls' share of the contact, the shear stabilization — is small against the
-//! rest geometry's imbalance, so Newton starts close to the solution.
-//!
-//! Iterations: the fluid has no shear stiffness, so K is singular along the
-//! volume-preserving ("vortical") modes, and the contact stiffness 1.5 K δ^{1/2} vanishes at
-//! first touch. Pseudo-transient continuation regularizes both: each iteration solves
+//! The fluid has no shear stiffness, so K is singular along the volume-preserving
+//! ("vortical") modes, and the contact stiffness 1.5 K δ^{1/2} vanishes at first touch.
+//! Pseudo-transient continuation regularizes both: each iteration solves
 //! (K + M/τ²) ΔX = Q(X) — an implicit-Euler step of pseudo-time τ with the velocity reset to
-//! zero. Q = −∇E for the potential energy E (gravity, penalty, shear stabilization, contact),
-//! so along ΔX the energy falls at the rate Qᵀ ΔX > 0 when K + M/τ² is positive definite. The
-//! full step is taken if the residual or the energy falls; else a line search on the energy
-//! along ΔX (`energy_line_search`: the minimum of the parabola through E(0), E′(0) and the
-//! last trial, safeguarded, down to a step of 1/64) takes the first step length that lowers E
-//! by Armijo's sufficient decrease. After a full step τ grows (×4; pure Newton as τ → ∞),
-//! after a shortened one it stays, and when nothing lowers E it shrinks (÷4). It stops at
-//! |Q| ≤ tol · m g, or, when no step improves any more (round-off), at |Q| ≤ 100 tol · m g.
+//! zero. Q = −∇E for the potential energy E (gravity, penalty, shear stabilization, contact).
+//! Two solves, the second only where the first does not converge:
 //!
-//! The Newton matrix is the model's ([`Model::newton_matrix`]): band storage on larger meshes,
-//! factorized by the band Cholesky, or the band LU where K + M/τ² is not positive definite.
+//! 1. [`continuation`], from the given geometry: the step is taken if the residual or the
+//!    energy falls (a short pseudo-time step always lowers E, while |Q| may rise on the way
+//!    down an ill-conditioned valley), then τ lengthens (×2; pure Newton as τ → ∞), else τ
+//!    shortens (÷4) and the step is retried. Where K + M/τ² is indefinite (the pressure's
+//!    geometric stiffness) its LU gives the step. Fast where the start is close; but LU steps
+//!    of metres along the soft modes can keep it from converging (a 14 m tank with 1.2 m heads
+//!    at 95 % fill, k = 1e8 and 3e8).
+//! 2. [`definite_descent`], from the closed-form state of a penalty liquid at rest
+//!    ([`hydrostatic_start`]; the given geometry where that has the lower energy): the
+//!    pressure is hydrostatic, p = ρ g d at depth d, and the penalty law p = k (1 − J) gives
+//!    J = 1 − ρ g d / k; a vertical stretch with that J, anchored at the liquid's lowest
+//!    point, compresses each node column, and the whole liquid sinks by the contact's static
+//!    penetration at the bottom, δ = (ρ g d_max / K)^{2/3} (p = K δ^{3/2}). K + M/τ² is made
+//!    positive definite by halving τ until its Cholesky factorization succeeds (a shifted
+//!    Cholesky), so that ΔX descends: E falls at the rate Qᵀ ΔX > 0 along it. The full step is
+//!    taken if the residual or the energy falls; else a line search on the energy along ΔX
+//!    (`energy_line_search`: the minimum of the parabola through E(0), E′(0) and the last
+//!    trial, safeguarded, down to a step of 1/64) takes the first step length that lowers E
+//!    by Armijo's sufficient decrease. After a full step τ grows (×4), after a shortened one it
+//!    stays, and when nothing lowers E it shrinks (÷4).
+//!
+//! Both stop at |Q| ≤ tol · m g, or, when no step improves any more (round-off), at
+//! |Q| ≤ 100 tol · m g. The Newton matrix is the model's ([`Model::newton_matrix`]): band
+//! storage on larger meshes, factorized by the band Cholesky, or the band LU.
 
 use crate::element::iteration::IterationTerms;
 use crate::linalg::{Factorization, NewtonMatrix};
@@ -39,7 +47,9 @@ pub struct StaticSolve {
     pub converged: bool,
 }
 
-/// Iterations before the solve gives up. A liquid mesh that starts far inside a wall (the
+/// Iterations of the continuation before the definite descent takes over.
+pub const CONTINUATION_ITERATIONS: usize = 300;
+/// Iterations before the definite descent gives up. A liquid mesh that starts far inside a wall (the
 /// heads at fills near full) must flow into the tank, along its soft vortical modes, in a few
 /// hundred iterations.
 pub const MAX_ITERATIONS: usize = 1000;
@@ -85,9 +95,104 @@ impl Point {
     }
 }
 
-/// Moves X to the hydrostatic equilibrium with the tank at rest at `tank`, from the
-/// closed-form start of X's geometry ([`hydrostatic_start`]; see the module doc).
+/// Moves X to the hydrostatic equilibrium with the tank at rest at `tank` (module doc): the
+/// pseudo-transient continuation from X, and where it does not converge the definite descent
+/// from the closed-form start. The iterations are those of both.
 pub fn hydrostatic_equilibrium(
+    model: &Model,
+    x: &mut DMatrix<f64>,
+    tank: &TankKinematics,
+    tolerance: f64,
+) -> StaticSolve {
+    let mut first = x.clone();
+    let continued = continuation(model, &mut first, tank, tolerance);
+    if continued.converged {
+        *x = first;
+        return continued;
+    }
+    let descended = definite_descent(model, x, tank, tolerance);
+    if !descended.converged && continued.residual < descended.residual {
+        *x = first;
+    }
+    StaticSolve {
+        iterations: continued.iterations + descended.iterations,
+        residual: descended.residual.min(continued.residual),
+        converged: descended.converged,
+    }
+}
+
+/// The frozen shear-stabilization stiffness at X (K at rest with and without it; see
+/// [`continuation`]).
+fn shear_stiffness(
+    model: &Model,
+    x: &DMatrix<f64>,
+    zero: &DMatrix<f64>,
+    tank: &TankKinematics,
+) -> NewtonMatrix {
+    let mut shear = model.newton_matrix(x, zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST);
+    let penalty = model.newton_matrix(x, zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY);
+    shear.add_scaled(-1.0, &penalty);
+    shear
+}
+
+/// The pseudo-transient continuation of the module doc, from X: (K + M/τ²) ΔX = Q with the
+/// Cholesky factor where it is definite and the LU else, the full step taken when the
+/// residual or the energy falls (τ ×2, from 0.01 s), else τ ÷4; at most
+/// [`CONTINUATION_ITERATIONS`].
+pub fn continuation(
+    model: &Model,
+    x: &mut DMatrix<f64>,
+    tank: &TankKinematics,
+    tolerance: f64,
+) -> StaticSolve {
+    let zero = DMatrix::zeros(3, model.scalar_dofs());
+    let mut now = Point::at(model, x.clone(), tank, &zero);
+    let mut tau: f64 = 0.01;
+    let mut iterations = 0;
+    // The shear stabilization's stiffness, formed once at the starting state and reused while
+    // every step is accepted: it only holds the soft vortical modes (G = 10 Pa against
+    // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
+    // for less work per iteration. After the first rejected step it is re-formed at every
+    // iteration. The residual is exact, so is the solution.
+    let mut frozen_shear = Some(shear_stiffness(model, &now.x, &zero, tank));
+    while iterations < CONTINUATION_ITERATIONS {
+        if now.residual <= tolerance {
+            *x = now.x;
+            return StaticSolve { iterations, residual: now.residual, converged: true };
+        }
+        iterations += 1;
+        let k = static_matrix(model, &now.x, &zero, tank, tau, frozen_shear.as_ref());
+        let Some(factor) = Factorization::new(k, false) else {
+            tau *= 0.25;
+            frozen_shear = None;
+            continue;
+        };
+        let mut delta = now.q.clone();
+        factor.solve_in_place(delta.as_mut_slice());
+        let trial = Point::at(model, &now.x + delta, tank, &zero);
+        let lower_energy = trial.energy < now.energy - 1e-14 * now.energy.abs();
+        if trial.residual.is_finite() && (trial.residual < now.residual || lower_energy) {
+            now = trial;
+            tau = (tau * 2.0).min(LARGEST_TAU);
+        } else {
+            tau *= 0.25;
+            frozen_shear = None;
+            if tau < 1e-8 {
+                break;
+            }
+        }
+    }
+    // Stalled below the round-off floor of the assembled force (no step lowers |Q| or E any
+    // more): accept a residual within 100× the tolerance, a force imbalance of ~10⁻⁸ m g.
+    let (residual, converged) = (now.residual, now.residual <= 100.0 * tolerance);
+    *x = now.x;
+    StaticSolve { iterations, residual, converged }
+}
+
+/// The definite descent of the module doc, from the closed-form start of X's geometry
+/// ([`hydrostatic_start`]) or X itself, whichever has the lower energy; at most
+/// [`MAX_ITERATIONS`].
+pub fn definite_descent(
     model: &Model,
     x: &mut DMatrix<f64>,
     tank: &TankKinematics,
@@ -104,19 +209,8 @@ pub fn hydrostatic_equilibrium(
         if started.residual.is_finite() && started.energy < rest.energy { started } else { rest };
     let mut tau: f64 = FIRST_TAU;
     let mut iterations = 0;
-    // The shear stabilization's stiffness, formed once at the starting state and reused while
-    // every full step is accepted: it only holds the soft vortical modes (G = 10 Pa against
-    // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
-    // for less work per iteration. After the first step that is not taken in full it is
-    // re-formed at every iteration. The residual is exact, so is the solution.
-    let mut frozen_shear = Some({
-        let mut shear =
-            model.newton_matrix(&now.x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST);
-        let penalty =
-            model.newton_matrix(&now.x, &zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY);
-        shear.add_scaled(-1.0, &penalty);
-        shear
-    });
+    // the frozen shear stiffness as in `continuation`, kept while every full step is taken
+    let mut frozen_shear = Some(shear_stiffness(model, &now.x, &zero, tank));
     let (mut best, mut since_best) = (now.residual, 0);
     while iterations < MAX_ITERATIONS {
         if now.residual < 0.5 * best {
