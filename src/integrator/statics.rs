@@ -7,14 +7,14 @@
 //! zero. Q = −∇E for the potential energy E (gravity, penalty, shear stabilization, contact).
 //! Two solves, the second only where the first does not converge:
 //!
-//! 1. [`continuation`], from the given geometry: the step is taken if the residual or the
+//! 1. `continuation`, from the given geometry: the step is taken if the residual or the
 //!    energy falls (a short pseudo-time step always lowers E, while |Q| may rise on the way
 //!    down an ill-conditioned valley), then τ lengthens (×2; pure Newton as τ → ∞), else τ
 //!    shortens (÷4) and the step is retried. Where K + M/τ² is indefinite (the pressure's
 //!    geometric stiffness) its LU gives the step. Fast where the start is close; but LU steps
 //!    of metres along the soft modes can keep it from converging (a 14 m tank with 1.2 m heads
 //!    at 95 % fill, k = 1e8 and 3e8).
-//! 2. [`definite_descent`], from the closed-form state of a penalty liquid at rest
+//! 2. `definite_descent`, from the closed-form state of a penalty liquid at rest
 //!    ([`hydrostatic_start`]; the given geometry where that has the lower energy): the
 //!    pressure is hydrostatic, p = ρ g d at depth d, and the penalty law p = k (1 − J) gives
 //!    J = 1 − ρ g d / k; a vertical stretch with that J, anchored at the liquid's lowest
@@ -95,22 +95,29 @@ impl Point {
     }
 }
 
-/// Moves X to the hydrostatic equilibrium with the tank at rest at `tank` (module doc): the
-/// pseudo-transient continuation from X, and where it does not converge the definite descent
-/// from the closed-form start. The iterations are those of both.
+/// Moves X to the hydrostatic equilibrium with the tank at rest at `tank` (module doc). A
+/// model with dense Newton matrices (small meshes) takes the pseudo-transient continuation
+/// from X, and where it does not converge the definite descent from the closed-form start;
+/// the iterations are those of both. A model with band matrices takes the definite descent
+/// only: the continuation's LU steps would be band LUs, unblocked and several times dearer
+/// than the band Cholesky (docs/decisions.md).
 pub fn hydrostatic_equilibrium(
     model: &Model,
     x: &mut DMatrix<f64>,
     tank: &TankKinematics,
     tolerance: f64,
 ) -> StaticSolve {
+    let zero = DMatrix::zeros(3, model.scalar_dofs());
+    if model.newton_layout.is_some() {
+        return definite_descent(model, x, tank, &zero, tolerance);
+    }
     let mut first = x.clone();
-    let continued = continuation(model, &mut first, tank, tolerance);
+    let continued = continuation(model, &mut first, tank, &zero, tolerance);
     if continued.converged {
         *x = first;
         return continued;
     }
-    let descended = definite_descent(model, x, tank, tolerance);
+    let descended = definite_descent(model, x, tank, &zero, tolerance);
     if !descended.converged && continued.residual < descended.residual {
         *x = first;
     }
@@ -139,14 +146,14 @@ fn shear_stiffness(
 /// Cholesky factor where it is definite and the LU else, the full step taken when the
 /// residual or the energy falls (τ ×2, from 0.01 s), else τ ÷4; at most
 /// [`CONTINUATION_ITERATIONS`].
-pub fn continuation(
+fn continuation(
     model: &Model,
     x: &mut DMatrix<f64>,
     tank: &TankKinematics,
+    zero: &DMatrix<f64>,
     tolerance: f64,
 ) -> StaticSolve {
-    let zero = DMatrix::zeros(3, model.scalar_dofs());
-    let mut now = Point::at(model, x.clone(), tank, &zero);
+    let mut now = Point::at(model, x.clone(), tank, zero);
     let mut tau: f64 = 0.01;
     let mut iterations = 0;
     // The shear stabilization's stiffness, formed once at the starting state and reused while
@@ -154,14 +161,14 @@ pub fn continuation(
     // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
     // for less work per iteration. After the first rejected step it is re-formed at every
     // iteration. The residual is exact, so is the solution.
-    let mut frozen_shear = Some(shear_stiffness(model, &now.x, &zero, tank));
+    let mut frozen_shear = Some(shear_stiffness(model, &now.x, zero, tank));
     while iterations < CONTINUATION_ITERATIONS {
         if now.residual <= tolerance {
             *x = now.x;
             return StaticSolve { iterations, residual: now.residual, converged: true };
         }
         iterations += 1;
-        let k = static_matrix(model, &now.x, &zero, tank, tau, frozen_shear.as_ref());
+        let k = static_matrix(model, &now.x, zero, tank, tau, frozen_shear.as_ref());
         let Some(factor) = Factorization::new(k, false) else {
             tau *= 0.25;
             frozen_shear = None;
@@ -169,7 +176,7 @@ pub fn continuation(
         };
         let mut delta = now.q.clone();
         factor.solve_in_place(delta.as_mut_slice());
-        let trial = Point::at(model, &now.x + delta, tank, &zero);
+        let trial = Point::at(model, &now.x + delta, tank, zero);
         let lower_energy = trial.energy < now.energy - 1e-14 * now.energy.abs();
         if trial.residual.is_finite() && (trial.residual < now.residual || lower_energy) {
             now = trial;
@@ -192,17 +199,17 @@ pub fn continuation(
 /// The definite descent of the module doc, from the closed-form start of X's geometry
 /// ([`hydrostatic_start`]) or X itself, whichever has the lower energy; at most
 /// [`MAX_ITERATIONS`].
-pub fn definite_descent(
+fn definite_descent(
     model: &Model,
     x: &mut DMatrix<f64>,
     tank: &TankKinematics,
+    zero: &DMatrix<f64>,
     tolerance: f64,
 ) -> StaticSolve {
-    let zero = DMatrix::zeros(3, model.scalar_dofs());
     let mut start = x.clone();
     hydrostatic_start(model, &mut start);
-    let rest = Point::at(model, x.clone(), tank, &zero);
-    let started = Point::at(model, start, tank, &zero);
+    let rest = Point::at(model, x.clone(), tank, zero);
+    let started = Point::at(model, start, tank, zero);
     // the closed form is a start only where it is better than the geometry given: lower in
     // the energy the iterations descend
     let mut now =
@@ -210,7 +217,7 @@ pub fn definite_descent(
     let mut tau: f64 = FIRST_TAU;
     let mut iterations = 0;
     // the frozen shear stiffness as in `continuation`, kept while every full step is taken
-    let mut frozen_shear = Some(shear_stiffness(model, &now.x, &zero, tank));
+    let mut frozen_shear = Some(shear_stiffness(model, &now.x, zero, tank));
     let (mut best, mut since_best) = (now.residual, 0);
     while iterations < MAX_ITERATIONS {
         if now.residual < 0.5 * best {
@@ -226,7 +233,7 @@ pub fn definite_descent(
             return StaticSolve { iterations, residual: now.residual, converged: true };
         }
         iterations += 1;
-        let mut k = static_matrix(model, &now.x, &zero, tank, tau, frozen_shear.as_ref());
+        let mut k = static_matrix(model, &now.x, zero, tank, tau, frozen_shear.as_ref());
         // shifted Cholesky: K + M/τ² must be positive definite for ΔX to descend; where
         // the pressure's geometric stiffness makes K indefinite, τ shortens until it is
         let mut factor = Factorization::definite(&k);
@@ -245,7 +252,7 @@ pub fn definite_descent(
         };
         let mut delta = now.q.clone();
         factor.solve_in_place(delta.as_mut_slice());
-        let full = Point::at(model, &now.x + &delta, tank, &zero);
+        let full = Point::at(model, &now.x + &delta, tank, zero);
         let lower_energy = full.energy < now.energy - 1e-14 * now.energy.abs();
         if full.residual.is_finite() && (full.residual < now.residual || lower_energy) {
             now = full;
@@ -253,7 +260,7 @@ pub fn definite_descent(
             continue;
         }
         frozen_shear = None;
-        match energy_line_search(model, &now, &delta, full, tank, &zero) {
+        match energy_line_search(model, &now, &delta, full, tank, zero) {
             Some(shorter) => now = shorter,
             None => {
                 tau *= 0.25;
