@@ -16,7 +16,7 @@ from tankslosh import motion
 H = 1e-4  # [s] finite-difference step
 #: A smaller step for the rotations of the track irregularity: its shortest wavelength (3 m at
 #: 30 m/s, 63 rad/s) makes the O((H ω)²) truncation of H = 1e-4 larger than the tolerance.
-H_ROTATION = {"irregularity": 2e-5}
+H_ROTATION = {"irregularity": 2e-5, "mixed": 2e-5}
 TIMES = np.linspace(0.013, 5.87, 53)
 
 
@@ -38,7 +38,15 @@ def laws():
         ("curve entry to the right", motion.curve_entry(speed=15.0, radius=200.0, cant=0.1, transition=2.0,
                                                         t0=0.3, left=False)),
         ("track irregularity", motion.track_irregularity(seed=4, speed=30.0, quality="high")),
+        ("mixed: braking in a canted curve over irregularity", short_mixed()),
     ]
+
+
+def short_mixed():
+    """The mixed scene compressed into the times of TIMES: the curve at 0.5–2.5 s, braking from
+    3 s to the stop at 5.5 s (4 m/s, 2 m/s² after a 1 s ramp), irregularity of 1–15 Hz."""
+    return motion.mixed_scene(speed=4.0, curve_at=0.5, transition=2.0, radius=40.0, cant=0.1, brake_at=3.0,
+                              decel=2.0, ramp=1.0, stop_time=6.0)
 
 
 def kinks(sc):
@@ -48,6 +56,8 @@ def kinks(sc):
         return [0.0, 1.0, 0.5 + 6.0 / 2.0]
     if name == "curve":
         return [0.3, 0.5, 2.3, 3.5]
+    if name == "mixed":
+        return [0.5, 2.5, 3.0, 4.0, 5.5]
     if name.startswith("step"):
         return [0.5, 1.5]
     if name.startswith("ramp"):
@@ -154,3 +164,67 @@ def test_custom_law_and_factories():
                                                {"channel": "tank.x", "peak": 1.0, "duration": 1.0, "t0": 0.0, "stop_time": 2.0}
                                                if name == "pulse" else
                                                {"stop_time": 2.0})), motion.Scene), name
+
+
+def _assert_same_motion(a, b, t, what, channels=range(6)):
+    for label, x, y in zip(("pose", "velocity", "acceleration"), a.evaluate(t), b.evaluate(t)):
+        for k in channels:
+            scale = max(1.0, np.max(np.abs(y[k])))
+            np.testing.assert_allclose(x[k], y[k], rtol=0, atol=1e-11 * scale, err_msg=f"{what}: {label} {k}")
+
+
+def test_track_run_reduces_to_each_law_it_composes():
+    t = np.linspace(0.0, 12.0, 241)
+    # braking through the curve: the heading turns at the current speed times the curvature
+    # (ψ̇ = ṡ / R in the full curve, ψ̈ = s̈ / R), the roll stays the cant's
+    path = motion.braking_path(1.0, 8.0, 2.0, 4.0)[0]
+    run = motion.track_run(path, 12.0, radius=60.0, cant=0.12, curve_start=2.0, transition=10.0)
+    pose, vel, acc = run.evaluate(t)
+    full = t > 2.0
+    s, v, a = path(t)
+    np.testing.assert_allclose(vel[5, full], v[full] / 60.0, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(acc[5, full], a[full] / 60.0, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(pose[3, full], -np.arcsin(0.12 / motion.CONTACT_SPACING), rtol=1e-12)
+    # braking on straight, level track: the braking law along x, nothing else
+    brake = motion.braking(decel=1.0, speed=8.0, ramp=2.0, t0=1.0, stop_time=12.0)
+    run = motion.track_run(motion.braking_path(1.0, 8.0, 2.0, 1.0)[0], 12.0)
+    _assert_same_motion(run, brake, t, "braking")
+    # a uniform speed over vertical irregularity: the vertical part of track_irregularity
+    irr = motion.track_irregularity(seed=3, speed=20.0, lateral=False, wavelengths=(1.5, 30.0), stop_time=12.0)
+    run = motion.track_run(motion._uniform(20.0), 12.0, irregularity_seed=3, wavelengths=(1.5, 30.0))
+    _assert_same_motion(run, irr, t, "irregularity")
+
+
+def test_mixed_scene_brakes_in_the_canted_curve_over_irregularity():
+    sc = motion.mixed_scene()
+    assert sc.stop_time == 60.0 and sc.name == "mixed" and motion.make("mixed").title == sc.title
+    t = np.arange(0.0, 60.0 + 1e-9, 0.01)
+    pose, vel, acc = sc.evaluate(t)
+    phi = -np.arcsin(0.15 / motion.CONTACT_SPACING)
+    # in the full curve at 20 m/s (6-12 s): the roll of the cant, and in the car frame the lateral
+    # specific force of curve_entry's closed form (V/R)² R_o cos φ + g sin φ (R_o = R - h |sin φ|:
+    # 0.79 m/s², the uncompensated V²/R - g cant / 1.5 m less the roll's lever arm), on which the
+    # irregularity's vertical acceleration a_z adds a_z sin φ
+    full = (t > 7.0) & (t < 11.5)
+    assert np.allclose(pose[3, full], phi, rtol=1e-12)
+    A = motion.euler_matrix(pose[3], pose[4], pose[5])
+    f_car = np.einsum("nji,jn->in", A, acc[:3] - np.array([[0.0], [0.0], [-motion.G_STD]]))
+    r_o = 225.0 - 2.4 * abs(np.sin(phi))
+    lateral = (20.0 / 225.0) ** 2 * r_o * np.cos(phi) + motion.G_STD * np.sin(phi)
+    assert abs(lateral - (20.0 ** 2 / 225.0 - motion.G_STD * 0.1)) < 0.02
+    np.testing.assert_allclose(f_car[1, full], lateral + acc[2, full] * np.sin(phi), atol=2e-3)
+    # braking at 1 m/s² from 12 s (2 s ramp): at rest from 12 + 1 + 20 = 33 s, held in the curve
+    t_stop = 12.0 + 1.0 + 20.0
+    held = t > t_stop + 1e-6
+    assert np.all(vel[:, held] == 0.0) and np.all(acc[:, held] == 0.0)
+    assert np.all(pose[:, held] == pose[:, held][:, :1])
+    braking = (t > 15.0) & (t < 32.0)
+    assert np.allclose(f_car[0, braking], -1.0, atol=0.02)
+    # vertical irregularity of a few mm while the car moves; 1-15 Hz at 20 m/s (its wavelengths
+    # 20/15 ... 20 m), deterministic from the seed
+    moving = t < 12.0
+    assert 1e-3 < np.std(pose[2, moving]) < 1e-2
+    omega, amp, _ = motion.irregularity_components(3, "low", "vertical", (20.0 / 15.0, 20.0), 400)
+    assert 20.0 * omega.min() / (2 * np.pi) > 1.0 - 1e-9 and 20.0 * omega.max() / (2 * np.pi) < 15.0 + 1e-9
+    assert np.array_equal(motion.mixed_scene().pose(t[:500]), pose[:, :500])
+    assert not np.array_equal(motion.mixed_scene(seed=2).pose(t[:500]), pose[:, :500])

@@ -28,6 +28,9 @@ A :class:`Scene` is a motion law with a run length and a communication step. The
   with its transition: heading, centripetal acceleration and the roll of the cant);
 - :func:`track_irregularity`: lateral and vertical track irregularity from the ERRI B176
   (German) track spectra, a realization chosen by a seed, as seen by a rigid car on two bogies;
+- :func:`track_run`: a car along a track with a speed law (e.g. :func:`braking_path`), a curve
+  with cant and vertical irregularity at once, each a law of the track position;
+  :func:`mixed_scene` (``make("mixed")``): the 60 s benchmark scene of all three;
 - :func:`custom`: a user's own law.
 
 World frame: x along the track, y lateral (left), z up, gravity along −z.
@@ -420,13 +423,11 @@ def stopping_time(decel: float, speed: float, ramp: float) -> float:
     return ramp * 0.5 * (lo + hi)
 
 
-def braking(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, stop_time: float = 15.0,
-            step: float = 0.01, t0: float = 0.0) -> Scene:
-    """The car runs at ``speed`` [m/s] along +x and brakes from t0: deceleration ramped
-    smoothly (cubic smoothstep) to ``decel`` [m/s²] over ``ramp`` [s] and held until the car
-    stops; from then on it stands still, brakes applied (the deceleration drops to zero at the
-    stop: the liquid's surge after standstill is part of the run). A negative ``decel`` is a
-    traction acceleration (no stop)."""
+def braking_path(decel: float, speed: float, ramp: float, t0: float = 0.0) -> Tuple[Channel, float]:
+    """The distance run s(t), speed ṡ and acceleration s̈ of a car at ``speed`` [m/s] that
+    brakes from t0 with the deceleration ramped smoothly (cubic smoothstep) to ``decel``
+    [m/s²] over ``ramp`` [s] and held until it stops, then stands still (the deceleration
+    drops to zero at the stop); and the time of the stop (inf when it never stops)."""
     prof = ramp_profile(-decel, ramp, t0)
     t_stop = t0 + stopping_time(decel, speed, ramp)
     x_stop = None
@@ -441,6 +442,17 @@ def braking(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, stop_tim
             x, v, a = np.where(held, x_stop, x), np.where(held, 0.0, v), np.where(held, 0.0, a)
         return x, v, a
 
+    return law, t_stop
+
+
+def braking(decel: float = 1.5, speed: float = 25.0, ramp: float = 3.0, stop_time: float = 15.0,
+            step: float = 0.01, t0: float = 0.0) -> Scene:
+    """The car runs at ``speed`` [m/s] along +x and brakes from t0: deceleration ramped
+    smoothly (cubic smoothstep) to ``decel`` [m/s²] over ``ramp`` [s] and held until the car
+    stops; from then on it stands still, brakes applied (the deceleration drops to zero at the
+    stop: the liquid's surge after standstill is part of the run). A negative ``decel`` is a
+    traction acceleration (no stop). See :func:`braking_path`."""
+    law, t_stop = braking_path(decel, speed, ramp, t0)
     stops = f", stops at {t_stop:.2f} s and holds" if math.isfinite(t_stop) and t_stop < stop_time else ""
     return Scene(name="braking", stop_time=stop_time, step=step, motion=from_channels({0: law}),
                  description=f"braking: {speed:g} m/s, deceleration ramped to {decel:g} m/s² in {ramp:g} s{stops}",
@@ -481,67 +493,21 @@ def curve_entry(speed: float = 20.0, radius: float = 400.0, cant: float = 0.1, t
     Along the transition the curvature and the cant rise with the same cubic smoothstep
     S(τ) = 3τ² − 2τ³ (so the lateral acceleration and the roll rate are continuous). The
     heading ψ = ∫ V κ dt is exact; the track position ∫ V (cos ψ, sin ψ) dt by Gauss–Legendre
-    quadrature (8 points per 0.05 s, exact to round-off). The car rolls about the track
+    quadrature (8 points per metre, exact to round-off). The car rolls about the track
     centreline in the rail plane by φ = ∓asin(cant / contact_spacing) (the outer rail up), so
     the tank origin, ``roll_height`` above the rail, moves inwards and down with the roll. In
     the car's frame the liquid sees the uncompensated lateral acceleration
     V²/R − g · cant / contact_spacing in the full curve.
 
-    Pose x, y, z are relative to the tank origin at t = 0."""
-    sign = 1.0 if left else -1.0
-    kappa = sign / radius
-    phi0 = -sign * math.asin(cant / contact_spacing)
-    T = transition
-
-    def shape(t):
-        """S, Ṡ, S̈ and ∫S dt of the transition, in time."""
-        tau = np.clip((t - t0) / T, 0.0, 1.0)
-        s = 3 * tau ** 2 - 2 * tau ** 3
-        ds = np.where((t > t0) & (t < t0 + T), 6 * tau * (1 - tau) / T, 0.0)
-        dds = np.where((t > t0) & (t < t0 + T), (6 - 12 * tau) / T ** 2, 0.0)
-        integral = T * (tau ** 3 - 0.5 * tau ** 4) + np.maximum(t - t0 - T, 0.0)
-        return s, ds, dds, integral
-
-    def heading(t):
-        return speed * kappa * shape(t)[3]
-
-    def track(t):
-        """Track point (2, n) in the rail plane by quadrature of V (cos ψ, sin ψ)."""
-        tmax = float(np.max(t)) if t.size else 0.0
-        nodes = np.unique(np.concatenate([np.arange(0.0, tmax, 0.05), [t0, t0 + T, tmax]]))
-        nodes = nodes[(nodes >= 0.0) & (nodes <= tmax)]
-        out = np.zeros((2, t.size))
-        for row, fn in enumerate((np.cos, np.sin)):
-            f = lambda x: speed * fn(heading(x))  # noqa: E731
-            panels = _gauss_legendre(f, nodes[:-1], nodes[1:]) if nodes.size > 1 else np.zeros(0)
-            cum = np.concatenate([[0.0], np.cumsum(panels)])
-            k = np.clip(np.searchsorted(nodes, t, side="right") - 1, 0, max(nodes.size - 1, 0))
-            out[row] = cum[k] + _gauss_legendre(f, nodes[k], np.maximum(t, nodes[k]))
-        return out
-
-    def motion(t):
-        s, ds, dds, _ = shape(t)
-        psi = heading(t)
-        dpsi = speed * kappa * s
-        ddpsi = speed * kappa * ds
-        phi, dphi, ddphi = phi0 * s, phi0 * ds, phi0 * dds
-        zero = np.zeros_like(t)
-        q = np.stack([phi, zero, psi])
-        omega, alpha = angular_rates(q, np.stack([dphi, zero, dpsi]), np.stack([ddphi, zero, ddpsi]))
-        # the tank origin above the track centreline: r = A (0, 0, h), A = R_z(ψ) R_x(φ)
-        r = roll_height * np.stack([np.sin(psi) * np.sin(phi), -np.cos(psi) * np.sin(phi), np.cos(phi)])
-        p_track = np.vstack([track(t), zero])
-        v_track = speed * np.stack([np.cos(psi), np.sin(psi), zero])
-        a_track = speed * dpsi * np.stack([-np.sin(psi), np.cos(psi), zero])
-        pos = p_track + r - np.array([[0.0], [0.0], [roll_height]])
-        vel = v_track + np.cross(omega, r, axis=0)
-        acc = a_track + np.cross(alpha, r, axis=0) + np.cross(omega, np.cross(omega, r, axis=0), axis=0)
-        return np.vstack([pos, q]), np.vstack([vel, omega]), np.vstack([acc, alpha])
-
+    Pose x, y, z are relative to the tank origin at t = 0. (:func:`track_run` at a uniform
+    speed, the transition's times turned into track positions.)"""
     a_unc = speed ** 2 / radius - G_STD * cant / contact_spacing
-    return Scene(name="curve", stop_time=stop_time, step=step, motion=motion, source="tankslosh.motion.curve_entry",
-                 description=f"curve entry: {speed:g} m/s into R = {radius:g} m, cant {1000 * cant:g} mm, "
-                             f"transition {T:g} s (uncompensated {a_unc:.3g} m/s²)")
+    return track_run(_uniform(speed), stop_time, step, radius=radius, cant=cant, curve_start=speed * t0,
+                     transition=speed * transition, left=left, roll_height=roll_height,
+                     contact_spacing=contact_spacing, name="curve",
+                     description=f"curve entry: {speed:g} m/s into R = {radius:g} m, cant {1000 * cant:g} mm, "
+                                 f"transition {transition:g} s (uncompensated {a_unc:.3g} m/s²)").with_(
+        source="tankslosh.motion.curve_entry")
 
 
 # --------------------------------------------------------------------------------------------
@@ -577,51 +543,211 @@ def irregularity_components(seed: int, quality: str = "low", direction: str = "l
     return omega, amp, phase
 
 
+#: A law of the track position s [m]: s -> (f, df/ds, d²f/ds²).
+TrackLaw = Callable[[np.ndarray], Tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def bogie_irregularity(seed: int, quality: str, direction: str, half_spacing: float,
+                       wavelengths: Tuple[float, float] = (3.0, 120.0),
+                       components: int = 400) -> Tuple[TrackLaw, TrackLaw]:
+    """What a rigid car on two bogies at ±a (a = ``half_spacing``) that follow the rails
+    exactly sees of the irregularity η(s) = Σ A_k cos(Ω_k s + φ_k)
+    (:func:`irregularity_components`), as laws of the track position s of its centre, each
+    taken from 0 at s = 0:
+
+    - the mean ½(η(s + a) + η(s − a)) = Σ A cos(Ω a) cos(Ω s + φ) (the displacement);
+    - the slope (η(s + a) − η(s − a)) / (2a) = −Σ A sin(Ω a) sin(Ω s + φ) / a (the angle).
+
+    Their s-derivatives are the exact term-by-term ones."""
+    om, amp, ph = irregularity_components(seed, quality, direction, wavelengths, components)
+    a = half_spacing
+    c_mean = amp * np.cos(om * a)
+    c_slope = -amp * np.sin(om * a) / a
+
+    def mean(s):
+        arg = om[:, None] * s[None, :] + ph[:, None]
+        return (np.sum(c_mean[:, None] * (np.cos(arg) - np.cos(ph)[:, None]), axis=0),
+                -np.sum((c_mean * om)[:, None] * np.sin(arg), axis=0),
+                -np.sum((c_mean * om * om)[:, None] * np.cos(arg), axis=0))
+
+    def slope(s):
+        arg = om[:, None] * s[None, :] + ph[:, None]
+        return (np.sum(c_slope[:, None] * (np.sin(arg) - np.sin(ph)[:, None]), axis=0),
+                np.sum((c_slope * om)[:, None] * np.cos(arg), axis=0),
+                -np.sum((c_slope * om * om)[:, None] * np.sin(arg), axis=0))
+
+    return mean, slope
+
+
+def along(law: TrackLaw, path: Channel, scale: float = 1.0) -> Channel:
+    """``scale`` · f(s(t)) as a law of time for a car whose track position is ``path``
+    (t -> (s, ṡ, s̈)): by the chain rule q̇ = f'(s) ṡ, q̈ = f''(s) ṡ² + f'(s) s̈."""
+
+    def channel(t):
+        s, v, a = path(t)
+        f, df, ddf = law(s)
+        return scale * f, scale * df * v, scale * (ddf * v * v + df * a)
+
+    return channel
+
+
 def track_irregularity(seed: int = 0, speed: float = 25.0, quality: str = "low", stop_time: float = 10.0,
                        step: float = 0.01, bogie_spacing: float = 9.5, lateral: bool = True,
                        vertical: bool = True, wavelengths: Tuple[float, float] = (3.0, 120.0),
                        components: int = 400) -> Scene:
     """The car runs at ``speed`` [m/s] over track with lateral (alignment) and vertical (level)
     irregularity of the ERRI B176 spectra (``quality`` low or high), the realization fixed by
-    ``seed`` (independent phases for the two directions).
+    ``seed`` (independent phases for the two directions: seeds 2 seed and 2 seed + 1).
 
     The car body is taken as rigid on two bogies at ±a (a = bogie_spacing / 2) that follow the
-    rails exactly (no suspension): with η(s) the irregularity at track position s = V t,
-    y = ½(η(s + a) + η(s − a)), yaw = (η(s + a) − η(s − a)) / (2a), and likewise z and
-    pitch = −(ζ(s + a) − ζ(s − a)) / (2a) (small angles); poses start at 0."""
-    a = 0.5 * bogie_spacing
-
-    def pair(direction: str, offset: int):
-        om, amp, ph = irregularity_components(seed * 2 + offset, quality, direction, wavelengths, components)
-        k = om * speed  # temporal angular frequencies
-
-        def mean(t):
-            c = amp * np.cos(om * a)
-            arg = k[:, None] * t[None, :] + ph[:, None]
-            return (np.sum(c[:, None] * (np.cos(arg) - np.cos(ph)[:, None]), axis=0),
-                    -np.sum((c * k)[:, None] * np.sin(arg), axis=0),
-                    -np.sum((c * k * k)[:, None] * np.cos(arg), axis=0))
-
-        def slope(t):  # (η(s + a) − η(s − a)) / (2a) = −Σ A sin(Ω a) sin(Ω s + φ) / a
-            c = -amp * np.sin(om * a) / a
-            arg = k[:, None] * t[None, :] + ph[:, None]
-            return (np.sum(c[:, None] * (np.sin(arg) - np.sin(ph)[:, None]), axis=0),
-                    np.sum((c * k)[:, None] * np.cos(arg), axis=0),
-                    -np.sum((c * k * k)[:, None] * np.sin(arg), axis=0))
-
-        return mean, slope
-
-    channels: Dict[int, Channel] = {0: _uniform(speed)}
-    if lateral:
-        channels[1], channels[5] = pair("lateral", 0)
-    if vertical:
-        z, dz = pair("vertical", 1)
-        channels[2] = z
-        channels[4] = lambda t: tuple(-x for x in dz(t))
+    rails exactly (no suspension, :func:`bogie_irregularity`): with η(s) the irregularity at
+    track position s = V t, y = ½(η(s + a) + η(s − a)), yaw = (η(s + a) − η(s − a)) / (2a),
+    and likewise z and pitch = −(ζ(s + a) − ζ(s − a)) / (2a) (small angles); poses start at 0."""
+    path = _uniform(speed)
+    channels: Dict[int, Channel] = {0: path}
+    for direction, offset, (k_shift, k_angle, sign) in (("lateral", 0, (1, 5, 1.0)), ("vertical", 1, (2, 4, -1.0))):
+        if (lateral, vertical)[offset]:
+            mean, slope = bogie_irregularity(seed * 2 + offset, quality, direction, 0.5 * bogie_spacing,
+                                             wavelengths, components)
+            channels[k_shift], channels[k_angle] = along(mean, path), along(slope, path, sign)
     return Scene(name="irregularity", stop_time=stop_time, step=step, motion=from_channels(channels),
                  source="ERRI B176 track spectra, tankslosh.motion.track_irregularity",
                  description=f"track irregularity ({quality} disturbance, seed {seed}, {speed:g} m/s, "
                              f"λ {wavelengths[0]:g}–{wavelengths[1]:g} m)")
+
+
+# --------------------------------------------------------------------------------------------
+# A run along a track: speed law, curve with cant, vertical irregularity, all at once
+# --------------------------------------------------------------------------------------------
+
+def _transition(s0: float, length: float) -> TrackLaw:
+    """The transition's cubic smoothstep S(σ) = 3σ² − 2σ³, σ = (s − s0)/length clipped to
+    [0, 1], as a law of s with its derivatives; :func:`_transition_integral` is ∫₀ˢ S."""
+
+    def law(s):
+        tau = np.clip((s - s0) / length, 0.0, 1.0)
+        inside = (s > s0) & (s < s0 + length)
+        return (3 * tau ** 2 - 2 * tau ** 3, np.where(inside, 6 * tau * (1 - tau) / length, 0.0),
+                np.where(inside, (6 - 12 * tau) / length ** 2, 0.0))
+
+    return law
+
+
+def _transition_integral(s, s0: float, length: float):
+    tau = np.clip((s - s0) / length, 0.0, 1.0)
+    return length * (tau ** 3 - 0.5 * tau ** 4) + np.maximum(s - s0 - length, 0.0)
+
+
+def track_run(path: Channel, stop_time: float, step: float = 0.01, radius: Optional[float] = None,
+              cant: float = 0.0, curve_start: float = 0.0, transition: float = 80.0, left: bool = True,
+              roll_height: float = 2.4, contact_spacing: float = CONTACT_SPACING,
+              irregularity_seed: Optional[int] = None, quality: str = "low",
+              wavelengths: Tuple[float, float] = (3.0, 120.0), components: int = 400,
+              bogie_spacing: float = 9.5, name: str = "track", description: str = "") -> Scene:
+    """A car along a track, every effect a law of its track position s:
+
+    - ``path``: t -> (s, ṡ, s̈), the distance run, its speed and acceleration (e.g.
+      :func:`braking_path`, or a uniform speed);
+    - a curve (``radius`` [m], None for straight track) with ``cant`` [m], entered at
+      ``curve_start`` [m] through a transition of ``transition`` [m] along which the curvature
+      and the cant rise with the same cubic smoothstep S(s) (:func:`curve_entry`'s geometry,
+      here in s, so that the speed may change): heading ψ(s) = κ ∫ S ds, track point
+      P(s) = ∫ (cos ψ, sin ψ) ds by Gauss–Legendre quadrature (8 points per metre, exact to
+      round-off), roll φ(s) = ∓asin(cant / contact_spacing) S(s) about the track centreline in
+      the rail plane, so the tank origin ``roll_height`` above the rail moves with the roll;
+    - vertical irregularity (``irregularity_seed``; None for none) of the ERRI B176 level
+      spectrum (``quality``, ``wavelengths``) as seen by the car on two bogies
+      (:func:`bogie_irregularity`, the seed mapped as :func:`track_irregularity` does): the
+      tank origin is lifted by the bogies' mean ζ̄(s), and pitched by −ζ'(s), their slope.
+
+    In time every law f(s) becomes f(s(t)) with ḟ = f' ṡ, f̈ = f'' ṡ² + f' s̈ (:func:`along`).
+    The translation is P(s) + r − h e_z + ζ̄ e_z with r = R_z(ψ) R_x(φ) h e_z, and ṙ = ω' × r,
+    r̈ = α' × r + ω' × (ω' × r) with ω', α' the rates of R_z(ψ) R_x(φ); the orientation is
+    (φ, −ζ', ψ) with its rates from :func:`angular_rates`. Poses are relative to the tank origin
+    at t = 0. With a uniform path the curve is :func:`curve_entry` and the irregularity is the
+    vertical part of :func:`track_irregularity`."""
+    sign = 1.0 if left else -1.0
+    kappa = sign / radius if radius else 0.0
+    phi0 = -sign * math.asin(cant / contact_spacing) if radius else 0.0
+    shape = _transition(curve_start, transition)
+    if irregularity_seed is not None:
+        level, slope = bogie_irregularity(irregularity_seed * 2 + 1, quality, "vertical", 0.5 * bogie_spacing,
+                                          wavelengths, components)
+    h = roll_height
+
+    def heading(s):
+        return kappa * _transition_integral(s, curve_start, transition)
+
+    def track(s):
+        """Track point (2, n) in the rail plane: ∫₀ˢ (cos ψ, sin ψ) dσ on 1 m panels."""
+        smax = float(np.max(s)) if s.size else 0.0
+        nodes = np.unique(np.concatenate([np.arange(0.0, smax, 1.0), [curve_start, curve_start + transition, smax]]))
+        nodes = nodes[(nodes >= 0.0) & (nodes <= smax)]
+        out = np.zeros((2, s.size))
+        for row, fn in enumerate((np.cos, np.sin)):
+            f = lambda x: fn(heading(x))  # noqa: E731
+            panels = _gauss_legendre(f, nodes[:-1], nodes[1:]) if nodes.size > 1 else np.zeros(0)
+            cum = np.concatenate([[0.0], np.cumsum(panels)])
+            k = np.clip(np.searchsorted(nodes, s, side="right") - 1, 0, max(nodes.size - 1, 0))
+            out[row] = cum[k] + _gauss_legendre(f, nodes[k], np.maximum(s, nodes[k]))
+        return out
+
+    def motion(t):
+        s, v, a = path(t)
+        zero = np.zeros_like(t)
+        S = along(shape, path)(t)
+        psi = heading(s)
+        psi_rates = (kappa * v * shape(s)[0], kappa * (S[1] * v + shape(s)[0] * a))
+        phi, dphi, ddphi = (phi0 * x for x in S)
+        if irregularity_seed is not None:
+            z, dz, ddz = along(level, path)(t)
+            th, dth, ddth = along(slope, path, -1.0)(t)
+        else:
+            z = dz = ddz = th = dth = ddth = zero
+        # the roll about the rail plane moves the tank origin: r = R_z(ψ) R_x(φ) h e_z
+        omega_r, alpha_r = angular_rates(np.stack([phi, zero, psi]), np.stack([dphi, zero, psi_rates[0]]),
+                                         np.stack([ddphi, zero, psi_rates[1]]))
+        r = h * np.stack([np.sin(psi) * np.sin(phi), -np.cos(psi) * np.sin(phi), np.cos(phi)])
+        cos_psi, sin_psi = np.cos(psi), np.sin(psi)
+        pos = np.vstack([track(s), z]) + r - np.array([[0.0], [0.0], [h]])
+        vel = np.stack([v * cos_psi, v * sin_psi, dz]) + np.cross(omega_r, r, axis=0)
+        acc = (np.stack([a * cos_psi - v * psi_rates[0] * sin_psi, a * sin_psi + v * psi_rates[0] * cos_psi, ddz])
+               + np.cross(alpha_r, r, axis=0) + np.cross(omega_r, np.cross(omega_r, r, axis=0), axis=0))
+        q = np.stack([phi, th, psi])
+        omega, alpha = angular_rates(q, np.stack([dphi, dth, psi_rates[0]]), np.stack([ddphi, ddth, psi_rates[1]]))
+        return np.vstack([pos, q]), np.vstack([vel, omega]), np.vstack([acc, alpha])
+
+    return Scene(name=name, stop_time=stop_time, step=step, motion=motion, source="tankslosh.motion.track_run",
+                 description=description or "a run along a track")
+
+
+def mixed_scene(seed: int = 1, speed: float = 20.0, curve_at: float = 2.0, transition: float = 4.0,
+                radius: float = 225.0, cant: float = 0.15, brake_at: float = 12.0, decel: float = 1.0,
+                ramp: float = 2.0, quality: str = "low", band: Tuple[float, float] = (1.0, 15.0),
+                stop_time: float = 60.0, step: float = 0.01) -> Scene:
+    """The mixed benchmark scene (60 s by default; :func:`track_run` with every effect):
+
+    - a curve entry at ``speed`` [m/s] from ``curve_at`` [s] through a transition of
+      ``transition`` [s] (both taken at ``speed``) into R = ``radius`` [m] with ``cant`` [m]:
+      the uncompensated lateral acceleration ramps to V²/R − g cant / 1.5 m (0.80 m/s² at the
+      defaults) and the roll to −asin(cant / 1.5 m) (−0.10 rad);
+    - braking in the curve from ``brake_at`` [s] at ``decel`` [m/s²] (ramped in ``ramp`` s) to
+      rest, then standing still in the canted curve to the end (the liquid then sees the cant's
+      g · cant / 1.5 m inwards, and its surge);
+    - vertical track irregularity of the ERRI B176 spectrum (``quality``, the realization fixed
+      by ``seed``) over the wavelengths that ``speed`` turns into the frequency ``band`` [Hz]
+      (1–15 Hz: 1.33–20 m at 20 m/s; lower as the car slows, none at rest)."""
+    path, t_stop = braking_path(decel, speed, ramp, brake_at)
+    wavelengths = (speed / band[1], speed / band[0])
+    a_unc = speed ** 2 / radius - G_STD * cant / CONTACT_SPACING
+    return track_run(path, stop_time, step, radius=radius, cant=cant, curve_start=speed * curve_at,
+                     transition=speed * transition, irregularity_seed=seed, quality=quality,
+                     wavelengths=wavelengths, name="mixed",
+                     description=f"mixed: {speed:g} m/s into R = {radius:g} m with cant {1000 * cant:g} mm "
+                                 f"at {curve_at:g}–{curve_at + transition:g} s (uncompensated {a_unc:.2f} m/s², "
+                                 f"roll {math.asin(cant / CONTACT_SPACING):.3f} rad), braking at {decel:g} m/s² "
+                                 f"from {brake_at:g} s to rest at {t_stop:.1f} s and held, vertical irregularity "
+                                 f"({quality}, seed {seed}, {band[0]:g}–{band[1]:g} Hz at full speed)")
 
 
 # --------------------------------------------------------------------------------------------
@@ -649,6 +775,7 @@ FACTORIES: Dict[str, Callable[..., Scene]] = {
     "ramp": acceleration_ramp,
     "step": displacement_step,
     "pulse": pulse,
+    "mixed": mixed_scene,
 }
 
 
