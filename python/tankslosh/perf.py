@@ -31,7 +31,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from . import motion
-from .fmu import REPO_ROOT, run_scene
+from .fmu import REPO_ROOT, input_table, run_scene
 from .variables import CENTROID_TANK, FORCE
 
 #: The checkout the reports are written into (the working directory outside one).
@@ -228,6 +228,53 @@ def driver_command(nice: bool = False) -> List[str]:
     return out.strip().splitlines()[-1].split()
 
 
+#: The scenes whose steps-only and fixed costs scripts/benchmark.py reports, each run with
+#: :data:`SCENE_PARAMETERS`: the paper's two and the 60 s mixed scene (motion.mixed_scene).
+BENCH_SCENES = ("lateral", "longitudinal", "mixed")
+#: The start values of every benchmark scene run (the velocity inputs used, as run_scene's
+#: callers in the reports do).
+SCENE_PARAMETERS = {"motion.velocityInputs": True}
+
+
+def bench_scene(name: str) -> motion.Scene:
+    """A scene of :data:`BENCH_SCENES` (or any of motion.SCENES / motion.FACTORIES) by name."""
+    return motion.scene(name) if name in motion.SCENES else motion.make(name)
+
+
+def write_table(path: str, sc: motion.Scene, fmu: str, parameters: Optional[Dict[str, Any]] = None) -> str:
+    """Writes the scene as the input table of the compiled driver (benches/fmu_driver.c
+    --table, examples/timing.rs --table): the start values with their value references and
+    types from the FMU's model description, the input columns of :func:`tankslosh.fmu.input_table`
+    (poses and velocities) and one row per communication point, every number as ``%.17g``
+    (exact), so that the driver runs what ``run_scene`` hands fmpy. Returns ``path``."""
+    import fmpy
+
+    variables = {v.name: v for v in fmpy.read_model_description(fmu).modelVariables}
+    table = input_table(sc)
+    kinds = {"Real": "r", "Integer": "i", "Enumeration": "i", "Boolean": "b"}
+    lines = [f"# {sc.title} (tankslosh.perf.write_table)"]
+    for name, value in (parameters or {}).items():
+        v = variables[name]
+        lines.append(f"param {name} {v.valueReference} {kinds[v.type]} {float(value):.17g}")
+    columns = [n for n in table.dtype.names if n != "time"]
+    lines.append("inputs " + " ".join(f"{n}={variables[n].valueReference}" for n in columns))
+    data = np.column_stack([table[n] for n in table.dtype.names])
+    lines += [" ".join(f"{x:.17g}" for x in row) for row in data]
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return path
+
+
+def run_json(cmd: List[str], env: Optional[Dict[str, str]] = None) -> Dict[str, Any]:
+    """Runs a command whose last line of output is one JSON object, and returns that object."""
+    import json
+
+    out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True,
+                         env=dict(os.environ, **(env or {}))).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
 def split_sections(text: str) -> "tuple[str, List[tuple]]":
     """(preamble, [(title, body), ...]) for the ``## `` sections of a markdown text."""
     parts = re.split(r"(?m)^## ", text)
@@ -291,11 +338,12 @@ TARGET_RTF = 0.01
 SCENE_OUT = CENTROID_TANK + FORCE
 
 
-def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
-    """Runs the default lateral scene through fmpy.simulate_fmu with every FMI call of
-    fmpy.fmi2.FMU2Slave timed; returns the parts of a run [s]: ``total``, one entry per
-    call kind, and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work), of the
-    fastest of the runs; ``median_total`` is the median of their totals."""
+def fmpy_split(fmu: str, repeats: int, sc: Optional[motion.Scene] = None, min_runs: int = 9) -> Dict[str, Any]:
+    """Runs a scene (default: the paper's lateral one) through fmpy.simulate_fmu with
+    :data:`SCENE_PARAMETERS` and every FMI call of fmpy.fmi2.FMU2Slave timed, at least
+    ``min_runs`` times; returns the parts of a run [s]: ``total``, one entry per call kind,
+    and ``fmpy`` (the total minus all FMI calls: fmpy's own Python work), of the fastest of
+    the runs; ``median_total`` is the median of their totals, ``last`` the last recorded row."""
     import statistics
 
     import fmpy.fmi2 as fmi2
@@ -313,15 +361,14 @@ def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
         return call
 
     runs = []
-    sc = motion.scene("lateral")
-    params = {"motion.velocityInputs": True}
+    sc = sc or motion.scene("lateral")
     try:
         for name, fn in originals.items():
             setattr(fmi2.FMU2Slave, name, timed(name, fn))
-        for _ in range(max(repeats, 9)):
+        for _ in range(max(repeats, min_runs)):
             sums.clear()
             start = time.perf_counter()
-            run_scene(fmu, sc, parameters=params, output=SCENE_OUT)
+            res = run_scene(fmu, sc, parameters=SCENE_PARAMETERS, output=SCENE_OUT)
             total = time.perf_counter() - start
             runs.append({"total": total, **sums})
     finally:
@@ -335,6 +382,7 @@ def fmpy_split(fmu: str, repeats: int) -> Dict[str, Any]:
     best["median_total"] = statistics.median(r["total"] for r in runs)
     best["simulated"] = sc.stop_time
     best["steps"] = int(round(sc.stop_time / sc.step))
+    best["force_y"] = float(res["force.y"][-1])
     return best
 
 
