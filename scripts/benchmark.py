@@ -40,13 +40,25 @@ What it measures (every number in the generated doc comes from the run that wrot
    the cost per simulated second, hence the floor the RTF target meets on a 4 s scene
    (from the fastest of nine runs: its fixed costs are a lower bound).
 
+5. Per scene — the paper's lateral (4 s) and longitudinal (20 s) scenes and the 60 s mixed
+   scene (tankslosh.motion.mixed_scene: curve entry with cant, braking to rest, vertical
+   irregularity) — the steps-only cost (mean fmi2DoStep, the steps' RTF against the target
+   0.01) and the fixed costs (instantiate → exitInitializationMode, fmpy's own work) apart,
+   through fmpy.simulate_fmu (every FMI call timed as in 4.) and through the compiled driver
+   benches/fmu_driver.c (scripts/build_driver.sh; the scene as its input table,
+   tankslosh.perf.write_table); and where the time of one fmi2DoStep goes, from the model's
+   own profile (examples/timing.rs --table on the same table: force evaluations, Newton
+   iterations, factorizations, element forces, contact, iteration matrix, factorization and
+   solves per step, the contact cost per boundary point and per point touching a wall). The
+   last force.y of the three runs of a scene must agree to the bit (the same run).
+
 ``--quick`` runs a reduced sweep (fewer configurations, a cheaper reference) to validate the
 script; the doc says which one ran. Use a quiet machine for numbers that matter: the load
 average at start and end is recorded.
 
 Usage:
     .venv/bin/python scripts/benchmark.py [--quick] [--repeats 3] [--fmu PATH]
-        [--bench run|reuse|skip] [--timing run|skip]
+        [--bench run|reuse|skip] [--timing run|skip] [--scenes run|skip]
 """
 
 from __future__ import annotations
@@ -69,13 +81,18 @@ import numpy as np
 import tankslosh as scenes
 from tankslosh import perf as pc
 from tankslosh import sloshing
-from tankslosh.perf import FMI_CALLS, SCENE_OUT, TARGET_RTF, fmpy_split, fmpy_split_lines
+from tankslosh.perf import BENCH_SCENES, SCENE_OUT, TARGET_RTF, fmpy_split, fmpy_split_lines
 
 DOC = os.path.join(pc.ROOT, "docs", "performance.md")
 #: Sections of docs/performance.md written by other scripts (stress.py, sweep_benchmark.py,
 #: kernel_report.py, scaling.py, train_throughput.py), kept when this one regenerates the file.
 KEPT_SECTIONS = ("Stability", "Parameter studies", "Kernels, band factorization", "Scaling with the mesh",
                  "Throughput for trains")
+#: Chrono's ChElementHexaANCF_3843 internal force per element [µs], quoted from issue 16
+#: (measured there on this machine class, -O3 -march=native, one thread; not measured here),
+#: and the kernel target (≤ 0.5× Chrono).
+CHRONO_US = 7.95
+KERNEL_TARGET_US = 4.0
 PNG = os.path.join(pc.ROOT, "docs", "performance.png")
 CACHE = os.path.join(pc.ROOT, "out", "benchmark_cache")
 
@@ -408,6 +425,134 @@ def timing_split(mode: str, repeats: int) -> Optional[Dict[str, Any]]:
     return best
 
 
+def scene_costs(mode: str, fmu: str, repeats: int) -> Optional[List[Dict[str, Any]]]:
+    """Per scene of BENCH_SCENES: the fmpy split (fastest of at least 9 runs for the short
+    scenes, 3 for the 60 s one), the compiled driver on the scene's input table (minimum over
+    its runs) and the model's profile of the same table (examples/timing.rs --table, the
+    fastest of 3 runs)."""
+    if mode == "skip":
+        return None
+    driver = pc.driver_command()
+    subprocess.run(["cargo", "build", "--release", "--example", "timing"], cwd=pc.ROOT, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    timing = os.path.join(target_dir(), "release", "examples", "timing")
+    out = []
+    for name in BENCH_SCENES:
+        sc = pc.bench_scene(name)
+        print(f"scene costs: {name} ({sc.stop_time:g} s) ...", file=sys.stderr, flush=True)
+        short = sc.stop_time <= 20.0
+        table = pc.write_table(os.path.join(CACHE, f"{name}.table"), sc, fmu, pc.SCENE_PARAMETERS)
+        fs = fmpy_split(fmu, repeats, sc, min_runs=9 if short else 3)
+        drv = pc.run_json(driver + ["--table", table, str(max(repeats, 5 if short else 3))])
+        prof = min((pc.run_json([timing, "--table", table]) for _ in range(3)), key=lambda r: r["wall"])
+        out.append({"name": name, "scene": sc, "fmpy": fs, "driver": drv, "profile": prof,
+                    "identical": fs["force_y"] == drv["force_y"] == prof["force_y"]})
+    return out
+
+
+def scene_cost_lines(costs: List[Dict[str, Any]]) -> List[str]:
+    """The sections 'Steps and fixed costs per scene' and 'Where the time of one fmi2DoStep goes'."""
+    lines = ["## Steps and fixed costs per scene", "",
+             "Each scene with the default configuration and `motion.velocityInputs = true`, 10 ms communication "
+             "steps, run three ways on the same inputs: through `fmpy.simulate_fmu` (every FMI call timed, the "
+             "fastest run), through the compiled driver `benches/fmu_driver.c` on the scene's input table "
+             "(`tankslosh.perf.write_table`; no Python; the minimum over its runs of the initialization and of the "
+             "mean fmi2DoStep, each step's fmi2SetReal of the inputs included) and through `examples/timing.rs "
+             "--table` (the model's profile, next section). The steps' RTF is the mean fmi2DoStep over the "
+             f"communication step: the cost of a simulated second, which a long run approaches; the target is "
+             f"≤ {TARGET_RTF} (issue 16, item 1). Fixed costs are paid once per run (per car): the initialization "
+             "(instantiate → exitInitializationMode, the hydrostatic static solve included) and, through fmpy, "
+             "fmpy's own Python work (model description, input interpolation and writes, recording) and the "
+             "output reads.", "",
+             "Scenes:", ""]
+    for c in costs:
+        lines.append(f"- `{c['name']}`: {c['scene'].title}")
+    lines.append("")
+    rows = []
+    for c in costs:
+        f, d, sim = c["fmpy"], c["driver"], c["scene"].stop_time
+        init = sum(f.get(k, 0.0) for k in ("instantiate", "setupExperiment", "enterInitializationMode",
+                                           "exitInitializationMode", "setReal", "setInteger", "setBoolean"))
+        reads = sum(f.get(k, 0.0) for k in ("getReal", "getInteger", "getBoolean"))
+        step_f = f["doStep"] / f["steps"]
+        rtf_f, rtf_d = step_f / c["scene"].step, d["do_step_s"] / d["step"]
+        rows.append([c["name"], f"{sim:g}", f["steps"], f"fmpy (fastest of {f['repeats']})", f"{1e3 * init:.1f}",
+                     f"{1e3 * f['fmpy']:.1f}", f"{1e3 * reads:.1f}", f"{1e3 * step_f:.3f}", f"**{rtf_f:.4f}**",
+                     f"{rtf_f / TARGET_RTF:.1f}×", f"{f['total']:.2f}"])
+        rows.append([c["name"], f"{sim:g}", d["steps"], f"compiled driver (min of {d['runs']})",
+                     f"{1e3 * d['init_s']:.1f}", "—", "—", f"{1e3 * d['do_step_s']:.3f}", f"**{rtf_d:.4f}**",
+                     f"{rtf_d / TARGET_RTF:.1f}×", f"{d['init_s'] + d['do_step_s'] * d['steps']:.2f}"])
+    lines += [pc.md_table(["scene", "simulated [s]", "fmi2DoStep calls", "through", "initialization [ms]",
+                           "fmpy's own work [ms]", "output reads [ms]", "mean fmi2DoStep [ms]", "steps' RTF",
+                           f"÷ target {TARGET_RTF}", "run total [s]"], rows), ""]
+    same = all(c["identical"] for c in costs)
+    worst = max(costs, key=lambda c: c["driver"]["rtf"])
+    lines += [f"The last force.y of each scene is {'identical to the bit' if same else 'NOT identical'} through fmpy, "
+              "the driver and timing.rs: " + ", ".join(f"{c['name']} {c['driver']['force_y']:.6g} N" for c in costs) +
+              ". FMU warnings during the driver runs: " + ", ".join(f"{c['name']} {c['driver']['warnings']}" for c in costs)
+              + ".", "",
+              f"Without Python the steps run at RTF {min(c['driver']['rtf'] for c in costs):.4f}–"
+              f"{worst['driver']['rtf']:.4f}: the target {TARGET_RTF} is missed by a factor "
+              f"{min(c['driver']['rtf'] for c in costs) / TARGET_RTF:.1f}–{worst['driver']['rtf'] / TARGET_RTF:.1f} "
+              f"(the {worst['name']} scene is the dearest). fmpy's per-call overhead inside fmi2DoStep is the difference "
+              "of the two mean fmi2DoStep columns (ctypes, input interpolation is outside); on a shared 2-core machine "
+              "both carry the other jobs' noise, which only ever adds time.", ""]
+    lines += ["## Where the time of one fmi2DoStep goes", "",
+              "From the model's own counters and timers (`Simulation::profile`, `integrator::Profile`: element "
+              "forces and contact inside each force evaluation, the iteration matrix's assembly, its "
+              "factorizations, the linear solves), read by `examples/timing.rs --table` on each scene's input table "
+              "(the FMU's conversion of start values and inputs, the same run as the driver's: see the force.y "
+              "check above); the fastest of 3 runs. Per fmi2DoStep = per 10 ms communication step; 'other' is the "
+              "advance's wall time not in the timed parts (the integrator's vector algebra, the motion "
+              "reconstruction, the outputs, the mass-matrix products). The initialization is not in these figures.",
+              ""]
+    rows = []
+    for c in costs:
+        p = c["profile"]
+        n = p["communication_steps"]
+        rows.append([c["name"], f"{p['steps'] / n:.2f}", f"{p['newton'] / p['steps']:.2f}", f"{p['evals'] / n:.2f}",
+                     f"{p['factorizations'] / n:.3f}", f"{1e6 * p['wall'] / n:.0f}", f"{p['wall'] / (n * 0.01):.4f}"])
+    lines += [pc.md_table(["scene", "internal steps per fmi2DoStep", "Newton iterations per internal step",
+                           "force evaluations per fmi2DoStep", "factorizations per fmi2DoStep",
+                           "µs per fmi2DoStep (timing.rs)", "steps' RTF (timing.rs)"], rows), "",
+              "Per fmi2DoStep, µs and share of the advance's wall time:", ""]
+    parts = [("element_forces", "element forces"), ("contact", "contact"), ("tangent", "iteration matrix assembly"),
+             ("factorization", "factorization"), ("solves", "solves")]
+    rows = []
+    for c in costs:
+        p = c["profile"]
+        n, wall = p["communication_steps"], p["wall"]
+        other = max(wall - sum(p[k] for k, _ in parts), 0.0)
+        rows.append([c["name"]] + [f"{1e6 * p[k] / n:.0f} ({100 * p[k] / wall:.0f} %)" for k, _ in parts]
+                    + [f"{1e6 * other / n:.0f} ({100 * other / wall:.0f} %)"])
+    lines += [pc.md_table(["scene"] + [lab for _, lab in parts] + ["other"], rows), "",
+              "Per force evaluation (µs) and the contact evaluation per boundary point (the model's contact samples; "
+              "'touching': samples that penetrate a wall, counted at every communication point and averaged; the "
+              "others cost only the position and the wall test):", ""]
+    rows = []
+    for c in costs:
+        p = c["profile"]
+        ev = p["evals"]
+        contact_eval = p["contact"] / ev
+        rows.append([c["name"], f"{1e6 * (p['element_forces'] + p['contact']) / ev:.1f}",
+                     f"{1e6 * p['element_forces'] / ev:.1f}", f"{1e6 * p['element_forces'] / ev / p['elements']:.2f}",
+                     f"{1e6 * contact_eval:.1f}", p["samples"], f"{p['touching_mean']:.0f}",
+                     f"{1e9 * contact_eval / p['samples']:.0f}", f"{1e9 * contact_eval / max(p['touching_mean'], 1e-9):.0f}"])
+    lines += [pc.md_table(["scene", "force evaluation [µs]", "elements [µs]", "per element [µs]", "contact [µs]",
+                           "contact samples", "touching (mean)", "contact per sample [ns]",
+                           "contact per touching sample [ns]"], rows), ""]
+    mixed = next((c for c in costs if c["name"] == "mixed"), costs[-1])
+    p = mixed["profile"]
+    n = p["communication_steps"]
+    per_step = 1e6 * p["wall"] / n
+    lines += [f"At the target a step may cost 100 µs; the {mixed['name']} scene's costs {per_step:.0f} µs here, "
+              f"{p['evals'] / n:.2f} force evaluations of {1e6 * (p['element_forces'] + p['contact']) / p['evals']:.0f} µs "
+              f"each making {100 * (p['element_forces'] + p['contact']) / p['wall']:.0f} % of it: fewer evaluations per "
+              "step (one per step at a reused Jacobian) and a cheaper evaluation (the element kernel, the contact "
+              "samples that do not touch) are the levers these figures point at.", ""]
+    return lines
+
+
 # ------------------------------------------------------------------------------------------
 # Report
 # ------------------------------------------------------------------------------------------
@@ -463,7 +608,7 @@ def plot(points: List[Point], path: str, title: str) -> None:
     plt.close(fig)
 
 
-def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, elapsed) -> str:
+def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, costs, elapsed) -> str:
     g = pc.fmt_g
     lines = ["# Performance of TankSlosh (generated)", "",
              "Generated by `scripts/benchmark.py`; do not edit by hand (the `## Stability` section is written by "
@@ -495,6 +640,8 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fspli
                      f"{dflt.rtf / TARGET_RTF:.0f}× of speed-up is still missing." if dflt.rtf > TARGET_RTF else ""), ""]
     if fsplit:
         lines += fmpy_split_lines(fsplit)
+    if costs:
+        lines += scene_cost_lines(costs)
     # sweep table
     lines += ["## Work–precision sweep", "",
               "One factor at a time around the default. Cases: " +
@@ -573,6 +720,14 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fspli
             lines += [f"Default (quadrature 4, rule 1): internal force {f['us']:.1f} µs ({g(f['gflops'])} GFLOP/s, "
                       f"{100 * f['gflops'] / pk['core']:.1f} % of peak), full tangent (loop kernel, the reference) "
                       f"{t['us']:.0f} µs ({g(t['gflops'])} GFLOP/s, {100 * t['gflops'] / pk['core']:.1f} % of peak) per element."]
+            if mesh:
+                verdict = ("meets it" if mesh["us"] <= KERNEL_TARGET_US else
+                           f"misses it by a factor {mesh['us'] / KERNEL_TARGET_US:.2f}")
+                lines += [f"Against Project Chrono's ChElementHexaANCF_3843 internal force, {CHRONO_US} µs per "
+                          "element (quoted from issue 16, measured there on this machine class with -O3 "
+                          "-march=native on one thread; not measured here): the mesh force kernel's "
+                          f"{mesh['us']:.2f} µs is {mesh['us'] / CHRONO_US:.2f}× Chrono's; the target ≤ 0.5× Chrono "
+                          f"= {KERNEL_TARGET_US} µs: it {verdict}."]
             it = q4.get(("iteration_matrix", "products"))
             if it:
                 lines += [f"The Newton iterations' matrix (lean tangent by matrix products, what a Jacobian refresh "
@@ -617,6 +772,8 @@ def main(argv=None):
     ap.add_argument("--bench", choices=["run", "reuse", "skip"], default="run",
                     help="cargo bench: run it, reuse target/criterion from an earlier run, or skip")
     ap.add_argument("--timing", choices=["run", "skip"], default="run")
+    ap.add_argument("--scenes", choices=["run", "skip"], default="run",
+                    help="steps-only and fixed costs per scene (fmpy, compiled driver, model profile)")
     ap.add_argument("--cases", nargs="*", default=None, help=f"subset of {list(CASES)}")
     ap.add_argument("--doc", default=DOC)
     args = ap.parse_args(argv)
@@ -648,8 +805,10 @@ def main(argv=None):
     kernels = kernel_bench(args.bench)
     split = timing_split(args.timing, args.repeats)
     fsplit = fmpy_split(unzip, args.repeats) if "lateral" in cases else None
+    costs = scene_costs(args.scenes, unzip, args.repeats)
     machine["load_end"] = pc.loadavg()
-    text = report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, time.time() - started)
+    text = report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fsplit, costs,
+                  time.time() - started)
     pre, sections = pc.split_sections(text)
     # rewrite everything but keep the sections other scripts write
     keep = pc.kept_sections(args.doc, KEPT_SECTIONS)
