@@ -710,6 +710,14 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fspli
         q4 = {(k["group"], k["fn"]): k for k in kernels if k["label"] == "q4-Full"}
         mesh = next((k for k in kernels if k["group"] == "internal_force" and k["fn"] == "mesh"
                      and k["label"].startswith("q4-Full")), None)
+        if mesh:
+            verdict = ("meets it" if mesh["us"] <= KERNEL_TARGET_US else
+                       f"misses it by a factor {mesh['us'] / KERNEL_TARGET_US:.2f}")
+            lines += [f"Against Project Chrono's ChElementHexaANCF_3843 internal force, {CHRONO_US} µs per "
+                      "element (quoted from issue 16, measured there on this machine class with -O3 "
+                      "-march=native on one thread; not measured here): the mesh force kernel's "
+                      f"{mesh['us']:.2f} µs is {mesh['us'] / CHRONO_US:.2f}× Chrono's; the target ≤ 0.5× Chrono "
+                      f"= {KERNEL_TARGET_US} µs: it {verdict}.", ""]
         if ("internal_force", "fast") in q4 and ("tangent", "fast") in q4:
             f, t = q4[("internal_force", "fast")], q4[("tangent", "fast")]
             if mesh:
@@ -720,14 +728,6 @@ def report(args, machine, points, refs, ref_cfg, explicit, kernels, split, fspli
             lines += [f"Default (quadrature 4, rule 1): internal force {f['us']:.1f} µs ({g(f['gflops'])} GFLOP/s, "
                       f"{100 * f['gflops'] / pk['core']:.1f} % of peak), full tangent (loop kernel, the reference) "
                       f"{t['us']:.0f} µs ({g(t['gflops'])} GFLOP/s, {100 * t['gflops'] / pk['core']:.1f} % of peak) per element."]
-            if mesh:
-                verdict = ("meets it" if mesh["us"] <= KERNEL_TARGET_US else
-                           f"misses it by a factor {mesh['us'] / KERNEL_TARGET_US:.2f}")
-                lines += [f"Against Project Chrono's ChElementHexaANCF_3843 internal force, {CHRONO_US} µs per "
-                          "element (quoted from issue 16, measured there on this machine class with -O3 "
-                          "-march=native on one thread; not measured here): the mesh force kernel's "
-                          f"{mesh['us']:.2f} µs is {mesh['us'] / CHRONO_US:.2f}× Chrono's; the target ≤ 0.5× Chrono "
-                          f"= {KERNEL_TARGET_US} µs: it {verdict}."]
             it = q4.get(("iteration_matrix", "products"))
             if it:
                 lines += [f"The Newton iterations' matrix (lean tangent by matrix products, what a Jacobian refresh "
