@@ -405,7 +405,7 @@
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 77 -->
-    <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall: over the whole surface, sampled on 9 points per element edge (edges and corners of the faces included), and the contact points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 78 -->

@@ -19,6 +19,7 @@ use crate::integrator::liquid::TankLiquid;
 use crate::integrator::statics::hydrostatic_equilibrium;
 use crate::integrator::{Failure, Profile, State, StepFailure, StepReport};
 use crate::model::{column3, set_column3, ForceEvaluation, Model};
+use crate::output::surface::{SurfaceSampler, SURFACE_POINTS_PER_EDGE};
 use crate::sizing::{self, Estimate, MEMORY_LIMIT_BYTES};
 use crate::tank::motion::{
     rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics, POSE_CHANNELS,
@@ -64,8 +65,13 @@ pub struct Outputs {
     pub potential_energy: f64,
     /// Smallest J over the quadrature points \[1\].
     pub min_jacobian: f64,
-    /// Largest contact penetration \[m\].
+    /// Largest penetration of the liquid boundary into the wall, over the whole surface
+    /// sampled densely and the contact points ([`crate::output::surface`]) \[m\].
     pub max_penetration: f64,
+    /// Largest penetration at the contact sample points alone (what the contact law sees; the
+    /// explicit integrator's stiffening measure) \[m\].
+    #[serde(default)]
+    pub contact_penetration: f64,
     /// Largest speed of a node relative to the tank's rigid motion [m/s].
     pub max_relative_speed: f64,
     /// Internal steps taken since the start.
@@ -280,6 +286,8 @@ enum Method {
 pub struct Simulation {
     config: SimulationConfig,
     model: Model,
+    /// The liquid boundary sampled for `contact.maxPenetration`.
+    surface: SurfaceSampler,
     state: State,
     tracker: MotionTracker,
     /// Steps, Newton iterations and factorizations since the start.
@@ -346,9 +354,11 @@ impl Simulation {
             IntegratorKind::Explicit => Method::Explicit(explicit::Memory::default()),
             IntegratorKind::Implicit => Method::Implicit(implicit::Memory::default()),
         };
+        let surface = SurfaceSampler::new(&model, SURFACE_POINTS_PER_EDGE);
         let mut sim = Simulation {
             config,
             model,
+            surface,
             state,
             tracker,
             totals: StepReport { newton_iterations: solve.iterations as u64, ..Default::default() },
@@ -515,7 +525,7 @@ impl Simulation {
             segment,
             // depends only on the saved state, so a restored run makes the same choice
             settled: self.totals.steps > 0 && self.outputs.max_relative_speed < SETTLED_SPEED,
-            penetration: self.outputs.max_penetration,
+            penetration: self.outputs.contact_penetration,
             profile: &mut self.profile,
         };
         let solver = &self.config.solver;
@@ -564,7 +574,13 @@ impl Simulation {
             kinetic_energy: ke,
             potential_energy: gravity_pe + eval.penalty_energy + eval.contact_energy,
             min_jacobian: eval.min_jacobian,
-            max_penetration: eval.max_penetration,
+            max_penetration: self.surface.max_penetration(
+                &self.model,
+                x,
+                tank,
+                eval.max_penetration,
+            ),
+            contact_penetration: eval.max_penetration,
             max_relative_speed: max_rel,
             steps: self.totals.steps,
             newton_iterations: self.totals.newton_iterations,

@@ -8,16 +8,18 @@
 //!   models an incompressible liquid);
 //! - the relative volume error |V/V0 − 1| (the incompressibility penalty overwhelmed);
 //! - the largest penetration of the liquid boundary into the tank wall, relative to the tank
-//!   radius (the penalty contact overwhelmed: the liquid is leaving the tank);
+//!   radius (the penalty contact overwhelmed: the liquid is leaving the tank), at the contact
+//!   points (`Outputs::contact_penetration`);
 //! - non-finite outputs.
 //!
 //! Beyond a *hard* limit the step is refused and the state of its start kept (the FMU returns
 //! fmi2Discard); between the *soft* and the hard limit the step is kept and a warning is
 //! raised once per episode (an episode ends when the quantity is back inside its soft limit).
 //! The paper's scenes (default mesh) stay at min J ≥ 0.91, |V/V0 − 1| ≤ 0.0072 and a
-//! penetration ≤ 0.047 m = 0.034 R; the soft limits lie 2.8×, 4× and 4.4× beyond those
-//! excursions, the hard limits where the answer is plainly wrong (an element compressed to half
-//! its volume at a point, a tenth of the liquid lost, the boundary half a radius in the wall).
+//! penetration at the contact points ≤ 0.047 m = 0.034 R; the soft limits lie 2.8×, 4× and
+//! 4.4× beyond those excursions, the hard limits where the answer is plainly wrong (an element
+//! compressed to half its volume at a point, a tenth of the liquid lost, the boundary half a
+//! radius in the wall).
 
 use crate::simulation::Outputs;
 use std::fmt;
@@ -145,7 +147,7 @@ pub fn check(outputs: &Outputs, limits: &GuardLimits, radius: f64) -> Vec<Violat
                 false,
             ),
             _ => (
-                outputs.max_penetration,
+                outputs.contact_penetration,
                 limits.penetration_soft * radius,
                 limits.penetration_hard * radius,
                 false,
@@ -202,7 +204,13 @@ mod tests {
     use super::*;
 
     fn outputs(j: f64, dv: f64, pen: f64) -> Outputs {
-        Outputs { min_jacobian: j, volume_error: dv, max_penetration: pen, ..Default::default() }
+        Outputs {
+            min_jacobian: j,
+            volume_error: dv,
+            max_penetration: pen,
+            contact_penetration: pen,
+            ..Default::default()
+        }
     }
 
     #[test]

@@ -6,6 +6,8 @@
 //!   velocity, J = det F and the penalty pressure p = −k(J − 1);
 //! - [`vtk`]: writes the sampled liquid as a VTK XML UnstructuredGrid (`.vtu`, ASCII, plain
 //!   `VTK_HEXAHEDRON` cells), the tank's inner surface, and the `.pvd` time collection;
+//! - [`surface`]: the largest penetration of the whole liquid boundary into the wall, on the
+//!   boundary of such a lattice (the FMU's `contact.maxPenetration`);
 //! - [`series`]: a snapshot series in one directory (what the FMU writes when
 //!   `vtk.directory` is set): `tank.vtu` once, `liquid_NNNNNN.vtu` at the start time and
 //!   every `vtk.interval`, and `liquid.pvd` rewritten after every snapshot.
@@ -21,12 +23,15 @@
 //! frame), and the tank pose of the snapshot is the field data `tankPosition` (world, m) and
 //! `tankRotation` (the 3×3 matrix A, tank → world, row-major).
 //!
-//! Nothing here is touched when the output is off: the FMU builds a [`series::SnapshotSeries`]
-//! only when `vtk.directory` is not empty.
+//! Nothing of the VTK output is touched when it is off: the FMU builds a
+//! [`series::SnapshotSeries`] only when `vtk.directory` is not empty. The [`surface`] sampler
+//! runs in every simulation.
 
 pub mod sample;
 pub mod series;
+pub mod surface;
 pub mod vtk;
 
 pub use sample::{LiquidSampler, SampledLiquid};
 pub use series::{OutputSettings, SnapshotSeries};
+pub use surface::{SurfaceSampler, SURFACE_POINTS_PER_EDGE};

@@ -58,6 +58,9 @@ pub struct SampledLiquid {
     pub pressure: Vec<f64>,
 }
 
+/// A lattice point: its number and the shape-function values there.
+pub type LatticePoint = (usize, SVector<f64, SHAPE_FUNCTIONS>);
+
 /// Precomputed sampling of a model's mesh (built once per simulation).
 #[derive(Clone, Debug)]
 pub struct LiquidSampler {
@@ -85,6 +88,13 @@ impl LiquidSampler {
     /// (clamped to [`POINTS_PER_EDGE_RANGE`]).
     pub fn new(model: &Model, points_per_edge: usize) -> Self {
         let n = points_per_edge.clamp(*POINTS_PER_EDGE_RANGE.start(), *POINTS_PER_EDGE_RANGE.end());
+        Self::with_points_per_edge(model, n)
+    }
+
+    /// The sampler with exactly `n` ≥ 2 samples per element edge (no clamp: the finer lattices
+    /// of convergence studies, [`crate::output::surface`]).
+    pub fn with_points_per_edge(model: &Model, n: usize) -> Self {
+        assert!(n >= 2, "at least the element corners");
         let counts = model.mesh.counts;
         let dims = counts.map(|c| c * (n - 1) + 1);
         let size = model.elements.first().map(|e| e.size).unwrap_or([1.0; 3]);
@@ -223,6 +233,31 @@ impl LiquidSampler {
             p(1, 1, 1),
             p(0, 1, 1),
         ]
+    }
+
+    /// The lattice points on the boundary of the parameter box (the liquid's boundary: every
+    /// outer face of the structured mesh is a wall or the free surface, [`crate::mesh`]),
+    /// grouped by the element that evaluates them: (element, [(point, shape-function values)]).
+    /// The values are those [`LiquidSampler::sample_into`] evaluates the written `points` with.
+    pub fn boundary_points(&self) -> Vec<(usize, Vec<LatticePoint>)> {
+        let [di, dj, dk] = self.dims;
+        let on_boundary = |p: usize| {
+            let (i, j, k) = (p / (dj * dk), (p / dk) % dj, p % dk);
+            i == 0 || j == 0 || k == 0 || i + 1 == di || j + 1 == dj || k + 1 == dk
+        };
+        self.by_element
+            .iter()
+            .enumerate()
+            .map(|(e, points)| {
+                let on: Vec<_> = points
+                    .iter()
+                    .filter(|&&(p, _, _)| on_boundary(p as usize))
+                    .map(|&(p, l, _)| (p as usize, self.local_values[l as usize]))
+                    .collect();
+                (e, on)
+            })
+            .filter(|(_, on)| !on.is_empty())
+            .collect()
     }
 
     /// The element a cell lies in.

@@ -75,6 +75,24 @@ impl TankShape {
         }
     }
 
+    /// The largest depth δ over the walls the point u (tank frame) penetrates, 0 inside: the
+    /// largest `depth` of [`TankShape::penetrations`], without the normals and Hessians (for
+    /// measuring many points, [`crate::output::surface`]).
+    pub fn largest_depth(&self, u: &Vector3<f64>) -> f64 {
+        let beyond = u.x.abs() - self.half_length;
+        let rho = (u.y * u.y + u.z * u.z).sqrt();
+        if self.head_depth <= 0.0 || beyond <= 0.0 {
+            let cylinder = (rho - self.radius).max(0.0);
+            if self.head_depth <= 0.0 {
+                cylinder.max(beyond)
+            } else {
+                cylinder
+            }
+        } else {
+            self.head_penetration(u, beyond, rho).map_or(0.0, |p| p.depth)
+        }
+    }
+
     /// Closest point on the head ellipse (a along x, R radial) in the meridian plane.
     fn head_penetration(&self, u: &Vector3<f64>, xp: f64, rho: f64) -> Option<Penetration> {
         let (a, r) = (self.head_depth, self.radius);
@@ -190,6 +208,29 @@ mod tests {
         assert!((a.depth - b.depth).abs() < 1e-7 && (a.normal - b.normal).norm() < 1e-6);
         assert!(single(&s, Vector3::new(6.4, 0.0, -0.5)).is_none(), "inside the head");
         assert!(single(&s, Vector3::new(0.0, 0.3, -1.3)).is_none(), "inside the cylinder");
+    }
+
+    /// largest_depth is the largest depth of penetrations (0 inside) on a grid of points
+    /// around both ends, the cylinder and the corners, for flat ends and heads.
+    #[test]
+    fn largest_depth_is_the_deepest_penetration() {
+        let mut walls = Vec::new();
+        for s in [shape(0.0), shape(0.5), shape(0.13)] {
+            for i in 0..=40 {
+                for j in 0..=12 {
+                    for k in 0..=12 {
+                        let u = Vector3::new(
+                            -7.0 + 0.35 * i as f64,
+                            -1.6 + 0.27 * j as f64,
+                            -1.55 + 0.26 * k as f64,
+                        );
+                        s.penetrations(&u, false, &mut walls);
+                        let deepest = walls.iter().map(|w| w.depth).fold(0.0, f64::max);
+                        assert_eq!(s.largest_depth(&u), deepest, "{s:?} at {u:?}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -321,7 +321,7 @@ pub static VARIABLES: &[Variable] = &[
     output("liquid.kineticEnergy", 1022, "J", "Kinetic energy of the liquid, world frame", |o| o.kinetic_energy),
     output("liquid.potentialEnergy", 1023, "J", "Gravity (relative to z = 0), penalty and contact energies", |o| o.potential_energy),
     output("liquid.minJacobian", 1024, "1", "Smallest J = det F over the quadrature points (mesh quality; must stay > 0)", |o| o.min_jacobian),
-    output("contact.maxPenetration", 1025, "m", "Largest penetration of the liquid boundary into the wall", |o| o.max_penetration),
+    output("contact.maxPenetration", 1025, "m", "Largest penetration of the liquid boundary into the wall: over the whole surface, sampled on 9 points per element edge (edges and corners of the faces included), and the contact points", |o| o.max_penetration),
     output("liquid.maxRelativeSpeed", 1026, "m/s", "Largest node speed relative to the tank's rigid motion", |o| o.max_relative_speed),
     output("forceMean.x", 1027, "N", "Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid's momentum balance), world x: feed this back to conserve momentum exactly", |o| o.force_mean_world[0]),
     output("forceMean.y", 1028, "N", "The same, world y", |o| o.force_mean_world[1]),
