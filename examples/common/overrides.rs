@@ -2,7 +2,7 @@
 //! modulus), TS_C (bulk viscosity), TS_KC (contact stiffness), TS_HC (Hunt–Crossley χ),
 //! TS_CD (contact damping C), TS_G (shear stabilization), TS_RHO (ρ∞), TS_H (fill height),
 //! TS_A (head depth), TS_MAXSTEP, TS_TOL (Newton tolerance), TS_PPE (contact points per edge),
-//! TS_MESH ("nx,ny,nz").
+//! TS_MESH ("nx,ny,nz"), TS_REUSE (0: form and factorize the iteration matrix at every step).
 
 use tankslosh::config::{MeshParameters, SimulationConfig};
 
@@ -34,6 +34,9 @@ pub fn config_from_env() -> SimulationConfig {
     }
     if let Some(p) = env("TS_PPE") {
         c.contact.points_per_edge = p as usize;
+    }
+    if let Some(r) = env("TS_REUSE") {
+        c.solver.jacobian_reuse = r != 0.0;
     }
     if let Ok(m) = std::env::var("TS_MESH") {
         let n: Vec<usize> = m.split(',').map(|s| s.parse().expect("TS_MESH: nx,ny,nz")).collect();
