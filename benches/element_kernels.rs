@@ -49,6 +49,7 @@ fn material(rule: VolumetricRule) -> FluidMaterial {
         bulk_viscosity: 1e4,
         rule,
         shear_modulus: 10.0,
+        dilatation_modulus: 0.0,
         include_viscous: false,
     }
 }

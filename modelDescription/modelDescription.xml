@@ -185,257 +185,260 @@
       <Real unit="Pa.s" min="0.0" start="10000.0"/>
     </ScalarVariable>
     <!-- 22 -->
+    <ScalarVariable name="liquid.dilatationModulus" valueReference="129" description="Stiffness k_d of each element&apos;s linear dilatation moments, energy k_d/2 sum_i m_i^2 added to the penalty: the liquid&apos;s bulk modulus against the compression a rigid tank acceleration causes (&gt;= 0; 0 = the paper&apos;s penalty alone)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Pa" min="0.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- 23 -->
     <ScalarVariable name="liquid.shearStabilization" valueReference="119" description="Shear stabilization modulus G of a weak deviatoric elastic energy G |dev E|^2 per reference volume; holds the zero-stiffness vortical modes (&gt;= 0; stiffens sloshing by about G/(rho g h))" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa" min="0.0" start="10.0"/>
     </ScalarVariable>
-    <!-- 23 -->
+    <!-- 24 -->
     <ScalarVariable name="contact.stiffness" valueReference="109" description="Contact pressure coefficient K in p = K d^1.5 (1 + chi dd/dt) + C dd/dt |dd/dt| (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa/m1.5" min="0.0" start="100000000.0"/>
     </ScalarVariable>
-    <!-- 24 -->
+    <!-- 25 -->
     <ScalarVariable name="contact.damping" valueReference="110" description="Contact damping C of the term C dd/dt |dd/dt| (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="Pa.s2/m2" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <!-- 25 -->
+    <!-- 26 -->
     <ScalarVariable name="contact.huntCrossley" valueReference="111" description="Hunt-Crossley damping factor chi (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s/m" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <!-- 26 -->
+    <!-- 27 -->
     <ScalarVariable name="contact.friction" valueReference="112" description="Coulomb friction coefficient between liquid and wall (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <!-- 27 -->
+    <!-- 28 -->
     <ScalarVariable name="contact.frictionSlipSpeed" valueReference="113" description="Slip speed below which friction is regularized linearly (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0.0" start="0.001"/>
     </ScalarVariable>
-    <!-- 28 -->
+    <!-- 29 -->
     <ScalarVariable name="solver.maxStep" valueReference="114" description="Largest internal integration step (0 &lt; maxStep &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-6" max="1.0" start="0.01"/>
     </ScalarVariable>
-    <!-- 29 -->
+    <!-- 30 -->
     <ScalarVariable name="solver.rhoInfinity" valueReference="115" description="Spectral radius at infinite frequency of the generalized-alpha integrator (0..1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="0.8"/>
     </ScalarVariable>
-    <!-- 30 -->
+    <!-- 31 -->
     <ScalarVariable name="solver.newtonTolerance" valueReference="116" description="Relative tolerance of the Newton iterations (0 &lt; tol &lt; 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="3e-5"/>
     </ScalarVariable>
-    <!-- 31 -->
+    <!-- 32 -->
     <ScalarVariable name="solver.explicitSafety" valueReference="117" description="Safety factor on the estimated explicit stability limit (0 &lt; s &lt;= 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="0.8"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="gravity" valueReference="118" description="Magnitude of gravity, acting along world -z (&gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.0" start="9.81"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="guard.minJacobianWarning" valueReference="123" description="Validity guard: below this smallest J = det F a step is kept with a warning (soft limit, 0 to 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="0.75"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="guard.minJacobianDiscard" valueReference="124" description="Validity guard: at or below this smallest J = det F a step is discarded (hard limit, 0 to 1)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="0.5"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="guard.volumeErrorWarning" valueReference="125" description="Validity guard: beyond this relative volume error |V/V0 - 1| a step is kept with a warning (soft limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.03"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="guard.volumeErrorDiscard" valueReference="126" description="Validity guard: beyond this relative volume error |V/V0 - 1| a step is discarded (hard limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.1"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="guard.penetrationWarning" valueReference="127" description="Validity guard: beyond this largest penetration into the wall, as a fraction of tank.radius, a step is kept with a warning (soft limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.15"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 39 -->
     <ScalarVariable name="guard.penetrationDiscard" valueReference="128" description="Validity guard: beyond this largest penetration into the wall, as a fraction of tank.radius, a step is discarded (hard limit, &gt;= 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.5"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 40 -->
     <ScalarVariable name="solver.viscousThreshold" valueReference="121" description="The viscous stress is computed only when the estimated viscous damping ratio 2 nu k^2/omega of the first sloshing mode reaches this value (&gt;= 0; 0 = always; water in the default tank: 7e-7)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.0001"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 41 -->
     <ScalarVariable name="vtk.interval" valueReference="120" description="Time between VTK snapshots when vtk.directory is set: written at the start time and at the first communication point at or after each further multiple (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" start="0.1"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 42 -->
     <ScalarVariable name="contact.pointsPerEdge" valueReference="201" description="Contact sample points per element edge on boundary faces (1..8; n x n per face)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="8" start="4"/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 43 -->
     <ScalarVariable name="mesh.nx" valueReference="202" description="Liquid elements along the tank axis (1..32)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="32" start="1"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 44 -->
     <ScalarVariable name="mesh.ny" valueReference="203" description="Liquid elements across the tank (1..32)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="32" start="3"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 45 -->
     <ScalarVariable name="mesh.nz" valueReference="204" description="Liquid elements vertically (1..32; nx ny nz &lt;= 4096)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="32" start="2"/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 46 -->
     <ScalarVariable name="solver.method" valueReference="205" description="Time integrator: 1 explicit central difference, 2 implicit generalized-alpha" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="SolverMethod" start="2"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 47 -->
     <ScalarVariable name="solver.quadrature" valueReference="206" description="Gauss points per direction of the element quadrature (2..4)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="2" max="4" start="4"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 48 -->
     <ScalarVariable name="solver.volumetricRule" valueReference="207" description="Where J-1 is evaluated: 1 full quadrature, 2 reduced 2x2x2, 3 mean dilatation" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="VolumetricRule" start="1"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 49 -->
     <ScalarVariable name="vtk.pointsPerEdge" valueReference="208" description="VTK samples per element edge (3..16): (n-1)^3 hexahedra per element show the curved element shape" causality="parameter" variability="fixed" initial="exact">
       <Integer min="3" max="16" start="6"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 50 -->
     <ScalarVariable name="motion.velocityInputs" valueReference="301" description="true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="false"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 51 -->
     <ScalarVariable name="solver.jacobianReuse" valueReference="302" description="true: the implicit integrator keeps its factorized iteration matrix across steps and refreshes it when Newton contracts slowly; false: forms and factorizes it at the start of every step" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 52 -->
     <ScalarVariable name="vtk.directory" valueReference="401" description="VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- 52 -->
+    <!-- 53 -->
     <ScalarVariable name="fill.heightUsed" valueReference="501" description="The fill height at rest the simulation uses: fill.height, or the height of fill.volumeFraction" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 53 -->
+    <!-- 54 -->
     <ScalarVariable name="force.x" valueReference="1001" description="Force of the liquid on the tank, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 54 -->
+    <!-- 55 -->
     <ScalarVariable name="force.y" valueReference="1002" description="Force of the liquid on the tank, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 56 -->
     <ScalarVariable name="force.z" valueReference="1003" description="Force of the liquid on the tank, world z (about -weight at rest)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 57 -->
     <ScalarVariable name="moment.x" valueReference="1004" description="Moment of the liquid force about the tank origin, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 58 -->
     <ScalarVariable name="moment.y" valueReference="1005" description="Moment of the liquid force about the tank origin, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 59 -->
     <ScalarVariable name="moment.z" valueReference="1006" description="Moment of the liquid force about the tank origin, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 60 -->
     <ScalarVariable name="centroid.x" valueReference="1007" description="Liquid centroid, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 61 -->
     <ScalarVariable name="centroid.y" valueReference="1008" description="Liquid centroid, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 62 -->
     <ScalarVariable name="centroid.z" valueReference="1009" description="Liquid centroid, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 63 -->
     <ScalarVariable name="forceTank.x" valueReference="1010" description="Force of the liquid on the tank, tank x (along the axis)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 64 -->
     <ScalarVariable name="forceTank.y" valueReference="1011" description="Force of the liquid on the tank, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 65 -->
     <ScalarVariable name="forceTank.z" valueReference="1012" description="Force of the liquid on the tank, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 66 -->
     <ScalarVariable name="momentTank.x" valueReference="1013" description="Moment of the liquid force about the tank origin, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 67 -->
     <ScalarVariable name="momentTank.y" valueReference="1014" description="Moment of the liquid force about the tank origin, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 68 -->
     <ScalarVariable name="momentTank.z" valueReference="1015" description="Moment of the liquid force about the tank origin, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 68 -->
+    <!-- 69 -->
     <ScalarVariable name="centroidTank.x" valueReference="1016" description="Liquid centroid, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 69 -->
+    <!-- 70 -->
     <ScalarVariable name="centroidTank.y" valueReference="1017" description="Liquid centroid, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 71 -->
     <ScalarVariable name="centroidTank.z" valueReference="1018" description="Liquid centroid, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 71 -->
+    <!-- 72 -->
     <ScalarVariable name="liquid.mass" valueReference="1019" description="Liquid mass (integral of density over the reference volume; constant)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <!-- 72 -->
+    <!-- 73 -->
     <ScalarVariable name="liquid.volume" valueReference="1020" description="Current liquid volume (integral of J over the reference volume)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m3"/>
     </ScalarVariable>
-    <!-- 73 -->
+    <!-- 74 -->
     <ScalarVariable name="liquid.volumeError" valueReference="1021" description="Relative volume error V/V0 - 1 (incompressibility penalty quality)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 74 -->
+    <!-- 75 -->
     <ScalarVariable name="liquid.kineticEnergy" valueReference="1022" description="Kinetic energy of the liquid, world frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 75 -->
+    <!-- 76 -->
     <ScalarVariable name="liquid.potentialEnergy" valueReference="1023" description="Gravity (relative to z = 0), penalty and contact energies" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 76 -->
+    <!-- 77 -->
     <ScalarVariable name="liquid.minJacobian" valueReference="1024" description="Smallest J = det F over the quadrature points (mesh quality; must stay &gt; 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 77 -->
+    <!-- 78 -->
     <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 78 -->
+    <!-- 79 -->
     <ScalarVariable name="liquid.maxRelativeSpeed" valueReference="1026" description="Largest node speed relative to the tank&apos;s rigid motion" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 79 -->
+    <!-- 80 -->
     <ScalarVariable name="forceMean.x" valueReference="1027" description="Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid&apos;s momentum balance), world x: feed this back to conserve momentum exactly" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 80 -->
+    <!-- 81 -->
     <ScalarVariable name="forceMean.y" valueReference="1028" description="The same, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 81 -->
+    <!-- 82 -->
     <ScalarVariable name="forceMean.z" valueReference="1029" description="The same, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 82 -->
+    <!-- 83 -->
     <ScalarVariable name="solver.steps" valueReference="2001" description="Internal integration steps since the start (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 83 -->
+    <!-- 84 -->
     <ScalarVariable name="solver.newtonIterations" valueReference="2002" description="Newton iterations since the start, implicit integrator (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
       <Unknown index="55" dependencies=""/>
       <Unknown index="56" dependencies=""/>
@@ -466,9 +469,9 @@
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
       <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="52"/>
       <Unknown index="53"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
@@ -500,6 +503,7 @@
       <Unknown index="81"/>
       <Unknown index="82"/>
       <Unknown index="83"/>
+      <Unknown index="84"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -85,6 +85,14 @@ pub struct LiquidParameters {
     /// unstable at the hydrostatic state (an e-folding time of seconds); G holds them. It
     /// stiffens sloshing by about G/(ρ g h): see docs/accuracy.md for its measured effect.
     pub shear_stabilization: f64,
+    /// Stiffness k_d \[Pa\] of each element's linear dilatation moments
+    /// (`liquid.dilatationModulus`): the energy ½k_d Σ_i m_i², m_i = ∫φ_i (J − 1) dV0 over the
+    /// element's orthonormal linear functions φ_i, on top of the penalty ½k∫(J−1)². The
+    /// compression a rigid acceleration of the tank causes is linear in depth, so k + k_d is
+    /// the liquid's stiffness against it, while the higher-order dilatations keep k
+    /// (docs/method.md §3). 0 = the paper's penalty alone.
+    #[serde(default)]
+    pub dilatation_modulus: f64,
 }
 
 /// Liquid–wall contact law (paper eq. 19), per unit reference area of the liquid's boundary:
@@ -312,6 +320,7 @@ impl Default for SimulationConfig {
                 bulk_modulus: 1.0e6,
                 bulk_viscosity: 1.0e4,
                 shear_stabilization: 10.0,
+                dilatation_modulus: 0.0,
             },
             contact: ContactParameters {
                 stiffness: 1.0e8,
@@ -427,6 +436,12 @@ impl SimulationConfig {
             q.shear_stabilization,
             q.shear_stabilization >= 0.0,
             "liquid.shearStabilization ≥ 0 [Pa]",
+        )?;
+        check(
+            "liquid.dilatationModulus",
+            q.dilatation_modulus,
+            q.dilatation_modulus >= 0.0,
+            "liquid.dilatationModulus ≥ 0 [Pa]",
         )?;
         check(
             "liquid.bulkViscosity",

@@ -43,9 +43,17 @@ fn deformed_moving_state(model: &Model) -> (TankKinematics, DMatrix<f64>, DMatri
 
 #[test]
 fn assembled_tangent_matches_finite_differences() {
+    // without and with the dilatation moments (k_d 3× the penalty: a wrong term shows)
+    for kd in [0.0, 3e6] {
+        assembled_tangent_matches_finite_differences_with(kd);
+    }
+}
+
+fn assembled_tangent_matches_finite_differences_with(kd: f64) {
     let mut config =
         SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
     config.tank.head_depth = 0.4;
+    config.liquid.dilatation_modulus = kd;
     config.contact.damping = 2e4;
     config.contact.hunt_crossley = 0.3;
     config.contact.friction = 0.2;
@@ -76,8 +84,8 @@ fn assembled_tangent_matches_finite_differences() {
             (DMatrix::from_column_slice(3 * n, 1, col.as_slice()) - c.column(j)).norm() / c.norm(),
         );
     }
-    assert!(worst_k < 1e-6, "stiffness: worst column error {worst_k:e} of |K|");
-    assert!(worst_c < 1e-6, "damping: worst column error {worst_c:e} of |C|");
+    assert!(worst_k < 1e-6, "kd {kd}: stiffness: worst column error {worst_k:e} of |K|");
+    assert!(worst_c < 1e-6, "kd {kd}: damping: worst column error {worst_c:e} of |C|");
 }
 
 /// Liquid mass of the default tank within 0.5 % of ρ × the exact volume, flat and
@@ -87,10 +95,12 @@ fn assembled_tangent_matches_finite_differences() {
 /// moving state with wall contact, for each (J − 1) rule.
 #[test]
 fn iteration_matrix_equals_the_assembled_lean_tangent() {
-    for rule in [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation] {
+    let rules = [VolumetricRule::Full, VolumetricRule::Reduced, VolumetricRule::MeanDilatation];
+    for (rule, kd) in rules.into_iter().flat_map(|r| [(r, 0.0), (r, 3e6)]) {
         let mut config =
             SimulationConfig { mesh: MeshParameters { nx: 1, ny: 2, nz: 1 }, ..Default::default() };
         config.solver.volumetric_rule = rule;
+        config.liquid.dilatation_modulus = kd;
         config.contact.damping = 2e4;
         config.contact.friction = 0.2;
         let model = Model::new(&config).expect("model");
@@ -108,13 +118,13 @@ fn iteration_matrix_equals_the_assembled_lean_tangent() {
         }
         let got = model.iteration_matrix(&x, &v, &tank, c_m, c_k, c_c, IterationTerms::PENALTY);
         let diff = (&got - &expected).norm() / expected.norm();
-        assert!(diff < 1e-12, "rule {rule:?}: relative difference {diff:e}");
+        assert!(diff < 1e-12, "rule {rule:?} kd {kd}: relative difference {diff:e}");
         // at rest, with the shear stabilization, K is the exact tangent (the static solve's)
         let rest = DMatrix::zeros(3, n);
         let (exact, _) = model.tangent(&x, &rest, &tank);
         let got = model.iteration_matrix(&x, &rest, &tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST);
         let diff = (&got - &exact).norm() / exact.norm();
-        assert!(diff < 1e-12, "rule {rule:?}: static tangent differs by {diff:e}");
+        assert!(diff < 1e-12, "rule {rule:?} kd {kd}: static tangent differs by {diff:e}");
     }
 }
 
@@ -364,9 +374,16 @@ fn geometric_stiffness_is_left_out_only_where_negligible() {
 /// stabilization, contact), by central differences in a deformed state pressed into the wall.
 #[test]
 fn assembled_forces_are_the_gradient_of_the_potential_energy() {
+    for kd in [0.0, 3e6] {
+        assembled_forces_are_the_gradient_of_the_potential_energy_with(kd);
+    }
+}
+
+fn assembled_forces_are_the_gradient_of_the_potential_energy_with(kd: f64) {
     let mut config =
         SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
     config.tank.head_depth = 0.4;
+    config.liquid.dilatation_modulus = kd;
     let model = Model::new(&config).expect("model");
     let (tank, x, _) = deformed_moving_state(&model);
     let n = model.scalar_dofs();
@@ -390,7 +407,7 @@ fn assembled_forces_are_the_gradient_of_the_potential_energy() {
         worst = worst.max((eval.total[(i, a)] + gradient).abs());
     }
     let scale = eval.total.amax();
-    assert!(worst < 1e-6 * scale, "worst |Q + ∂E/∂X| {worst:e} against |Q| {scale:e}");
+    assert!(worst < 1e-6 * scale, "kd {kd}: worst |Q + ∂E/∂X| {worst:e} against |Q| {scale:e}");
 }
 
 /// The mass matrix gives a rigid translation V the liquid's mass: momentum m V, kinetic

@@ -1,8 +1,8 @@
 //! Parameter overrides from the environment, shared by the probing examples: TS_K (bulk
-//! modulus), TS_C (bulk viscosity), TS_KC (contact stiffness), TS_HC (Hunt–Crossley χ),
+//! modulus), TS_KD (dilatation modulus), TS_C (bulk viscosity), TS_KC (contact stiffness), TS_HC (Hunt–Crossley χ),
 //! TS_CD (contact damping C), TS_G (shear stabilization), TS_RHO (ρ∞), TS_H (fill height),
 //! TS_A (head depth), TS_MAXSTEP, TS_TOL (Newton tolerance), TS_PPE (contact points per edge),
-//! TS_MESH ("nx,ny,nz").
+//! TS_MESH ("nx,ny,nz"), TS_RULE (the code of `solver.volumetricRule`).
 
 use tankslosh::config::{MeshParameters, SimulationConfig};
 
@@ -14,7 +14,8 @@ pub fn env(name: &str) -> Option<f64> {
 /// The default configuration with the environment's overrides applied.
 pub fn config_from_env() -> SimulationConfig {
     let mut c = SimulationConfig::default();
-    let reals: [(&str, &mut f64); 11] = [
+    let reals: [(&str, &mut f64); 12] = [
+        ("TS_KD", &mut c.liquid.dilatation_modulus),
         ("TS_K", &mut c.liquid.bulk_modulus),
         ("TS_C", &mut c.liquid.bulk_viscosity),
         ("TS_KC", &mut c.contact.stiffness),
@@ -34,6 +35,10 @@ pub fn config_from_env() -> SimulationConfig {
     }
     if let Some(p) = env("TS_PPE") {
         c.contact.points_per_edge = p as usize;
+    }
+    if let Some(code) = env("TS_RULE") {
+        c.solver.volumetric_rule = tankslosh::config::VolumetricRule::from_code(code as i32)
+            .expect("TS_RULE: a volumetric rule code");
     }
     if let Ok(m) = std::env::var("TS_MESH") {
         let n: Vec<usize> = m.split(',').map(|s| s.parse().expect("TS_MESH: nx,ny,nz")).collect();

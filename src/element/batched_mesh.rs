@@ -580,6 +580,7 @@ mod tests {
             bulk_viscosity: 3e4,
             rule: VolumetricRule::Full,
             shear_modulus,
+            dilatation_modulus: 0.0,
             include_viscous: false,
         }
     }

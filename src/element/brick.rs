@@ -37,6 +37,36 @@ pub struct BrickElement {
     pub reduced_points: Vec<QuadraturePoint>,
     /// Reference volume V0 = ∫dV0 \[m³\] by the main quadrature.
     pub volume: f64,
+    /// The element's linear pressure functions φ_i (1, X, Y, Z made orthonormal in
+    /// L²(V0): Σ_q w_q φ_i φ_j = δ_ij) at each main point, for
+    /// `FluidMaterial::dilatation_modulus`.
+    pub pressure_basis: Vec<[f64; PRESSURE_FUNCTIONS]>,
+}
+
+/// Number of pressure functions per element of the linear-pressure rule.
+pub const PRESSURE_FUNCTIONS: usize = 4;
+
+/// Gram–Schmidt in the quadrature's inner product: rows (1, X, Y, Z) at each point become
+/// orthonormal functions, Σ_q w_q φ_i(q) φ_j(q) = δ_ij.
+fn orthonormal_linear_basis(
+    weights: &[f64],
+    positions: &[[f64; 3]],
+) -> Vec<[f64; PRESSURE_FUNCTIONS]> {
+    let mut basis: Vec<[f64; PRESSURE_FUNCTIONS]> =
+        positions.iter().map(|x| [1.0, x[0], x[1], x[2]]).collect();
+    for i in 0..PRESSURE_FUNCTIONS {
+        for j in 0..i {
+            let dot: f64 = basis.iter().zip(weights).map(|(b, w)| w * b[i] * b[j]).sum();
+            for b in basis.iter_mut() {
+                b[i] -= dot * b[j];
+            }
+        }
+        let norm = basis.iter().zip(weights).map(|(b, w)| w * b[i] * b[i]).sum::<f64>().sqrt();
+        for b in basis.iter_mut() {
+            b[i] /= norm;
+        }
+    }
+    basis
 }
 
 /// Why an element cannot be built.
@@ -106,7 +136,20 @@ impl BrickElement {
         let reduced_points = if with_reduced { build(2)? } else { Vec::new() };
         // V0 with the force quadrature, so that J̄ = V/V0 is exactly 1 in the reference state
         let volume = points.iter().map(|p| p.weight).sum();
-        Ok(BrickElement { nodes, size, points, reduced_points, volume })
+        let weights: Vec<f64> = points.iter().map(|p| p.weight).collect();
+        // positions relative to the element's first node keep the Gram–Schmidt well scaled
+        let origin = reference.column(0).into_owned();
+        let positions: Vec<[f64; 3]> = gauss_cube(quadrature)
+            .into_iter()
+            .map(|(xi, _)| {
+                let (_, values, _) = reference_gradient(reference, size, xi);
+                let r =
+                    reference * nalgebra::SVector::<f64, SHAPE_FUNCTIONS>::from(values) - origin;
+                [r.x, r.y, r.z]
+            })
+            .collect();
+        let pressure_basis = orthonormal_linear_basis(&weights, &positions);
+        Ok(BrickElement { nodes, size, points, reduced_points, volume, pressure_basis })
     }
 }
 

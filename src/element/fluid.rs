@@ -18,13 +18,23 @@
 //! - penalty damping C_ab = Σ w c G_a G_bᵀ;
 //! - mean dilatation J̄ = V/V0, V = Σ w J: K_ab = Ḡ_a(kḠ_b + c Σ wĠ_b)ᵀ/V0 − p̄ Σ w[F(ĝ_a×ĝ_b)]×,
 //!   Ḡ_a = Σ w G_a;
+//! - dilatation moments (`FluidMaterial::dilatation_modulus` k_d, on top of any rule): with
+//!   the element's L²-orthonormal linear functions φ_i (i = 1…4) and m_i = Σ w φ_i (J−1) —
+//!   the L² projection of J − 1 on the linear functions — the energy ½k_d Σ_i m_i² stiffens
+//!   the element's low-order compression (the one a rigid acceleration of the tank loads:
+//!   the hydrostatic pressure is linear in depth) and leaves the higher-order dilatation to
+//!   the penalty k. Its pressure is p = k_d Σ_i m_i φ_i, Q = k_d Σ_i m_i Γ_i with
+//!   Γ_a,i = Σ w φ_i G_a, and K_ab = k_d Σ_i Γ_a,i Γ_b,iᵀ − Σ w p [F(ĝ_a×ĝ_b)]×. Alone
+//!   (k = 0) it would be the mixed u–p element with a discontinuous linear pressure, whose
+//!   unconstrained higher-order dilatations gravity makes unstable at the hydrostatic
+//!   state; the penalty k holds them.
 //! - viscous: directional derivatives of P_v = 2μ J d F⁻ᵀ:
 //!   δP = 2μ[δJ d F⁻ᵀ + J sym(−L H F⁻¹) F⁻ᵀ − J d F⁻ᵀ Hᵀ F⁻ᵀ], L = Ḟ F⁻¹, δJ = J tr(F⁻¹H);
 //!   ∂P/∂Ḟ\[H\] = 2μ J sym(H F⁻¹) F⁻ᵀ;
 //! - shear stabilization (optional, see `config`): W = G|dev E|², S = 2G dev E, P = F S,
 //!   δP = H S + F 2G dev(sym(FᵀH)).
 
-use super::brick::{BrickElement, QuadraturePoint};
+use super::brick::{BrickElement, QuadraturePoint, PRESSURE_FUNCTIONS};
 use super::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
 use crate::config::VolumetricRule;
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -43,6 +53,9 @@ pub struct FluidMaterial {
     /// Shear stabilization modulus G \[Pa\] of the deviatoric energy G|dev E|² (0 = none;
     /// see `config::LiquidParameters::shear_stabilization`).
     pub shear_modulus: f64,
+    /// k_d \[Pa\] of the energy ½k_d Σ_i m_i² of the element's linear dilatation moments
+    /// (module doc; 0 = none).
+    pub dilatation_modulus: f64,
     /// Whether the viscous stress is computed at all (see `Model`: it is skipped when
     /// negligible against the penalty terms).
     pub include_viscous: bool,
@@ -210,7 +223,80 @@ pub fn internal_forces(
             force += (k * (jbar - 1.0) + c * jbar_dot) * cof_sum;
         }
     }
+    if mat.dilatation_modulus > 0.0 {
+        let (q, w) = dilatation_forces(el, mat.dilatation_modulus, e);
+        force += q;
+        energy += w;
+    }
     ElementForces { force, energy, volume, min_jacobian: min_j }
+}
+
+/// The element integrals of the dilatation moments (module doc): m_i = Σ w φ_i (J − 1) and
+/// Γ_i = Σ w φ_i cof F ĝᵀ = ∂m_i/∂ē.
+#[derive(Clone, Debug, Default)]
+pub struct DilatationMoments {
+    pub m: [f64; PRESSURE_FUNCTIONS],
+    pub gamma: [SMatrix<f64, 3, SHAPE_FUNCTIONS>; PRESSURE_FUNCTIONS],
+}
+
+impl DilatationMoments {
+    /// The moments of the element at coordinates `e` (main quadrature points).
+    pub fn at(el: &BrickElement, e: &ElementCoordinates) -> Self {
+        let mut moments = DilatationMoments::default();
+        for (p, phi) in el.points.iter().zip(&el.pressure_basis) {
+            let f = e * p.gradient;
+            let cof = cofactor(&f);
+            let j = f.column(0).dot(&cof.column(0));
+            let g = cof * p.gradient.transpose();
+            for ((m, gamma), phi_i) in moments.m.iter_mut().zip(&mut moments.gamma).zip(phi) {
+                let w = p.weight * phi_i;
+                *m += w * (j - 1.0);
+                *gamma += w * g;
+            }
+        }
+        moments
+    }
+
+    /// The moments' pressure p = k_d Σ_i m_i φ_i at a point with the functions' values `phi`.
+    #[inline]
+    pub fn pressure(&self, kd: f64, phi: &[f64; PRESSURE_FUNCTIONS]) -> f64 {
+        (0..PRESSURE_FUNCTIONS).map(|i| kd * self.m[i] * phi[i]).sum()
+    }
+}
+
+/// The dilatation-moment energy ½k_d Σ_i m_i² of one element and its internal force
+/// Q = k_d Σ_i m_i Γ_i (module doc).
+pub fn dilatation_forces(
+    el: &BrickElement,
+    kd: f64,
+    e: &ElementCoordinates,
+) -> (ElementCoordinates, f64) {
+    let moments = DilatationMoments::at(el, e);
+    let mut force = ElementCoordinates::zeros();
+    let mut energy = 0.0;
+    for (m, gamma) in moments.m.iter().zip(&moments.gamma) {
+        energy += 0.5 * kd * m * m;
+        force += kd * m * gamma;
+    }
+    (force, energy)
+}
+
+/// Adds the stiffness of the dilatation-moment energy ½k_d Σ_i m_i² (module doc):
+/// Σ_i k_d Γ_i Γ_iᵀ and the geometric term of its pressure p = k_d Σ_i m_i φ_i.
+fn add_dilatation_tangent(
+    el: &BrickElement,
+    kd: f64,
+    e: &ElementCoordinates,
+    stiffness: &mut ElementMatrix,
+) {
+    let moments = DilatationMoments::at(el, e);
+    for gamma in &moments.gamma {
+        add_outer(stiffness, gamma, gamma, kd);
+    }
+    for (p, phi) in el.points.iter().zip(&el.pressure_basis) {
+        let f = e * p.gradient;
+        add_geometric(stiffness, p, &f, p.weight * moments.pressure(kd, phi));
+    }
 }
 
 /// Adds `scale · [v]×` to the 3×3 block (a, b) of an element matrix.
@@ -244,7 +330,7 @@ fn add_geometric(m: &mut ElementMatrix, p: &QuadraturePoint, f: &Matrix3<f64>, s
 
 /// Adds Σ_ab u_a v_bᵀ for 3×32 matrices u, v (column a = u_a).
 #[inline]
-fn add_outer(
+pub(crate) fn add_outer(
     m: &mut ElementMatrix,
     u: &SMatrix<f64, 3, SHAPE_FUNCTIONS>,
     v: &SMatrix<f64, 3, SHAPE_FUNCTIONS>,
@@ -358,6 +444,9 @@ pub fn internal_tangent(
                 add_geometric(stiffness, p, &f, p.weight * pressure);
             }
         }
+    }
+    if mat.dilatation_modulus > 0.0 {
+        add_dilatation_tangent(el, mat.dilatation_modulus, e, stiffness);
     }
     if mat.shear_modulus > 0.0 {
         for p in &el.points {

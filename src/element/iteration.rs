@@ -30,7 +30,9 @@
 
 use super::batched_mesh::KernelPath;
 use super::brick::BrickElement;
-use super::fluid::{cofactor_rate, internal_tangent, FluidMaterial, PointKinematics};
+use super::fluid::{
+    add_outer, cofactor_rate, internal_tangent, DilatationMoments, FluidMaterial, PointKinematics,
+};
 use super::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS, SHAPE_FUNCTIONS};
 use crate::config::VolumetricRule;
 use crate::linalg::gemm_a_bt;
@@ -136,17 +138,13 @@ fn iteration_matrix_body(
     let shear = if terms.shear { mat.shear_modulus } else { 0.0 };
     let lean = FluidMaterial { shear_modulus: shear, include_viscous: false, ..*mat };
     let points = match mat.rule {
+        _ if mat.dilatation_modulus > 0.0 && mat.rule != VolumetricRule::Full => {
+            return loop_kernel(el, &lean, e, edot, c_k, c_c, out, work);
+        }
         VolumetricRule::Full => &el.points,
         VolumetricRule::Reduced => &el.reduced_points,
         VolumetricRule::MeanDilatation => {
-            let (k, c) =
-                work.k.get_or_insert_with(|| (ElementMatrix::zeros(), ElementMatrix::zeros()));
-            internal_tangent(el, &lean, e, edot, k, c);
-            // in place: no 96×96 temporaries on the stack
-            for ((o, kv), cv) in out.iter_mut().zip(k.iter()).zip(c.iter()) {
-                *o = c_k * kv + c_c * cv;
-            }
-            return;
+            return loop_kernel(el, &lean, e, edot, c_k, c_c, out, work);
         }
     };
     let (k, c) = (mat.bulk_modulus, mat.bulk_viscosity);
@@ -160,12 +158,17 @@ fn iteration_matrix_body(
     }
     work.u.resize(3 * s * s, 0.0);
     let block = s * 3 * nq; // one T_k
+                            // the dilatation moments (Full rule: the main points carry the pressure functions)
+    let kd = mat.dilatation_modulus;
+    let moments = (kd > 0.0).then(|| DilatationMoments::at(el, e));
     for (q, p) in points.iter().enumerate() {
         let kin = PointKinematics::at(p, e, edot);
         let gt = p.gradient.transpose();
         let g: SMatrix<f64, 3, SHAPE_FUNCTIONS> = kin.cof * gt;
         let gdot: SMatrix<f64, 3, SHAPE_FUNCTIONS> = cofactor_rate(&kin.f, &kin.fdot) * gt;
-        let pressure = k * (kin.j - 1.0) + c * kin.jdot;
+        let pressure = k * (kin.j - 1.0)
+            + c * kin.jdot
+            + moments.as_ref().map_or(0.0, |m| m.pressure(kd, &el.pressure_basis[q]));
         let (ca, cb) = (c_k * k + c_c * c, c_k * c);
         let a_col = &mut work.a[q * n..(q + 1) * n];
         let b_col = &mut work.b[q * n..(q + 1) * n];
@@ -199,11 +202,37 @@ fn iteration_matrix_body(
         }
     }
     gemm_a_bt(n, nq, n, 1.0, &work.a, &work.b, 0.0, out.as_mut_slice());
+    if let Some(m) = &moments {
+        for gamma in &m.gamma {
+            add_outer(out, gamma, gamma, c_k * kd);
+        }
+    }
     if terms.geometric {
         add_geometric_stiffness(nq, c_k, out, work);
     }
     if shear > 0.0 {
         add_shear_stiffness(el, e, c_k * shear, out, work);
+    }
+}
+
+/// c_K K + c_C C by the loop kernel `fluid::internal_tangent` (the rules and terms the
+/// products above do not cover).
+#[allow(clippy::too_many_arguments)]
+fn loop_kernel(
+    el: &BrickElement,
+    lean: &FluidMaterial,
+    e: &ElementCoordinates,
+    edot: &ElementCoordinates,
+    c_k: f64,
+    c_c: f64,
+    out: &mut ElementMatrix,
+    work: &mut IterationWorkspace,
+) {
+    let (k, c) = work.k.get_or_insert_with(|| (ElementMatrix::zeros(), ElementMatrix::zeros()));
+    internal_tangent(el, lean, e, edot, k, c);
+    // in place: no 96×96 temporaries on the stack
+    for ((o, kv), cv) in out.iter_mut().zip(k.iter()).zip(c.iter()) {
+        *o = c_k * kv + c_c * cv;
     }
 }
 
@@ -326,6 +355,7 @@ mod dispatch_tests {
             bulk_viscosity: 1e4,
             rule: VolumetricRule::Full,
             shear_modulus: 10.0,
+            dilatation_modulus: 0.0,
             include_viscous: false,
         };
         for terms in [IterationTerms::PENALTY, IterationTerms::AT_REST] {

@@ -8,9 +8,10 @@
 //! - eq. 15: Q_TD = c J̇ ∂J/∂e with J̇ = (∂J/∂e)·ė;
 //! - eq. 17 (corrected): Q_v = ∫ S_v : ∂E/∂e dV0, S_v = 2μ J C⁻¹ Ė C⁻¹,
 //!   ∂E/∂e_k = sym(Fᵀ ∂F/∂e_k);
-//! - shear stabilization: Q_s = ∫ 2G dev E : ∂E/∂e dV0.
+//! - shear stabilization: Q_s = ∫ 2G dev E : ∂E/∂e dV0;
+//! - dilatation moments: m_i = ∫φ_i (J − 1) dV0, Q_d = k_d Σ_i m_i ∂m_i/∂e.
 
-use super::brick::{BrickElement, QuadraturePoint};
+use super::brick::{BrickElement, QuadraturePoint, PRESSURE_FUNCTIONS};
 use super::fluid::FluidMaterial;
 use super::{ElementCoordinates, ELEMENT_DOFS, SHAPE_FUNCTIONS};
 use crate::config::VolumetricRule;
@@ -49,6 +50,24 @@ fn jacobian_and_derivative(p: &QuadraturePoint, e: &DVector<f64>) -> (f64, DVect
     (j, DVector::from_iterator(ELEMENT_DOFS, dj.iter().copied()))
 }
 
+/// The linear-pressure rule's moments m_i = ∫φ_i (J − 1) dV0 and their gradients ∂m_i/∂e.
+fn pressure_moments(
+    el: &BrickElement,
+    e: &DVector<f64>,
+) -> ([f64; PRESSURE_FUNCTIONS], [DVector<f64>; PRESSURE_FUNCTIONS]) {
+    let mut m = [0.0; PRESSURE_FUNCTIONS];
+    let mut dm: [DVector<f64>; PRESSURE_FUNCTIONS] =
+        std::array::from_fn(|_| DVector::zeros(ELEMENT_DOFS));
+    for (p, phi) in el.points.iter().zip(&el.pressure_basis) {
+        let (j, dj) = jacobian_and_derivative(p, e);
+        for i in 0..PRESSURE_FUNCTIONS {
+            m[i] += p.weight * phi[i] * (j - 1.0);
+            dm[i] += p.weight * phi[i] * &dj;
+        }
+    }
+    (m, dm)
+}
+
 fn penalty_points(el: &BrickElement, rule: VolumetricRule) -> &[QuadraturePoint] {
     match rule {
         VolumetricRule::Reduced => &el.reduced_points,
@@ -69,7 +88,10 @@ pub fn penalty_energy(el: &BrickElement, mat: &FluidMaterial, e: &ElementCoordin
             mat.shear_modulus * (dev.component_mul(&dev)).sum() * p.weight
         })
         .sum();
+    let (m, _) = pressure_moments(el, &ev);
+    let dilatation = 0.5 * mat.dilatation_modulus * m.iter().map(|x| x * x).sum::<f64>();
     shear
+        + dilatation
         + match mat.rule {
             VolumetricRule::MeanDilatation => {
                 let v: f64 =
@@ -174,6 +196,10 @@ pub fn reference_forces(
                 q += p.weight * (k * (j - 1.0) + c * jdot) * dj;
             }
         }
+    }
+    let (m, dm) = pressure_moments(el, &ev);
+    for (mi, dmi) in m.iter().zip(&dm) {
+        q += mat.dilatation_modulus * mi * dmi;
     }
     if mat.shear_modulus > 0.0 {
         for p in &el.points {

@@ -43,8 +43,21 @@ fn material(rule: VolumetricRule, mu: f64, k: f64, c: f64) -> FluidMaterial {
         bulk_viscosity: c,
         rule,
         shear_modulus: 0.0,
+        dilatation_modulus: 0.0,
         include_viscous: mu > 0.0,
     }
+}
+
+/// The same with the dilatation-moment stiffness k_d.
+fn with_dilatation(mut m: FluidMaterial, kd: f64) -> FluidMaterial {
+    m.dilatation_modulus = kd;
+    m
+}
+
+/// Every rule, without and with the dilatation moments (k_d three times the penalty k of
+/// the tests, so that a wrong term shows).
+fn variants() -> Vec<(VolumetricRule, f64)> {
+    RULES.iter().flat_map(|&r| [(r, 0.0), (r, 3e6)]).collect()
 }
 
 /// The same with the shear stabilization on.
@@ -83,10 +96,10 @@ fn rigid_translation_and_rotation_give_no_force() {
                 + if is_position { Vector3::new(1.0, 2.0, 3.0) } else { Vector3::zeros() }),
         );
     }
-    for rule in RULES {
-        let mat = with_shear(material(rule, 0.5, 1e6, 1e4), 1e3);
+    for (rule, kd) in variants() {
+        let mat = with_dilatation(with_shear(material(rule, 0.5, 1e6, 1e4), 1e3), kd);
         let f = internal_forces(&el, &mat, &e, &edot);
-        assert!(f.force.norm() < 1e-8, "{rule:?}: |Q| = {}", f.force.norm());
+        assert!(f.force.norm() < 1e-8, "{rule:?} kd {kd}: |Q| = {}", f.force.norm());
     }
 }
 
@@ -97,12 +110,12 @@ fn fast_kernel_matches_reference_kernel() {
         let mut rng = Lcg(11);
         let e = e0 + rng.matrix(0.05);
         let edot = rng.matrix(0.3);
-        for rule in RULES {
-            let mat = with_shear(material(rule, 2.0e3, 1e6, 1e4), 3.0e4);
+        for (rule, kd) in variants() {
+            let mat = with_dilatation(with_shear(material(rule, 2.0e3, 1e6, 1e4), 3.0e4), kd);
             let fast = internal_forces(&el, &mat, &e, &edot);
             let slow = reference_forces(&el, &mat, &e, &edot);
             let d = rel_diff(flatten(&fast.force).as_slice(), slow.as_slice());
-            assert!(d < 1e-12, "n {n} {rule:?}: relative difference {d}");
+            assert!(d < 1e-12, "n {n} {rule:?} kd {kd}: relative difference {d}");
             assert!(
                 (fast.energy - penalty_energy(&el, &mat, &e)).abs()
                     <= 1e-12 * fast.energy.abs().max(1.0)
@@ -130,12 +143,12 @@ fn penalty_force_is_gradient_of_its_energy() {
     let mut rng = Lcg(5);
     let e = e0 + rng.matrix(0.05);
     let zero = ElementCoordinates::zeros();
-    for rule in RULES {
-        let mat = with_shear(material(rule, 0.0, 1e6, 0.0), 2.0e5);
+    for (rule, kd) in variants() {
+        let mat = with_dilatation(with_shear(material(rule, 0.0, 1e6, 0.0), 2.0e5), kd);
         let q = internal_forces(&el, &mat, &e, &zero).force;
         let fd = gradient_fd(|x| penalty_energy(&el, &mat, x), &e, 1e-6);
         let d = rel_diff(q.as_slice(), &fd);
-        assert!(d < 1e-6, "{rule:?}: {d}");
+        assert!(d < 1e-6, "{rule:?} kd {kd}: {d}");
     }
 }
 
@@ -190,9 +203,9 @@ fn tangents_match_finite_differences_of_the_force() {
     let mut rng = Lcg(21);
     let e = e0 + rng.matrix(0.05);
     let edot = rng.matrix(0.3);
-    for rule in RULES {
+    for (rule, kd) in variants() {
         for mu in [0.0, 50.0] {
-            let mat = with_shear(material(rule, mu, 1e6, 1e4), 5.0e4);
+            let mat = with_dilatation(with_shear(material(rule, mu, 1e6, 1e4), 5.0e4), kd);
             let mut k = ElementMatrix::zeros();
             let mut c = ElementMatrix::zeros();
             internal_tangent(&el, &mat, &e, &edot, &mut k, &mut c);
@@ -200,8 +213,8 @@ fn tangents_match_finite_differences_of_the_force() {
             let c_fd = matrix_fd(|v| internal_forces(&el, &mat, &e, v).force, &edot, 1e-4);
             let dk = (k - k_fd).norm() / k_fd.norm();
             let dc = (c - c_fd).norm() / c_fd.norm();
-            assert!(dk < 1e-6, "{rule:?} mu {mu}: stiffness {dk}");
-            assert!(dc < 1e-6, "{rule:?} mu {mu}: damping {dc}");
+            assert!(dk < 1e-6, "{rule:?} kd {kd} mu {mu}: stiffness {dk}");
+            assert!(dc < 1e-6, "{rule:?} kd {kd} mu {mu}: damping {dc}");
         }
     }
 }
@@ -236,13 +249,13 @@ fn hydrostatic_compression_is_representable() {
 fn iteration_matrix_products_equal_the_loop_kernel() {
     use super::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
     let mut work = IterationWorkspace::default();
-    for rule in RULES {
+    for (rule, kd) in variants() {
         for q in [3, 4] {
             let (el, e0) = curved_element(q);
             let mut rng = Lcg(11 + q as u64);
             let e = e0 + rng.matrix(0.05);
             let edot = rng.matrix(0.3);
-            let mat = with_shear(material(rule, 1e-3, 2e6, 3e4), 10.0);
+            let mat = with_dilatation(with_shear(material(rule, 1e-3, 2e6, 3e4), 10.0), kd);
             for with_shear in [false, true] {
                 let g = if with_shear { mat.shear_modulus } else { 0.0 };
                 let lean = FluidMaterial { shear_modulus: g, include_viscous: false, ..mat };

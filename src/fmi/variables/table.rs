@@ -259,6 +259,7 @@ pub static VARIABLES: &[Variable] = &[
     real("liquid.viscosity", 106, "Pa.s", at_least(0.0), "Dynamic (shear) viscosity of the liquid (>= 0)", |p| &mut p.simulation.liquid.viscosity),
     real("liquid.bulkModulus", 107, "Pa", at_least(0.0), "Penalty bulk modulus k of the incompressibility energy k/2 (J-1)^2 per reference volume (> 0)", |p| &mut p.simulation.liquid.bulk_modulus),
     real("liquid.bulkViscosity", 108, "Pa.s", at_least(0.0), "Penalty bulk viscosity c of the energy c/2 (dJ/dt)^2 per reference volume (>= 0)", |p| &mut p.simulation.liquid.bulk_viscosity),
+    real("liquid.dilatationModulus", 129, "Pa", at_least(0.0), "Stiffness k_d of each element's linear dilatation moments, energy k_d/2 sum_i m_i^2 added to the penalty: the liquid's bulk modulus against the compression a rigid tank acceleration causes (>= 0; 0 = the paper's penalty alone)", |p| &mut p.simulation.liquid.dilatation_modulus),
     real("liquid.shearStabilization", 119, "Pa", at_least(0.0), "Shear stabilization modulus G of a weak deviatoric elastic energy G |dev E|^2 per reference volume; holds the zero-stiffness vortical modes (>= 0; stiffens sloshing by about G/(rho g h))", |p| &mut p.simulation.liquid.shear_stabilization),
     real("contact.stiffness", 109, "Pa/m1.5", at_least(0.0), "Contact pressure coefficient K in p = K d^1.5 (1 + chi dd/dt) + C dd/dt |dd/dt| (> 0)", |p| &mut p.simulation.contact.stiffness),
     real("contact.damping", 110, "Pa.s2/m2", at_least(0.0), "Contact damping C of the term C dd/dt |dd/dt| (>= 0)", |p| &mut p.simulation.contact.damping),
