@@ -68,4 +68,10 @@ fn main() {
         o.newton_iterations,
         sim.state().integrator.factorizations
     );
+    let p = sim.profile();
+    println!(
+        "split: element forces {:.3} s, contact {:.3} s, tangent {:.3} s, factorization {:.3} s, \
+         solves {:.3} s, force evaluations {}",
+        p.element_forces, p.contact, p.tangent, p.factorization, p.solves, p.force_evaluations
+    );
 }

@@ -13,7 +13,7 @@
 use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::batched_mesh::MeshForceKernel;
 use crate::element::brick::{mass_integrals, BrickElement};
-use crate::element::fluid::{dilatation_forces, internal_forces, internal_tangent, FluidMaterial};
+use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
 use crate::element::iteration::{
     iteration_matrix as element_iteration_matrix, IterationTerms, IterationWorkspace,
 };
@@ -298,19 +298,7 @@ impl Model {
         let ev: Vec<ElementCoordinates> =
             (0..self.elements.len()).map(|e| self.gather(e, v)).collect();
         let internal = match &self.force_kernel {
-            Some(kernel) => {
-                let mut forces = kernel.internal_forces(&self.elements, &self.material, &ex, &ev);
-                // the batched kernel has the penalty at the points; the moments are added here
-                let kd = self.material.dilatation_modulus;
-                if kd > 0.0 {
-                    for (f, (el, e)) in forces.iter_mut().zip(self.elements.iter().zip(&ex)) {
-                        let (q, w) = dilatation_forces(el, kd, e);
-                        f.force += q;
-                        f.energy += w;
-                    }
-                }
-                forces
-            }
+            Some(kernel) => kernel.internal_forces(&self.elements, &self.material, &ex, &ev),
             None => (0..self.elements.len())
                 .map(|e| internal_forces(&self.elements[e], &self.material, &ex[e], &ev[e]))
                 .collect(),

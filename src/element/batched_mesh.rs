@@ -41,7 +41,7 @@
 //! default. A process keeps its path, so runs are deterministic. The products go
 //! through matrixmultiply, which picks its own SIMD kernels at run time.
 
-use super::brick::BrickElement;
+use super::brick::{BrickElement, PRESSURE_FUNCTIONS};
 use super::fluid::{
     cofactor, shear_piola, viscous_piola, ElementForces, FluidMaterial, PointKinematics,
 };
@@ -125,6 +125,9 @@ struct MeshWork {
     qt: Vec<f64>,
     j: Vec<f64>,
     energy_density: Vec<f64>,
+    /// w cof F Tᵀ of the current element's points, in the layout of its P̂ᵀ columns (the
+    /// dilatation moments' pressure acts through it).
+    cof_hat: Vec<f64>,
 }
 
 impl MeshWork {
@@ -139,6 +142,7 @@ impl MeshWork {
             (&mut self.qt, s * cols),
             (&mut self.j, nq),
             (&mut self.energy_density, nq),
+            (&mut self.cof_hat, 3 * rows),
         ] {
             if buffer.len() != len {
                 buffer.clear();
@@ -272,7 +276,8 @@ impl MeshForceKernel {
         let cols = (3 * nel).max(6);
         let mut work = self.work.borrow_mut();
         work.fit(nel, nq, cols);
-        let MeshWork { coords, ff, stress, qt, j, energy_density } = &mut *work;
+        let MeshWork { coords, ff, stress, qt, j, energy_density, cof_hat } = &mut *work;
+        let kd = mat.dilatation_modulus;
         // [diag(c) ēᵀ, diag(c) ė̄ᵀ] per element: 32 × 6 n_el
         for (el, block) in coords.chunks_exact_mut(6 * s).enumerate() {
             let c = &self.scales[el];
@@ -307,30 +312,60 @@ impl MeshForceKernel {
                     j[q] = st.j;
                     energy_density[q] = st.energy_density;
                     let p_hat = weights[q] * st.piola * t.transpose();
+                    let g_hat = weights[q] * cofactor(&(f_hat * t)) * t.transpose();
                     for i in 0..3 {
                         for b in 0..3 {
                             scols[b * nq + q + rows * i] = p_hat[(i, b)];
+                            cof_hat[b * nq + q + rows * i] = g_hat[(i, b)];
                         }
                     }
                 }
             } else {
                 let args = StressArgs { mat, nq, rows, fcols, maps, weights };
+                let outs = StressOutputs {
+                    scols,
+                    j,
+                    energy_density,
+                    cof_hat: (kd > 0.0).then_some(cof_hat.as_mut_slice()),
+                };
                 match self.path {
                     #[cfg(target_arch = "x86_64")]
                     KernelPath::Avx2Fma if avx2_fma_available() => {
                         // SAFETY: stress_points_avx2_fma only needs AVX2 and FMA, which the
                         // CPU has (checked on this line).
-                        unsafe { stress_points_avx2_fma::<true>(&args, scols, j, energy_density) }
+                        unsafe { stress_points_avx2_fma::<true>(&args, outs) }
                     }
                     #[cfg(target_arch = "x86_64")]
                     KernelPath::Avx2 if avx2_fma_available() => {
                         // SAFETY: as above.
-                        unsafe { stress_points_avx2_fma::<false>(&args, scols, j, energy_density) }
+                        unsafe { stress_points_avx2_fma::<false>(&args, outs) }
                     }
-                    _ => stress_points::<LANES, false>(&args, scols, j, energy_density),
+                    _ => stress_points::<LANES, false>(&args, outs),
                 }
             }
-            let (mut energy, mut volume, mut min_j) = (0.0, 0.0, f64::INFINITY);
+            let mut dilatation_energy = 0.0;
+            if kd > 0.0 {
+                // the dilatation moments (fluid module doc): m_i = Σ w φ_i (J − 1), then the
+                // pressure k_d Σ_i m_i φ_i at each point acts through w cof F Tᵀ
+                let basis = &elements[el].pressure_basis;
+                let mut m = [0.0; PRESSURE_FUNCTIONS];
+                for ((phis, w), jq) in basis.iter().zip(weights).zip(j.iter()) {
+                    for (mi, phi) in m.iter_mut().zip(phis) {
+                        *mi += w * phi * (jq - 1.0);
+                    }
+                }
+                dilatation_energy = 0.5 * kd * m.iter().map(|x| x * x).sum::<f64>();
+                for (q, phis) in basis.iter().enumerate() {
+                    let dp: f64 = kd * m.iter().zip(phis).map(|(mi, phi)| mi * phi).sum::<f64>();
+                    for i in 0..3 {
+                        for b in 0..3 {
+                            let at = b * nq + q + rows * i;
+                            scols[at] += dp * cof_hat[at];
+                        }
+                    }
+                }
+            }
+            let (mut energy, mut volume, mut min_j) = (dilatation_energy, 0.0, f64::INFINITY);
             for q in 0..nq {
                 volume += weights[q] * j[q];
                 energy += weights[q] * energy_density[q];
@@ -367,35 +402,33 @@ struct StressArgs<'a> {
     weights: &'a [f64],
 }
 
+/// What the per-point algebra of one element writes: P̂ᵀ (`scols`), J, the energy density
+/// and, where asked for, w cof F Tᵀ in P̂ᵀ's layout.
+struct StressOutputs<'a> {
+    scols: &'a mut [f64],
+    j: &'a mut [f64],
+    energy_density: &'a mut [f64],
+    cof_hat: Option<&'a mut [f64]>,
+}
+
 /// [`stress_points`] compiled with AVX2 and FMA, the multiply-adds fused with `FUSED`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn stress_points_avx2_fma<const FUSED: bool>(
-    args: &StressArgs,
-    scols: &mut [f64],
-    j: &mut [f64],
-    energy_density: &mut [f64],
-) {
-    stress_points::<WIDE_LANES, FUSED>(args, scols, j, energy_density)
+fn stress_points_avx2_fma<const FUSED: bool>(args: &StressArgs, outs: StressOutputs) {
+    stress_points::<WIDE_LANES, FUSED>(args, outs)
 }
 
 /// The per-point algebra of one element, `L` points at a time, then the rest one by one;
 /// `FMA`: fused multiply-adds.
 #[inline(always)]
-fn stress_points<const L: usize, const FMA: bool>(
-    args: &StressArgs,
-    scols: &mut [f64],
-    j: &mut [f64],
-    energy_density: &mut [f64],
-) {
-    let &StressArgs { mat, nq, rows, fcols, maps, weights } = args;
+fn stress_points<const L: usize, const FMA: bool>(args: &StressArgs, mut outs: StressOutputs) {
     let mut q0 = 0;
-    while q0 + L <= nq {
-        stress_chunk::<L, FMA>(mat, q0, nq, rows, fcols, maps, weights, scols, j, energy_density);
+    while q0 + L <= args.nq {
+        stress_chunk::<L, FMA>(args, q0, &mut outs);
         q0 += L;
     }
-    for q in q0..nq {
-        stress_chunk::<1, FMA>(mat, q, nq, rows, fcols, maps, weights, scols, j, energy_density);
+    for q in q0..args.nq {
+        stress_chunk::<1, FMA>(args, q, &mut outs);
     }
 }
 
@@ -423,21 +456,14 @@ fn dot3<const FMA: bool>(a: [f64; 3], b: [f64; 3]) -> f64 {
 
 /// The Full rule's stress (`point_stress` without the viscous term) at the points
 /// q0..q0+L of one element, from the component runs of F̂, F̂̇ (`fcols`) and T (`maps`):
-/// writes P̂ = w P Tᵀ into `scols` and J, the energy density into `j`, `energy_density`.
-#[allow(clippy::too_many_arguments)]
+/// writes P̂ = w P Tᵀ, J, the energy density (and w cof F Tᵀ where asked) into `outs`.
 #[inline(always)]
 fn stress_chunk<const L: usize, const FMA: bool>(
-    mat: &FluidMaterial,
+    args: &StressArgs,
     q0: usize,
-    nq: usize,
-    rows: usize,
-    fcols: &[f64],
-    maps: &[f64],
-    weights: &[f64],
-    scols: &mut [f64],
-    j_out: &mut [f64],
-    energy_out: &mut [f64],
+    outs: &mut StressOutputs,
 ) {
+    let &StressArgs { mat, nq, rows, fcols, maps, weights } = args;
     let load = |src: &[f64], start: usize| -> [f64; L] {
         let mut v = [0.0; L];
         v.copy_from_slice(&src[start..start + L]);
@@ -470,6 +496,7 @@ fn stress_chunk<const L: usize, const FMA: bool>(
         }
     }
     let mut piola = [[0.0; L]; 9];
+    let mut cofs = [[0.0; L]; 9];
     let mut jv = [0.0; L];
     let mut ev = [0.0; L];
     for l in 0..L {
@@ -489,6 +516,9 @@ fn stress_chunk<const L: usize, const FMA: bool>(
         ];
         // row-major like F: cof[3 r + col]
         let cof: [f64; 9] = std::array::from_fn(|x| by_column[3 * (x % 3) + x / 3]);
+        for r in 0..9 {
+            cofs[r][l] = cof[r];
+        }
         let j = dot3::<FMA>([m(0, 0), m(1, 0), m(2, 0)], [cof[0], cof[3], cof[6]]);
         let mut jdot = 0.0;
         for r in 0..9 {
@@ -528,23 +558,29 @@ fn stress_chunk<const L: usize, const FMA: bool>(
         jv[l] = j;
         ev[l] = energy;
     }
-    // P̂ = w P Tᵀ: P̂_ib = w Σ_a P_ia T_ba
-    for i in 0..3 {
-        for b in 0..3 {
-            let mut v = [0.0; L];
-            for l in 0..L {
-                v[l] = w[l]
-                    * dot3::<FMA>(
-                        [piola[3 * i][l], piola[3 * i + 1][l], piola[3 * i + 2][l]],
-                        [t[3 * b][l], t[3 * b + 1][l], t[3 * b + 2][l]],
-                    );
+    // P̂ = w P Tᵀ: P̂_ib = w Σ_a P_ia T_ba; the same map of cof F where asked
+    let weighted_times_tt = |m: &[[f64; L]; 9], out: &mut [f64]| {
+        for i in 0..3 {
+            for b in 0..3 {
+                let mut v = [0.0; L];
+                for l in 0..L {
+                    v[l] = w[l]
+                        * dot3::<FMA>(
+                            [m[3 * i][l], m[3 * i + 1][l], m[3 * i + 2][l]],
+                            [t[3 * b][l], t[3 * b + 1][l], t[3 * b + 2][l]],
+                        );
+                }
+                let start = b * nq + q0 + rows * i;
+                out[start..start + L].copy_from_slice(&v);
             }
-            let start = b * nq + q0 + rows * i;
-            scols[start..start + L].copy_from_slice(&v);
         }
+    };
+    weighted_times_tt(&piola, outs.scols);
+    if let Some(cof_hat) = outs.cof_hat.as_deref_mut() {
+        weighted_times_tt(&cofs, cof_hat);
     }
-    j_out[q0..q0 + L].copy_from_slice(&jv);
-    energy_out[q0..q0 + L].copy_from_slice(&ev);
+    outs.j[q0..q0 + L].copy_from_slice(&jv);
+    outs.energy_density[q0..q0 + L].copy_from_slice(&ev);
 }
 
 #[cfg(test)]
@@ -596,7 +632,9 @@ mod tests {
             let (elements, e, edot) = case(q);
             let portable = MeshForceKernel::new(&elements, q).with_path(KernelPath::Portable);
             assert_eq!(portable.path(), KernelPath::Portable);
-            for mat in [material(0.0), material(1e3)] {
+            // with the dilatation moments too (k_d above the penalty k, so that a wrong term shows)
+            let with_moments = FluidMaterial { dilatation_modulus: 5e6, ..material(1e3) };
+            for mat in [material(0.0), material(1e3), with_moments] {
                 let a = portable.internal_forces(&elements, &mat, &e, &edot);
                 for path in [KernelPath::Avx2, KernelPath::Avx2Fma] {
                     let fast = MeshForceKernel::new(&elements, q).with_path(path);
@@ -605,6 +643,8 @@ mod tests {
                         let slow = internal_forces(&elements[k], &mat, &e[k], &edot[k]);
                         let d = rel_diff(b.force.as_slice(), slow.force.as_slice());
                         assert!(d < 1e-12, "q {q} element {k}: {path:?} vs point loop {d:e}");
+                        let de = (b.energy - slow.energy).abs() / slow.energy.abs();
+                        assert!(de < 1e-12, "q {q} element {k}: energy vs point loop {de:e}");
                         if fast.path() != KernelPath::Avx2Fma {
                             // the same operations in the same order: the same bits
                             assert_eq!(a.force, b.force, "q {q} element {k}: {path:?}");
