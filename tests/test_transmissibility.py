@@ -34,11 +34,12 @@ KNOWN_SHORT = pytest.mark.xfail(
            "Transmissibility; docs/decisions.md, 2026-12-18)")
 
 
-def errors(fmu_path, axis, fill, frequencies, acceleration=0.5):
-    """(frequency, measured, reference, relative error) of each case."""
+def errors(fmu_path, axis, fill, frequencies, acceleration=0.5, parameters=None):
+    """(frequency, measured, reference, relative error) of each case (further FMU
+    parameters by name)."""
     rows = []
     for f in frequencies:
-        case = tr.HarmonicCase(axis, f, acceleration, fill)
+        case = tr.HarmonicCase(axis, f, acceleration, fill, parameters=parameters or {})
         assert not tr.near_resonance(case), f"{f} Hz lies in a sloshing band at h/D {fill}"
         got = tr.run(fmu_path, case).ratio
         ref = tr.reference(case)
@@ -65,6 +66,18 @@ def test_large_amplitude_does_not_change_the_answer(fmu_path, axis):
     small = tr.run(fmu_path, tr.HarmonicCase(axis, 5.0, 0.5)).ratio
     large = tr.run(fmu_path, tr.HarmonicCase(axis, 5.0, 3.0)).ratio
     assert abs(large / small - 1.0) <= 0.02, (small, large)
+
+
+#: The candidate liquid of docs/decisions.md (2026-12-18, evening): the physical bulk modulus
+#: on each element's linear dilatation moments and a stiff, heavily damped wall. Not the
+#: default (it costs about 9x the work); tested here so that the option keeps what it buys.
+DILATATION = {"liquid.dilatationModulus": 2.2e9, "contact.stiffness": 1e9,
+              "contact.huntCrossley": 300.0}
+
+
+@pytest.mark.parametrize("axis, frequencies", [("z", (3.0, 12.0)), ("y", (2.5, 8.0))])
+def test_dilatation_moments_meet_the_band_targets_at_half_fill(fmu_path, axis, frequencies):
+    check(errors(fmu_path, axis, 0.5, frequencies, parameters=DILATATION), TOLERANCE[axis])
 
 
 def test_fit_recovers_a_known_amplitude_beside_a_free_mode():
