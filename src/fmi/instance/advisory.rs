@@ -11,7 +11,10 @@ fn output_name(quantity: Quantity) -> &'static str {
     match quantity {
         Quantity::MinJacobian => "liquid.minJacobian",
         Quantity::VolumeError => "liquid.volumeError",
-        Quantity::Penetration => "contact.maxPenetration",
+        // the guard reads the contact points; the output covers the whole surface
+        Quantity::Penetration => {
+            "the penetration at the contact points (contact.maxPenetration: whole surface)"
+        }
         Quantity::NonFinite => "outputs",
     }
 }
