@@ -68,14 +68,13 @@ def test_large_amplitude_does_not_change_the_answer(fmu_path, axis):
     assert abs(large / small - 1.0) <= 0.02, (small, large)
 
 
-#: The candidate liquid of docs/decisions.md (2026-12-18, evening): the physical bulk modulus
-#: on each element's linear dilatation moments and a stiff, heavily damped wall. Not the
-#: default (it costs about 9x the work); tested here so that the option keeps what it buys.
-DILATATION = {"liquid.dilatationModulus": 2.2e9, "contact.stiffness": 1e9,
-              "contact.huntCrossley": 300.0}
+#: The vehicle-band option of docs/decisions.md (2026-12-18, evening): the physical bulk
+#: modulus on each element's linear dilatation moments and a heavily damped wall (restitution
+#: near 0). Not the default (3-4x the work); tested here so that the option keeps what it buys.
+DILATATION = {"liquid.dilatationModulus": 2.2e9, "contact.huntCrossley": 300.0}
 
 
-@pytest.mark.parametrize("axis, frequencies", [("z", (3.0, 12.0)), ("y", (2.5, 8.0))])
+@pytest.mark.parametrize("axis, frequencies", [("z", (3.0, 20.0)), ("y", (2.5, 8.0))])
 def test_dilatation_moments_meet_the_band_targets_at_half_fill(fmu_path, axis, frequencies):
     check(errors(fmu_path, axis, 0.5, frequencies, parameters=DILATATION), TOLERANCE[axis])
 
