@@ -158,6 +158,7 @@ impl Model {
             bulk_viscosity: config.liquid.bulk_viscosity,
             rule: config.solver.volumetric_rule,
             shear_modulus: config.liquid.shear_stabilization,
+            dilatation_modulus: config.liquid.dilatation_modulus,
             // skipped when negligible (config::VISCOUS_DAMPING_THRESHOLD)
             include_viscous: config.liquid.viscosity > 0.0
                 && config.viscous_damping_estimate() >= config.solver.viscous_threshold,
