@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example static_solve -- [NX NY NZ]` (default 1 3 2): the paper's
 //! tank (12 m, flat ends) at h = 1.4 m and 2.66 m and the 14 m tank with 1.2 m heads at 95 %
-//! fill, each at k = 1e6 … 2.2e9.
+//! fill, each at k = 1e6 … 2.2e9 (TS_KS: a comma-separated list instead; TS_TANK: only the
+//! tanks whose name starts so; TS_KD: the dilatation modulus).
 
 use std::time::Instant;
 use tankslosh::config::{MeshParameters, SimulationConfig};
@@ -38,6 +39,9 @@ fn main() {
             c.tank.head_depth = heads;
             c.fill_height = fill;
             c.liquid.bulk_modulus = k;
+            if let Some(kd) = std::env::var("TS_KD").ok().and_then(|v| v.parse().ok()) {
+                c.liquid.dilatation_modulus = kd;
+            }
             let start = Instant::now();
             let model = Model::new(&c).expect("model");
             let built = start.elapsed().as_secs_f64();
