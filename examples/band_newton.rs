@@ -56,7 +56,9 @@ fn main() {
             }
             model.newton_layout = band.then(|| layout.clone());
             let (t_asm, a) = best(repeats, || {
-                model.newton_matrix(&x, &zero, &tank, 400.0, 1.0, 0.0, IterationTerms::AT_REST)
+                model
+                    .newton_matrix(&x, &zero, &tank, 400.0, 1.0, 0.0, IterationTerms::AT_REST)
+                    .expect("memory")
             });
             let (t_f64, f) = best(repeats, || Factorization::definite(&a).expect("definite"));
             let (t_f32, _) =

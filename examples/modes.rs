@@ -21,7 +21,7 @@ fn main() {
     let model = Model::new(&c).unwrap();
     let tank = TankKinematics::at_rest(&[0.0; 6]);
     let mut x = model.reference_state();
-    let s = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10);
+    let s = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10).expect("memory");
     println!("{s:?}");
     let zero = DMatrix::zeros(3, model.scalar_dofs());
     let (k, _) = model.tangent(&x, &zero, &tank);

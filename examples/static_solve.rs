@@ -48,7 +48,7 @@ fn main() {
             let tank = TankKinematics::at_rest(&[0.0; 6]);
             let mut x = model.reference_state();
             let start = Instant::now();
-            let s = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10);
+            let s = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10).expect("memory");
             println!(
                 "{name:24} k {k:7.1e}: {:3} iterations, residual {:8.1e}, converged {:5}, \
                  model {:6.1} ms, solve {:8.1} ms",

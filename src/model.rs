@@ -20,7 +20,7 @@ use crate::element::iteration::{
 use crate::element::quadrature::gauss_legendre_01;
 use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
 use crate::linalg::{
-    prefers_band_layout, BandLayout, BandMatrix, NewtonMatrix, SymmetricBandedCholesky,
+    prefers_band_layout, BandLayout, BandMatrix, NewtonMatrix, OutOfMemory, SymmetricBandedCholesky,
 };
 use crate::mesh::{LiquidMesh, Side};
 use crate::tank::contact::{ContactLaw, PointContact, WallFrame};
@@ -459,8 +459,8 @@ impl Model {
 
     /// [`Model::iteration_matrix`] in the storage the Newton iterations use: scattered into
     /// band storage directly when the model has a band layout ([`Model::newton_layout`]),
-    /// else dense. Panics if the band's memory cannot be had (`sizing::reserve` has probed
-    /// it before the model was built; the FMI layer turns a panic into fmi2Error).
+    /// else dense. The band's memory is allocated fallibly (`sizing::reserve` has probed it
+    /// before the model was built): an allocation that fails all the same is an error.
     #[allow(clippy::too_many_arguments)]
     pub fn newton_matrix(
         &self,
@@ -471,15 +471,17 @@ impl Model {
         c_k: f64,
         c_c: f64,
         terms: IterationTerms,
-    ) -> NewtonMatrix {
+    ) -> Result<NewtonMatrix, OutOfMemory> {
         match &self.newton_layout {
             Some(layout) => {
-                let mut jac = BandMatrix::zeros(layout.clone())
-                    .expect("the memory of a band Newton matrix (probed by sizing::reserve)");
+                let bytes = (8 * layout.order * (2 * layout.bandwidth + 1)) as u64;
+                let mut jac = BandMatrix::zeros(layout.clone()).ok_or(OutOfMemory { bytes })?;
                 self.assemble_iteration(&mut jac, x, v, tank, c_m, c_k, c_c, terms);
-                NewtonMatrix::Band(jac)
+                Ok(NewtonMatrix::Band(jac))
             }
-            None => NewtonMatrix::Dense(self.iteration_matrix(x, v, tank, c_m, c_k, c_c, terms)),
+            None => {
+                Ok(NewtonMatrix::Dense(self.iteration_matrix(x, v, tank, c_m, c_k, c_c, terms)))
+            }
         }
     }
 

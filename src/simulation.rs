@@ -339,7 +339,8 @@ impl Simulation {
         // (the section is circular): world = R + R_z(yaw) R_y(pitch) X_tank.
         let level = rotation_from_angles(&[0.0, initial.angles[1], initial.angles[2]]);
         let mut x = place(&model.reference_state(), &level, &at_rest.position);
-        let solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10);
+        let solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10)
+            .map_err(|e| SimError::OutOfMemory { bytes: e.bytes })?;
         if !solve.converged {
             return Err(SimError::StaticSolveFailed {
                 iterations: solve.iterations,
@@ -509,6 +510,7 @@ impl Simulation {
                     StepFailure::TooManySteps { time, steps } => {
                         SimError::TooManySteps { time, steps }
                     }
+                    StepFailure::OutOfMemory { bytes, .. } => SimError::OutOfMemory { bytes },
                 })
             }
         }

@@ -13,7 +13,7 @@ use tankslosh::config::{SimulationConfig, SolverParameters};
 use tankslosh::integrator::{
     explicit, implicit, Failure, IterationCoefficients, State, StepFailure, StepReport, System,
 };
-use tankslosh::linalg::NewtonMatrix;
+use tankslosh::linalg::{NewtonMatrix, OutOfMemory};
 
 /// m ẍ = −k x − c ẋ; optionally a wall at x = `wall` beyond which Q is not finite.
 struct Oscillator {
@@ -21,11 +21,13 @@ struct Oscillator {
     c: f64,
     k: f64,
     wall: f64,
+    /// The iteration matrix's memory cannot be had.
+    out_of_memory: bool,
 }
 
 impl Oscillator {
     fn new(m: f64, k: f64) -> Self {
-        Oscillator { m, c: 0.0, k, wall: f64::INFINITY }
+        Oscillator { m, c: 0.0, k, wall: f64::INFINITY, out_of_memory: false }
     }
     fn omega(&self) -> f64 {
         (self.k / self.m).sqrt()
@@ -66,8 +68,11 @@ impl System for Oscillator {
         _v: &DMatrix<f64>,
         _: &(),
         c: &IterationCoefficients,
-    ) -> NewtonMatrix {
-        scalar(c.mass * self.m + c.stiffness * self.k + c.damping * self.c).into()
+    ) -> Result<NewtonMatrix, OutOfMemory> {
+        if self.out_of_memory {
+            return Err(OutOfMemory { bytes: 8 });
+        }
+        Ok(scalar(c.mass * self.m + c.stiffness * self.k + c.damping * self.c).into())
     }
     /// The force of a unit displacement (or unit acceleration, if larger).
     fn residual_scale(&self) -> f64 {
@@ -345,4 +350,20 @@ fn generalized_alpha_halves_the_step_down_to_its_limit_then_fails() {
     let x = run.state.x[0];
     assert!(x <= 0.52 && x > 0.52 - 2.0 * h_min, "stopped at x = {x}");
     assert!(failure.report.steps > 5, "{failure:?}");
+}
+
+/// An iteration matrix whose memory cannot be had ends the advance at once, with the state of
+/// the last accepted step: a shorter step would need as much memory.
+#[test]
+fn generalized_alpha_stops_at_once_when_the_iteration_matrix_cannot_be_allocated() {
+    let mut run = Run::new(Oscillator::new(1.0, 4.0), Scheme::GeneralizedAlpha(0.8), 0.1, 1.0, 0.0);
+    run.advance(0.3).expect("steps");
+    let before = run.state.x.clone();
+    run.osc.out_of_memory = true;
+    run.implicit = implicit::Memory::default();
+    let Err(failure) = run.advance(0.6) else { panic!("stepped without an iteration matrix") };
+    let StepFailure::OutOfMemory { time, bytes } = failure.reason else { panic!("{failure:?}") };
+    assert!((time - 0.4).abs() < 1e-12 && bytes == 8, "{failure:?}");
+    assert_eq!((failure.report.halvings, failure.report.steps), (0, 0), "{failure:?}");
+    assert_eq!(run.state.x, before);
 }

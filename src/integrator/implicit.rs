@@ -34,7 +34,7 @@ use super::{
     System,
 };
 use crate::config::SolverParameters;
-use crate::linalg::Factorization;
+use crate::linalg::{Factorization, OutOfMemory};
 use nalgebra::DMatrix;
 
 /// Smallest step, as a fraction of the advance's largest, before a Newton failure is final.
@@ -124,13 +124,21 @@ impl<D: Clone> Memory<D> {
         system: &mut S,
         ga: &GeneralizedAlpha,
         anchor: JacobianAnchor<D>,
-    ) {
+    ) -> Result<(), OutOfMemory> {
         let c = ga.iteration_coefficients(anchor.h);
         let jac = system.iteration_matrix(&anchor.x, &anchor.v, &anchor.drive, &c);
+        let jac = match jac {
+            Ok(jac) => jac,
+            Err(e) => {
+                self.clear();
+                return Err(e);
+            }
+        };
         let start = std::time::Instant::now();
         self.factor = Factorization::new(jac, true);
         record(system, start, |p| &mut p.factorization);
         self.anchor = Some(anchor);
+        Ok(())
     }
 }
 
@@ -167,7 +175,9 @@ pub fn advance<S: System>(
                 last = Some(eval);
             }
             Err(reason) => {
-                if h * 0.5 < h_min {
+                // a shorter step needs as much memory: only Newton failures are retried
+                let out_of_memory = matches!(reason, StepFailure::OutOfMemory { .. });
+                if out_of_memory || h * 0.5 < h_min {
                     report.last_step = h;
                     return Err(Failure { reason, report });
                 }
@@ -215,7 +225,7 @@ fn step<S: System>(
         Some(a) if memory.factor.is_none() => {
             // form the matrix of a restored state again (not counted: the original run did)
             let a = a.clone();
-            memory.form(system, ga, a);
+            memory.form(system, ga, a).map_err(|e| out_of_memory(t1, e))?;
         }
         _ => {}
     }
@@ -250,7 +260,7 @@ fn step<S: System>(
         if memory.factor.is_none() || (it > 0 && (norm > 0.5 * last_norm || it >= 6) && !refreshed)
         {
             let anchor = JacobianAnchor { h, x: x_new, v: v_new, drive: drive.clone() };
-            memory.form(system, ga, anchor);
+            memory.form(system, ga, anchor).map_err(|e| out_of_memory(t1, e))?;
             work.factorizations += 1;
             refreshed = it > 0;
             steps.clear();
@@ -284,6 +294,11 @@ fn step<S: System>(
         iterations: MAX_ITERATIONS,
         residual: last_norm / scale,
     })
+}
+
+/// The step failure of an iteration matrix whose memory could not be had.
+fn out_of_memory(time: f64, e: OutOfMemory) -> StepFailure {
+    StepFailure::OutOfMemory { time, bytes: e.bytes }
 }
 
 /// Broyden's good method in product form (Kelley 1995, alg. brsol): with the steps

@@ -3,7 +3,7 @@
 
 use super::{IterationCoefficients, Profile, System};
 use crate::element::iteration::IterationTerms;
-use crate::linalg::NewtonMatrix;
+use crate::linalg::{NewtonMatrix, OutOfMemory};
 use crate::model::{ForceEvaluation, Model};
 use crate::tank::motion::{MotionSegment, TankKinematics};
 use nalgebra::{DMatrix, Vector3};
@@ -83,7 +83,7 @@ impl System for TankLiquid<'_> {
         v: &DMatrix<f64>,
         tank: &TankKinematics,
         c: &IterationCoefficients,
-    ) -> NewtonMatrix {
+    ) -> Result<NewtonMatrix, OutOfMemory> {
         let start = Instant::now();
         let geometric = c.stiffness * self.model.geometric_stiffness_scale()
             > GEOMETRIC_STIFFNESS_SHARE * c.mass;

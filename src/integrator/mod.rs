@@ -17,7 +17,7 @@ pub mod implicit;
 pub mod liquid;
 pub mod statics;
 
-use crate::linalg::NewtonMatrix;
+use crate::linalg::{NewtonMatrix, OutOfMemory};
 use nalgebra::DMatrix;
 
 /// A mechanical system M Ẍ = Q(X, Ẋ, t) that the integrators can step.
@@ -47,14 +47,14 @@ pub trait System {
     fn accelerations(&mut self, q: &DMatrix<f64>) -> DMatrix<f64>;
     /// The iteration matrix c_M M + c_K K + c_C C (K = −∂Q/∂X, C = −∂Q/∂Ẋ) at (X, Ẋ) over
     /// the degrees of freedom, dense or in band storage. It only has to approximate that
-    /// Jacobian: Newton's residual is exact.
+    /// Jacobian: Newton's residual is exact. An error if its memory cannot be had.
     fn iteration_matrix(
         &mut self,
         x: &DMatrix<f64>,
         v: &DMatrix<f64>,
         drive: &Self::Drive,
         coefficients: &IterationCoefficients,
-    ) -> NewtonMatrix;
+    ) -> Result<NewtonMatrix, OutOfMemory>;
     /// The force scale Newton's tolerance is relative to (the liquid's weight m g).
     fn residual_scale(&self) -> f64;
     /// The implicit step's predictor: adds to Aₙ the change of acceleration expected from
@@ -142,6 +142,8 @@ pub enum StepFailure {
     NewtonFailed { time: f64, iterations: usize, residual: f64 },
     /// The explicit stable step would need `steps` steps from `time` on.
     TooManySteps { time: f64, steps: usize },
+    /// The iteration matrix's memory (`bytes`) could not be had in the step ending at `time`.
+    OutOfMemory { time: f64, bytes: u64 },
 }
 
 /// An advance that stopped short of its target: why, and the work done until then. The state

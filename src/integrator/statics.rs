@@ -33,7 +33,7 @@
 //! storage on larger meshes, factorized by the band Cholesky, or the band LU.
 
 use crate::element::iteration::IterationTerms;
-use crate::linalg::{Factorization, NewtonMatrix};
+use crate::linalg::{Factorization, NewtonMatrix, OutOfMemory};
 use crate::model::{column3, set_column3, ForceEvaluation, Model};
 use crate::tank::motion::TankKinematics;
 use nalgebra::{DMatrix, Vector3};
@@ -100,32 +100,33 @@ impl Point {
 /// from X, and where it does not converge the definite descent from the closed-form start;
 /// the iterations are those of both. A model with band matrices takes the definite descent
 /// only: the continuation's LU steps would be band LUs, unblocked and several times dearer
-/// than the band Cholesky (docs/decisions.md).
+/// than the band Cholesky (docs/decisions.md). An error if a Newton matrix's memory cannot be
+/// had.
 pub fn hydrostatic_equilibrium(
     model: &Model,
     x: &mut DMatrix<f64>,
     tank: &TankKinematics,
     tolerance: f64,
-) -> StaticSolve {
+) -> Result<StaticSolve, OutOfMemory> {
     let zero = DMatrix::zeros(3, model.scalar_dofs());
     if model.newton_layout.is_some() {
         return definite_descent(model, x, tank, &zero, tolerance);
     }
     let mut first = x.clone();
-    let continued = continuation(model, &mut first, tank, &zero, tolerance);
+    let continued = continuation(model, &mut first, tank, &zero, tolerance)?;
     if continued.converged {
         *x = first;
-        return continued;
+        return Ok(continued);
     }
-    let descended = definite_descent(model, x, tank, &zero, tolerance);
+    let descended = definite_descent(model, x, tank, &zero, tolerance)?;
     if !descended.converged && continued.residual < descended.residual {
         *x = first;
     }
-    StaticSolve {
+    Ok(StaticSolve {
         iterations: continued.iterations + descended.iterations,
         residual: descended.residual.min(continued.residual),
         converged: descended.converged,
-    }
+    })
 }
 
 /// The frozen shear-stabilization stiffness at X (K at rest with and without it; see
@@ -135,11 +136,11 @@ fn shear_stiffness(
     x: &DMatrix<f64>,
     zero: &DMatrix<f64>,
     tank: &TankKinematics,
-) -> NewtonMatrix {
-    let mut shear = model.newton_matrix(x, zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST);
-    let penalty = model.newton_matrix(x, zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY);
+) -> Result<NewtonMatrix, OutOfMemory> {
+    let mut shear = model.newton_matrix(x, zero, tank, 0.0, 1.0, 0.0, IterationTerms::AT_REST)?;
+    let penalty = model.newton_matrix(x, zero, tank, 0.0, 1.0, 0.0, IterationTerms::PENALTY)?;
     shear.add_scaled(-1.0, &penalty);
-    shear
+    Ok(shear)
 }
 
 /// The pseudo-transient continuation of the module doc, from X: (K + M/τ²) ΔX = Q with the
@@ -152,7 +153,7 @@ fn continuation(
     tank: &TankKinematics,
     zero: &DMatrix<f64>,
     tolerance: f64,
-) -> StaticSolve {
+) -> Result<StaticSolve, OutOfMemory> {
     let mut now = Point::at(model, x.clone(), tank, zero);
     let mut tau: f64 = 0.01;
     let mut iterations = 0;
@@ -161,14 +162,14 @@ fn continuation(
     // k = 1e6 Pa) and the strains of the solve are ~1 %, so the Newton matrix stays as good
     // for less work per iteration. After the first rejected step it is re-formed at every
     // iteration. The residual is exact, so is the solution.
-    let mut frozen_shear = Some(shear_stiffness(model, &now.x, zero, tank));
+    let mut frozen_shear = Some(shear_stiffness(model, &now.x, zero, tank)?);
     while iterations < CONTINUATION_ITERATIONS {
         if now.residual <= tolerance {
             *x = now.x;
-            return StaticSolve { iterations, residual: now.residual, converged: true };
+            return Ok(StaticSolve { iterations, residual: now.residual, converged: true });
         }
         iterations += 1;
-        let k = static_matrix(model, &now.x, zero, tank, tau, frozen_shear.as_ref());
+        let k = static_matrix(model, &now.x, zero, tank, tau, frozen_shear.as_ref())?;
         let Some(factor) = Factorization::new(k, false) else {
             tau *= 0.25;
             frozen_shear = None;
@@ -193,7 +194,7 @@ fn continuation(
     // more): accept a residual within 100× the tolerance, a force imbalance of ~10⁻⁸ m g.
     let (residual, converged) = (now.residual, now.residual <= 100.0 * tolerance);
     *x = now.x;
-    StaticSolve { iterations, residual, converged }
+    Ok(StaticSolve { iterations, residual, converged })
 }
 
 /// The definite descent of the module doc, from the closed-form start of X's geometry
@@ -205,7 +206,7 @@ fn definite_descent(
     tank: &TankKinematics,
     zero: &DMatrix<f64>,
     tolerance: f64,
-) -> StaticSolve {
+) -> Result<StaticSolve, OutOfMemory> {
     let mut start = x.clone();
     hydrostatic_start(model, &mut start);
     let rest = Point::at(model, x.clone(), tank, zero);
@@ -217,7 +218,7 @@ fn definite_descent(
     let mut tau: f64 = FIRST_TAU;
     let mut iterations = 0;
     // the frozen shear stiffness as in `continuation`, kept while every full step is taken
-    let mut frozen_shear = Some(shear_stiffness(model, &now.x, zero, tank));
+    let mut frozen_shear = Some(shear_stiffness(model, &now.x, zero, tank)?);
     let (mut best, mut since_best) = (now.residual, 0);
     while iterations < MAX_ITERATIONS {
         if now.residual < 0.5 * best {
@@ -230,10 +231,10 @@ fn definite_descent(
         }
         if now.residual <= tolerance {
             *x = now.x;
-            return StaticSolve { iterations, residual: now.residual, converged: true };
+            return Ok(StaticSolve { iterations, residual: now.residual, converged: true });
         }
         iterations += 1;
-        let mut k = static_matrix(model, &now.x, zero, tank, tau, frozen_shear.as_ref());
+        let mut k = static_matrix(model, &now.x, zero, tank, tau, frozen_shear.as_ref())?;
         // shifted Cholesky: K + M/τ² must be positive definite for ΔX to descend; where
         // the pressure's geometric stiffness makes K indefinite, τ shortens until it is
         let mut factor = Factorization::definite(&k);
@@ -274,7 +275,7 @@ fn definite_descent(
     // more): accept a residual within 100× the tolerance, a force imbalance of ~10⁻⁸ m g.
     let (residual, converged) = (now.residual, now.residual <= 100.0 * tolerance);
     *x = now.x;
-    StaticSolve { iterations, residual, converged }
+    Ok(StaticSolve { iterations, residual, converged })
 }
 
 /// K + M/τ² at rest: the iteration matrix with the shear stabilization (exact there; its
@@ -288,13 +289,14 @@ fn static_matrix(
     tank: &TankKinematics,
     tau: f64,
     frozen_shear: Option<&NewtonMatrix>,
-) -> NewtonMatrix {
+) -> Result<NewtonMatrix, OutOfMemory> {
     let c_m = 1.0 / (tau * tau);
     match frozen_shear {
         Some(shear) => {
-            let mut k = model.newton_matrix(x, zero, tank, c_m, 1.0, 0.0, IterationTerms::PENALTY);
+            let mut k =
+                model.newton_matrix(x, zero, tank, c_m, 1.0, 0.0, IterationTerms::PENALTY)?;
             k.add_scaled(1.0, shear);
-            k
+            Ok(k)
         }
         None => model.newton_matrix(x, zero, tank, c_m, 1.0, 0.0, IterationTerms::AT_REST),
     }
@@ -391,7 +393,7 @@ mod tests {
                 let model = Model::new(&config).expect("model");
                 let tank = TankKinematics::at_rest(&[0.0; 6]);
                 let mut x = model.reference_state();
-                let solve = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10);
+                let solve = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10).expect("memory");
                 assert!(solve.converged, "fill {fill} k {k:e}: {solve:?}");
                 let zero = DMatrix::zeros(3, model.scalar_dofs());
                 let eval = model.forces(&x, &zero, &tank);

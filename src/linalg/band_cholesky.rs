@@ -386,7 +386,8 @@ mod tests {
             ];
             for (vel, c_m, c_k, c_c, terms, single) in cases {
                 let dense = model.iteration_matrix(&x, vel, &tank, c_m, c_k, c_c, terms);
-                let band = model.newton_matrix(&x, vel, &tank, c_m, c_k, c_c, terms);
+                let band =
+                    model.newton_matrix(&x, vel, &tank, c_m, c_k, c_c, terms).expect("memory");
                 assert!(matches!(band, NewtonMatrix::Band(_)));
                 // the same additions in the same order: the same numbers
                 assert_eq!(band.to_dense(), dense, "{nx}x{ny}x{nz}");

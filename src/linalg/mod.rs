@@ -59,6 +59,12 @@ pub fn prefers_band(n: usize, bandwidth: usize) -> bool {
     ((bandwidth + 32) as f64) < BAND_FRACTION * n as f64
 }
 
+/// The memory of a Newton matrix could not be had: its size \[bytes\].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OutOfMemory {
+    pub bytes: u64,
+}
+
 /// A Newton matrix as assembled: dense (small meshes, where the dense factorization is as
 /// fast) or in band storage ([`BandMatrix`], `Model::newton_matrix` chooses).
 #[derive(Clone, Debug, PartialEq)]
