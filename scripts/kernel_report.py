@@ -209,8 +209,10 @@ def section(k: dict, rows: list, drv: dict, con: dict, runs: int, loads, commit:
         "and the static solve's (c_M = c_K = 1 with the shear stiffness, f64). n: unknowns; b: "
         "half-bandwidth (the mesh's node numbering: 12 ((ny+1)(nz+1) + nz + 2) − 1). "
         "`Factorization::new` takes the band factor when (b + 32)/n < 0.7 (column 'chosen'). "
-        "Memory: the factor's bytes; the dense matrix the assembly returns is n² · 8 bytes either "
-        "way. 'diff': largest solution difference band − dense relative to the largest entry "
+        "Memory: the factor's bytes; the dense matrix this bench assembles is n² · 8 bytes either "
+        "way (the model itself assembles straight into band storage, in its own node order, "
+        "where (b + 32) < 0.5 n: `Model::newton_matrix`, docs/performance.md 'Scaling with the "
+        "mesh'). 'diff': largest solution difference band − dense relative to the largest entry "
         "(f32: the single-precision rounding of both).",
         "",
         "| mesh | elements | matrix | n | b | (b+32)/n | chosen | assembly ms | dense factor ms | "
