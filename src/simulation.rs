@@ -339,8 +339,22 @@ impl Simulation {
         // (the section is circular): world = R + R_z(yaw) R_y(pitch) X_tank.
         let level = rotation_from_angles(&[0.0, initial.angles[1], initial.angles[2]]);
         let mut x = place(&model.reference_state(), &level, &at_rest.position);
-        let solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10)
+        let mut iterations = 0;
+        if config.liquid.dilatation_modulus > 0.0 {
+            // With the dilatation moments the solve starts from the equilibrium without them
+            // (which converges at every penalty k, docs/decisions.md): switching k_d on then
+            // only decompresses each element's linear dilatation, a stiff but well-conditioned
+            // correction. Whether it converged, the solve with k_d below decides.
+            let mut soft = config.clone();
+            soft.liquid.dilatation_modulus = 0.0;
+            let soft = Model::new(&soft).map_err(|e| SimError::Model(e.0))?;
+            let first = hydrostatic_equilibrium(&soft, &mut x, &at_rest, 1e-10)
+                .map_err(|e| SimError::OutOfMemory { bytes: e.bytes })?;
+            iterations = first.iterations;
+        }
+        let mut solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10)
             .map_err(|e| SimError::OutOfMemory { bytes: e.bytes })?;
+        solve.iterations += iterations;
         if !solve.converged {
             return Err(SimError::StaticSolveFailed {
                 iterations: solve.iterations,
