@@ -11,17 +11,10 @@
 mod overrides;
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
-use tankslosh::integrator::statics::hydrostatic_equilibrium;
-use tankslosh::model::Model;
-use tankslosh::tank::motion::TankKinematics;
 
 fn main() {
     // the mesh from TS_MESH ("nx,ny,nz"), default 1×3×2, like every other override
-    let c = overrides::config_from_env();
-    let model = Model::new(&c).unwrap();
-    let tank = TankKinematics::at_rest(&[0.0; 6]);
-    let mut x = model.reference_state();
-    let s = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10).expect("memory");
+    let (model, tank, x, s) = overrides::settled_model();
     println!("{s:?}");
     let zero = DMatrix::zeros(3, model.scalar_dofs());
     let (k, _) = model.tangent(&x, &zero, &tank);

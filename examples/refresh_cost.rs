@@ -11,17 +11,10 @@ use nalgebra::DMatrix;
 use std::time::Instant;
 use tankslosh::element::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
 use tankslosh::element::ElementMatrix;
-use tankslosh::integrator::statics::hydrostatic_equilibrium;
 use tankslosh::linalg::Factorization;
-use tankslosh::model::Model;
-use tankslosh::tank::motion::TankKinematics;
 
 fn main() {
-    let c = overrides::config_from_env();
-    let model = Model::new(&c).unwrap();
-    let tank = TankKinematics::at_rest(&[0.0; 6]);
-    let mut x = model.reference_state();
-    hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10).expect("memory");
+    let (model, tank, x, _) = overrides::settled_model();
     let v = DMatrix::from_fn(3, model.scalar_dofs(), |i, a| 0.01 * ((3 * a + i) % 5) as f64);
     let (c_m, c_k, c_c) = (0.9, 2.5e-5, 5e-3);
     let reps = 50;

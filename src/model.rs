@@ -474,8 +474,7 @@ impl Model {
     ) -> Result<NewtonMatrix, OutOfMemory> {
         match &self.newton_layout {
             Some(layout) => {
-                let bytes = (8 * layout.order * (2 * layout.bandwidth + 1)) as u64;
-                let mut jac = BandMatrix::zeros(layout.clone()).ok_or(OutOfMemory { bytes })?;
+                let mut jac = BandMatrix::zeros(layout.clone())?;
                 self.assemble_iteration(&mut jac, x, v, tank, c_m, c_k, c_c, terms);
                 Ok(NewtonMatrix::Band(jac))
             }

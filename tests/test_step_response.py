@@ -57,18 +57,13 @@ def test_braking_step_never_exceeds_twice_the_rigid_force(fmu_path):
     assert float(np.max(np.abs(got))) < 2.0
 
 
-#: The vehicle-band option (tests/test_transmissibility.py): the dilatation moments' k_d on top
-#: of the penalty k, with a damped wall.
-DILATATION = {"liquid.dilatationModulus": 2.2e9, "contact.huntCrossley": 300.0}
-
-
 @pytest.mark.parametrize("bulk_modulus", [1e6, 1e7, 3e7, 1e8, 3e8, 1e9, 2.2e9])
 @pytest.mark.parametrize("liquid", ["penalty", "dilatation option"])
 @pytest.mark.parametrize("tank", ["14 m, 1.2 m heads"])
 def test_initialization_converges_at_every_bulk_modulus(fmu_path, bulk_modulus, liquid, tank):
     params = {"fill.height": 2.0 * RADIUS * 0.95, "liquid.bulkModulus": bulk_modulus,
               "tank.length": 14.0, "tank.headDepth": 1.2,
-              **(DILATATION if liquid == "dilatation option" else {})}
+              **(tankslosh.VEHICLE_BAND_OPTION if liquid == "dilatation option" else {})}
     with tankslosh.Slave(fmu_path) as s:
         s.setup(parameters=params)
         assert s.get("liquid.mass") > 0.0

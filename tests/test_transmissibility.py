@@ -15,6 +15,7 @@ that the marker is removed then.
 
 import pytest
 
+import tankslosh
 from tankslosh import transmissibility as tr
 
 #: Frequencies [Hz] per axis: vertically the band from 0.5 to 20 Hz; horizontally from above
@@ -68,15 +69,11 @@ def test_large_amplitude_does_not_change_the_answer(fmu_path, axis):
     assert abs(large / small - 1.0) <= 0.02, (small, large)
 
 
-#: The vehicle-band option of docs/decisions.md (2026-12-18, evening): the physical bulk
-#: modulus on each element's linear dilatation moments and a heavily damped wall (restitution
-#: near 0). Not the default (3-4x the work); tested here so that the option keeps what it buys.
-DILATATION = {"liquid.dilatationModulus": 2.2e9, "contact.huntCrossley": 300.0}
-
-
 @pytest.mark.parametrize("axis, frequencies", [("z", (3.0, 20.0)), ("y", (2.5, 8.0))])
 def test_dilatation_moments_meet_the_band_targets_at_half_fill(fmu_path, axis, frequencies):
-    check(errors(fmu_path, axis, 0.5, frequencies, parameters=DILATATION), TOLERANCE[axis])
+    """The vehicle-band option (not the default) keeps what it buys."""
+    rows = errors(fmu_path, axis, 0.5, frequencies, parameters=tankslosh.VEHICLE_BAND_OPTION)
+    check(rows, TOLERANCE[axis])
 
 
 def test_fit_recovers_a_known_amplitude_beside_a_free_mode():

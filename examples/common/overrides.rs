@@ -1,11 +1,26 @@
 //! Parameter overrides from the environment, shared by the probing examples: TS_K (bulk
-//! modulus), TS_KD (dilatation modulus), TS_C (bulk viscosity), TS_KC (contact stiffness), TS_HC (Hunt–Crossley χ),
-//! TS_CD (contact damping C), TS_G (shear stabilization), TS_RHO (ρ∞), TS_H (fill height),
+//! modulus), TS_KD (dilatation modulus), TS_C (bulk viscosity), TS_KC (contact stiffness),
+//! TS_HC (Hunt–Crossley χ), TS_CD (contact damping C), TS_G (shear stabilization), TS_RHO (ρ∞), TS_H (fill height),
 //! TS_A (head depth), TS_MAXSTEP, TS_TOL (Newton tolerance), TS_PPE (contact points per edge),
 //! TS_MESH ("nx,ny,nz"), TS_REUSE (0: form and factorize the iteration matrix at every step),
 //! TS_RULE (the code of `solver.volumetricRule`).
 
+use nalgebra::DMatrix;
 use tankslosh::config::{MeshParameters, SimulationConfig};
+use tankslosh::integrator::statics::{hydrostatic_equilibrium, StaticSolve};
+use tankslosh::model::Model;
+use tankslosh::tank::motion::TankKinematics;
+
+/// The model of the environment's configuration, the tank at rest at the origin, and the
+/// liquid's hydrostatic state there with the solve's report.
+#[allow(dead_code, reason = "the examples that probe a settled model use it, the others not")]
+pub fn settled_model() -> (Model, TankKinematics, DMatrix<f64>, StaticSolve) {
+    let model = Model::new(&config_from_env()).expect("model");
+    let tank = TankKinematics::at_rest(&[0.0; 6]);
+    let mut x = model.reference_state();
+    let solve = hydrostatic_equilibrium(&model, &mut x, &tank, 1e-10).expect("memory");
+    (model, tank, x, solve)
+}
 
 /// A number from the environment variable `name`, if it is set.
 pub fn env(name: &str) -> Option<f64> {

@@ -41,3 +41,8 @@ OUTPUTS: List[str] = FORCE + MOMENT + CENTROID + FORCE_TANK + MOMENT_TANK + CENT
 
 #: The FMU's model identifier (the name of the .fmu and of its shared library).
 MODEL_IDENTIFIER = "TankSlosh"
+
+#: The vehicle-band option (README, "Forces in the vehicle band"; docs/decisions.md,
+#: "Dilatation moments"): water's bulk modulus on each element's linear dilatation and a wall
+#: contact that does not bounce. Not the default: it costs 3-4 times the default's work.
+VEHICLE_BAND_OPTION = {"liquid.dilatationModulus": 2.2e9, "contact.huntCrossley": 300.0}

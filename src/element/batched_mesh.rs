@@ -496,6 +496,8 @@ fn stress_chunk<const L: usize, const FMA: bool>(
         }
     }
     let mut piola = [[0.0; L]; 9];
+    // cof F per lane, kept only where the dilatation moments need it (`outs.cof_hat`)
+    let keep_cof = outs.cof_hat.is_some();
     let mut cofs = [[0.0; L]; 9];
     let mut jv = [0.0; L];
     let mut ev = [0.0; L];
@@ -516,8 +518,10 @@ fn stress_chunk<const L: usize, const FMA: bool>(
         ];
         // row-major like F: cof[3 r + col]
         let cof: [f64; 9] = std::array::from_fn(|x| by_column[3 * (x % 3) + x / 3]);
-        for r in 0..9 {
-            cofs[r][l] = cof[r];
+        if keep_cof {
+            for r in 0..9 {
+                cofs[r][l] = cof[r];
+            }
         }
         let j = dot3::<FMA>([m(0, 0), m(1, 0), m(2, 0)], [cof[0], cof[3], cof[6]]);
         let mut jdot = 0.0;

@@ -93,6 +93,22 @@ impl Point {
         let residual = eval.total.norm() / scale;
         Point { x, q: eval.total, residual, energy }
     }
+
+    /// Whether this trial state is a step forward from `now`: finite, and a lower residual or
+    /// a lower energy (module doc).
+    fn improves_on(&self, now: &Point) -> bool {
+        let lower_energy = self.energy < now.energy - 1e-14 * now.energy.abs();
+        self.residual.is_finite() && (self.residual < now.residual || lower_energy)
+    }
+
+    /// The end of a solve that stalled below the round-off floor of the assembled force (no
+    /// step lowers |Q| or E any more): a residual within 100× the tolerance, a force
+    /// imbalance of ~10⁻⁸ m g, is accepted. Moves the state to X.
+    fn stalled(self, x: &mut DMatrix<f64>, iterations: usize, tolerance: f64) -> StaticSolve {
+        let (residual, converged) = (self.residual, self.residual <= 100.0 * tolerance);
+        *x = self.x;
+        StaticSolve { iterations, residual, converged }
+    }
 }
 
 /// Moves X to the hydrostatic equilibrium with the tank at rest at `tank` (module doc). A
@@ -178,8 +194,7 @@ fn continuation(
         let mut delta = now.q.clone();
         factor.solve_in_place(delta.as_mut_slice());
         let trial = Point::at(model, &now.x + delta, tank, zero);
-        let lower_energy = trial.energy < now.energy - 1e-14 * now.energy.abs();
-        if trial.residual.is_finite() && (trial.residual < now.residual || lower_energy) {
+        if trial.improves_on(&now) {
             now = trial;
             tau = (tau * 2.0).min(LARGEST_TAU);
         } else {
@@ -190,11 +205,7 @@ fn continuation(
             }
         }
     }
-    // Stalled below the round-off floor of the assembled force (no step lowers |Q| or E any
-    // more): accept a residual within 100× the tolerance, a force imbalance of ~10⁻⁸ m g.
-    let (residual, converged) = (now.residual, now.residual <= 100.0 * tolerance);
-    *x = now.x;
-    Ok(StaticSolve { iterations, residual, converged })
+    Ok(now.stalled(x, iterations, tolerance))
 }
 
 /// The definite descent of the module doc, from the closed-form start of X's geometry
@@ -254,8 +265,7 @@ fn definite_descent(
         let mut delta = now.q.clone();
         factor.solve_in_place(delta.as_mut_slice());
         let full = Point::at(model, &now.x + &delta, tank, zero);
-        let lower_energy = full.energy < now.energy - 1e-14 * now.energy.abs();
-        if full.residual.is_finite() && (full.residual < now.residual || lower_energy) {
+        if full.improves_on(&now) {
             now = full;
             tau = (tau * 4.0).min(LARGEST_TAU);
             continue;
@@ -271,11 +281,7 @@ fn definite_descent(
             }
         }
     }
-    // Stalled below the round-off floor of the assembled force (no step lowers |Q| or E any
-    // more): accept a residual within 100× the tolerance, a force imbalance of ~10⁻⁸ m g.
-    let (residual, converged) = (now.residual, now.residual <= 100.0 * tolerance);
-    *x = now.x;
-    Ok(StaticSolve { iterations, residual, converged })
+    Ok(now.stalled(x, iterations, tolerance))
 }
 
 /// K + M/τ² at rest: the iteration matrix with the shear stabilization (exact there; its

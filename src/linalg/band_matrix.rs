@@ -9,6 +9,7 @@
 //! A [`BandMatrix`] stores the 2b + 1 diagonals of P A Pᵀ column by column: n (2b + 1)
 //! numbers instead of n².
 
+use super::OutOfMemory;
 use std::sync::Arc;
 
 /// A permutation of the degrees of freedom and the half-bandwidth it gives (module doc).
@@ -83,14 +84,15 @@ pub struct BandMatrix {
 }
 
 impl BandMatrix {
-    /// The zero matrix of a layout; None if its memory cannot be had (the allocation is
+    /// The zero matrix of a layout; an error if its memory cannot be had (the allocation is
     /// fallible: a mesh too large for the machine is an error, not an abort).
-    pub fn zeros(layout: Arc<BandLayout>) -> Option<Self> {
-        let len = layout.order * (2 * layout.bandwidth + 1);
+    pub fn zeros(layout: Arc<BandLayout>) -> Result<Self, OutOfMemory> {
+        let bytes = layout.matrix_bytes();
+        let len = bytes / std::mem::size_of::<f64>();
         let mut data = Vec::new();
-        data.try_reserve_exact(len).ok()?;
+        data.try_reserve_exact(len).map_err(|_| OutOfMemory { bytes: bytes as u64 })?;
         data.resize(len, 0.0);
-        Some(BandMatrix { layout, data })
+        Ok(BandMatrix { layout, data })
     }
 
     /// The layout.
