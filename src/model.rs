@@ -12,8 +12,8 @@
 
 use crate::config::{SimulationConfig, VolumetricRule};
 use crate::element::batched_mesh::MeshForceKernel;
-use crate::element::brick::{mass_integrals, BrickElement};
-use crate::element::fluid::{internal_forces, internal_tangent, FluidMaterial};
+use crate::element::brick::{mass_integrals, BrickElement, PRESSURE_FUNCTIONS};
+use crate::element::fluid::{internal_forces, internal_tangent, DilatationMoments, FluidMaterial};
 use crate::element::iteration::{
     iteration_matrix as element_iteration_matrix, IterationTerms, IterationWorkspace,
 };
@@ -213,6 +213,40 @@ impl Model {
     pub fn geometric_stiffness_scale(&self) -> f64 {
         let shortest = self.elements.iter().flat_map(|el| el.size).fold(f64::INFINITY, f64::min);
         self.gravity.norm() * 2.0 * self.shape.radius / (shortest * shortest)
+    }
+
+    /// The gradients of every element's dilatation moments, ∂m_i/∂X = Γ_i (`element::fluid`),
+    /// as the columns of a 3n × 4·elements matrix in the DOF order 3a + i (element e's
+    /// moment i in column 4e + i): the stiffness k_d Σ Γ_i Γ_iᵀ of the moments' energy is
+    /// k_d times this matrix times its transpose. None without dilatation moments.
+    pub fn dilatation_gradients(&self, x: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+        if self.material.dilatation_modulus <= 0.0 {
+            return None;
+        }
+        let mut g =
+            DMatrix::zeros(3 * self.scalar_dofs(), PRESSURE_FUNCTIONS * self.elements.len());
+        let coords: Vec<_> = (0..self.elements.len()).map(|e| self.gather(e, x)).collect();
+        let gradients = match &self.force_kernel {
+            Some(kernel) => kernel.dilatation_gradients(&self.elements, &coords),
+            None => self
+                .elements
+                .iter()
+                .zip(&coords)
+                .map(|(brick, ex)| DilatationMoments::at(brick, ex).gamma)
+                .collect(),
+        };
+        for (e, (brick, gammas)) in self.elements.iter().zip(&gradients).enumerate() {
+            for (i, gamma) in gammas.iter().enumerate() {
+                let mut column = g.column_mut(PRESSURE_FUNCTIONS * e + i);
+                for a in 0..SHAPE_FUNCTIONS {
+                    let ga = global_scalar(brick, a);
+                    for c in 0..3 {
+                        column[3 * ga + c] += gamma[(c, a)];
+                    }
+                }
+            }
+        }
+        Some(g)
     }
 
     /// Number of scalar DOFs n (4 per node); the state has 3n numbers.

@@ -330,11 +330,20 @@ fn invalid_parameters_are_named_with_their_range() {
     ));
 }
 
-/// A state restored into a second simulation continues bit-identically.
+/// A state restored into a second simulation continues bit-identically: the default liquid,
+/// and with the dilatation moments, whose stiffness the integrator takes from each step's
+/// state (`integrator::low_rank`) on the matrix it rebuilds from the saved anchor.
 #[test]
 fn restored_state_continues_bit_identically() {
-    let config =
+    for kd in [0.0, 2.2e9] {
+        restored_state_continues_bit_identically_with(kd);
+    }
+}
+
+fn restored_state_continues_bit_identically_with(kd: f64) {
+    let mut config =
         SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
+    config.liquid.dilatation_modulus = kd;
     let run = |sim: &mut Simulation, from: usize, to: usize| {
         for k in from..to {
             let t0 = k as f64 * 0.01;
@@ -350,7 +359,7 @@ fn restored_state_continues_bit_identically() {
     let mut b = Simulation::new(config, 0.0, &TankInput::default()).unwrap();
     b.set_state(&saved).unwrap();
     run(&mut b, 30, 60);
-    assert!(a.state() == b.state(), "the restored run differs from the original");
+    assert!(a.state() == b.state(), "k_d {kd}: the restored run differs from the original");
 }
 
 /// The default step and mesh leave the pressure's geometric stiffness out of the Newton

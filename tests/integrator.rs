@@ -7,11 +7,15 @@
 //! - central difference: stable up to ωh = 2, with the discrete invariant
 //!   ½ v² + ½ ω² (1 − (ωh)²/4) x² (velocity Verlet on a linear oscillator) kept exactly, so
 //!   the energy error stays bounded and does not drift.
+//!
+//! And, on a particle on a nearly rigid rod (a nonlinear toy of the dilatation moments), that
+//! a stiff low-rank part applied by the Woodbury identity gives the steps of the whole matrix.
 
 use nalgebra::{DMatrix, Matrix3};
 use tankslosh::config::{SimulationConfig, SolverParameters};
 use tankslosh::integrator::{
-    explicit, implicit, Failure, IterationCoefficients, State, StepFailure, StepReport, System,
+    explicit, implicit, low_rank, Failure, IterationCoefficients, State, StepFailure, StepReport,
+    System,
 };
 use tankslosh::linalg::{NewtonMatrix, OutOfMemory};
 
@@ -366,4 +370,115 @@ fn generalized_alpha_stops_at_once_when_the_iteration_matrix_cannot_be_allocated
     assert!((time - 0.4).abs() < 1e-12 && bytes == 8, "{failure:?}");
     assert_eq!((failure.report.halvings, failure.report.steps), (0, 0), "{failure:?}");
     assert_eq!(run.state.x, before);
+}
+
+/// A particle in the plane on a nearly rigid rod to the origin: the energy ½κ m(x)² of the
+/// rod's strain m(x) = (|x|² − L²)/(2L) (gradient g = x/L) under gravity. The rod's stiffness
+/// κ g gᵀ turns with the particle, which the implicit integrator either takes into its
+/// iteration matrix (`low_rank` false) or gets from [`System::low_rank_part`] at every step.
+struct StiffPendulum {
+    kappa: f64,
+    length: f64,
+    low_rank: bool,
+}
+
+impl StiffPendulum {
+    fn strain(&self, x: &DMatrix<f64>) -> f64 {
+        (x.norm_squared() - self.length * self.length) / (2.0 * self.length)
+    }
+    fn start(&mut self) -> State {
+        // horizontal, at rest, the rod at its static strain (none: gravity is across it)
+        let x = DMatrix::from_column_slice(2, 1, &[self.length, 0.0]);
+        let v = DMatrix::zeros(2, 1);
+        let q = self.forces(&x, &v, &());
+        State { time: 0.0, a: q.clone(), x, v, q }
+    }
+}
+
+impl System for StiffPendulum {
+    type Drive = ();
+    type Evaluation = DMatrix<f64>;
+
+    fn drive_at(&self, _t: f64) {}
+    fn forces(&mut self, x: &DMatrix<f64>, _v: &DMatrix<f64>, _: &()) -> DMatrix<f64> {
+        let mut q = -(self.kappa * self.strain(x) / self.length) * x;
+        q[1] -= 9.81;
+        q
+    }
+    fn mass_times(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
+        a.clone()
+    }
+    fn accelerations(&mut self, q: &DMatrix<f64>) -> DMatrix<f64> {
+        q.clone()
+    }
+    /// c_M I + c_K κ (m/L I + g gᵀ), the rank-one g gᵀ left out with `low_rank`.
+    fn iteration_matrix(
+        &mut self,
+        x: &DMatrix<f64>,
+        _v: &DMatrix<f64>,
+        _: &(),
+        c: &IterationCoefficients,
+    ) -> Result<NewtonMatrix, OutOfMemory> {
+        let g = x / self.length;
+        let geometric = self.kappa * self.strain(x) / self.length;
+        let mut a = DMatrix::identity(2, 2) * (c.mass + c.stiffness * geometric);
+        if !self.low_rank {
+            a += c.stiffness * self.kappa * &g * g.transpose();
+        }
+        Ok(a.into())
+    }
+    fn low_rank_part(
+        &mut self,
+        x: &DMatrix<f64>,
+        c: &IterationCoefficients,
+    ) -> Option<low_rank::LowRankPart> {
+        self.low_rank.then(|| low_rank::LowRankPart {
+            directions: x / self.length,
+            weights: vec![c.stiffness * self.kappa],
+        })
+    }
+    fn residual_scale(&self) -> f64 {
+        9.81
+    }
+}
+
+/// The stiff part taken fresh at every step by the Woodbury identity gives the steps of the
+/// whole iteration matrix (to Newton's tolerance) with fewer factorizations: the rod (2500
+/// times the mass term at h = 10 ms) turns by up to 0.1 rad a step, so a reused whole matrix
+/// stops contracting after a step or two and is formed again.
+#[test]
+fn a_stiff_part_applied_by_woodbury_gives_the_whole_matrix_steps_with_fewer_factorizations() {
+    let solver = SolverParameters { newton_tolerance: 1e-8, ..solver(0.01, 0.8) };
+    let run = |low_rank: bool| {
+        let mut pendulum = StiffPendulum { kappa: 1e8, length: 1.0, low_rank };
+        let mut state = pendulum.start();
+        let mut memory = implicit::Memory::default();
+        let mut report = StepReport::default();
+        for k in 1..=100 {
+            let (r, _) =
+                implicit::advance(&mut pendulum, &mut state, &mut memory, &solver, k as f64 * 0.01)
+                    .expect("steps");
+            report.steps += r.steps;
+            report.factorizations += r.factorizations;
+            report.newton_iterations += r.newton_iterations;
+        }
+        (state, report)
+    };
+    let (whole, whole_work) = run(false);
+    let (woodbury, woodbury_work) = run(true);
+    let difference = (&whole.x - &woodbury.x).norm();
+    // each step solves to |R| ≤ 1e-8 m g, which leaves 1e-9 m differences a step
+    assert!(difference < 1e-6, "positions differ by {difference:e}");
+    // the pendulum swung (it fell through more than a radian) and the rod held
+    let angle = whole.x[1].atan2(whole.x[0]);
+    assert!(angle < -1.0, "angle {angle}");
+    assert!((whole.x.norm() - 1.0).abs() < 1e-6, "rod length {}", whole.x.norm());
+    // one step of h each (no halving), one matrix for the whole run, and fewer iterations
+    // (measured: 1 factorization and 384 iterations against 99 and 803 with a halving)
+    assert_eq!(woodbury_work.steps, 100, "{woodbury_work:?}");
+    assert!(
+        woodbury_work.factorizations * 20 < whole_work.factorizations
+            && woodbury_work.newton_iterations < whole_work.newton_iterations,
+        "{woodbury_work:?} against {whole_work:?}"
+    );
 }

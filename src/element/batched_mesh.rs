@@ -99,15 +99,15 @@ fn avx2_fma_available() -> bool {
 #[derive(Clone, Debug)]
 pub struct MeshForceKernel {
     /// Quadrature points per element n_q.
-    points: usize,
+    pub(super) points: usize,
     /// Φ: ∂φ_a/∂ξ_β of the unit box at the points, 32 × 3n_q column-major (column β n_q + q).
-    parent: Vec<f64>,
+    pub(super) parent: Vec<f64>,
     /// c_a of each element (32 per element).
-    scales: Vec<[f64; SHAPE_FUNCTIONS]>,
+    pub(super) scales: Vec<[f64; SHAPE_FUNCTIONS]>,
     /// T_q of each element, component-major: maps[(9 el + 3α + β) n_q + q] = T_αβ at q.
-    maps: Vec<f64>,
+    pub(super) maps: Vec<f64>,
     /// Quadrature weights w_q of each element: weights[el n_q + q].
-    weights: Vec<f64>,
+    pub(super) weights: Vec<f64>,
     /// The compilation of the per-point algebra that runs.
     path: KernelPath,
     /// The products' operands and results, kept between calls (every entry is written before

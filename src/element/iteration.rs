@@ -49,15 +49,22 @@ pub struct IterationTerms {
     /// c_K g·depth / (c_M L²) against the mass term (6e-3 with the default 10 ms step and
     /// mesh) and can be left out of the Newton matrix (`Model::geometric_stiffness_scale`).
     pub geometric: bool,
+    /// The dilatation moments' rank-one terms c_K k_d Σ_i Γ_i Γ_iᵀ (module doc of `fluid`).
+    /// Left out where the implicit integrator applies them itself, fresh at every step
+    /// (`integrator::low_rank`); their pressure's geometric part stays with `geometric`.
+    pub dilatation_outer: bool,
 }
 
 impl IterationTerms {
     /// The lean tangent of `Model::iteration_tangent`: penalty material and geometric terms.
-    pub const PENALTY: IterationTerms = IterationTerms { shear: false, geometric: true };
+    pub const PENALTY: IterationTerms =
+        IterationTerms { shear: false, geometric: true, dilatation_outer: true };
     /// The exact tangent at rest (the static solve): every term.
-    pub const AT_REST: IterationTerms = IterationTerms { shear: true, geometric: true };
+    pub const AT_REST: IterationTerms =
+        IterationTerms { shear: true, geometric: true, dilatation_outer: true };
     /// The penalty's material terms only.
-    pub const MATERIAL: IterationTerms = IterationTerms { shear: false, geometric: false };
+    pub const MATERIAL: IterationTerms =
+        IterationTerms { shear: false, geometric: false, dilatation_outer: true };
 }
 
 /// Scratch space of [`iteration_matrix`], reused across elements and calls.
@@ -139,7 +146,13 @@ fn iteration_matrix_body(
     let lean = FluidMaterial { shear_modulus: shear, include_viscous: false, ..*mat };
     let points = match mat.rule {
         _ if mat.dilatation_modulus > 0.0 && mat.rule != VolumetricRule::Full => {
-            return loop_kernel(el, &lean, e, edot, c_k, c_c, out, work);
+            loop_kernel(el, &lean, e, edot, c_k, c_c, out, work);
+            if !terms.dilatation_outer {
+                for gamma in &DilatationMoments::at(el, e).gamma {
+                    add_outer(out, gamma, gamma, -c_k * mat.dilatation_modulus);
+                }
+            }
+            return;
         }
         VolumetricRule::Full => &el.points,
         VolumetricRule::Reduced => &el.reduced_points,
@@ -202,7 +215,7 @@ fn iteration_matrix_body(
         }
     }
     gemm_a_bt(n, nq, n, 1.0, &work.a, &work.b, 0.0, out.as_mut_slice());
-    if let Some(m) = &moments {
+    if let Some(m) = moments.as_ref().filter(|_| terms.dilatation_outer) {
         for gamma in &m.gamma {
             add_outer(out, gamma, gamma, c_k * kd);
         }

@@ -22,6 +22,7 @@
 //! ē (column 4k+m is vector m of node k), so r = ē s and F = ē ∇_X s.
 
 pub mod batched_mesh;
+pub mod batched_moments;
 pub mod brick;
 pub mod fluid;
 pub mod iteration;

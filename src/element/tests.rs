@@ -272,7 +272,7 @@ fn iteration_matrix_products_equal_the_loop_kernel() {
                     &edot,
                     ck,
                     cc,
-                    IterationTerms { shear: with_shear, geometric: true },
+                    IterationTerms { shear: with_shear, ..IterationTerms::PENALTY },
                     &mut got,
                     &mut work,
                 );
@@ -438,5 +438,58 @@ fn mesh_kernel_equals_the_point_loop_for_every_element() {
                 }
             }
         }
+    }
+}
+
+/// The dilatation moments' gradients Γ_i of the reference loop (`DilatationMoments::at`)
+/// are the finite differences of the moments m_i.
+#[test]
+fn dilatation_gradients_are_the_moments_differences() {
+    use super::fluid::DilatationMoments;
+    for q in [3, 4] {
+        let (el, e0) = curved_element(q);
+        let mut rng = Lcg(23 + q as u64);
+        let e = e0 + rng.matrix(0.05);
+        let reference = DilatationMoments::at(&el, &e);
+        for i in 0..reference.gamma.len() {
+            let fd = gradient_fd(|x| DilatationMoments::at(&el, x).m[i], &e, 1e-6);
+            let d = rel_diff(reference.gamma[i].as_slice(), &fd);
+            assert!(d < 1e-7, "q {q} moment {i}: finite differences {d:e}");
+        }
+    }
+}
+
+/// Without the dilatation moments' rank-one terms the iteration matrix lacks exactly
+/// c_K k_d Σ_i Γ_i Γ_iᵀ, for the product kernel and the loop-kernel fallback alike.
+#[test]
+fn iteration_matrix_without_the_dilatation_outer_terms_lacks_exactly_them() {
+    use super::fluid::DilatationMoments;
+    use super::iteration::{iteration_matrix, IterationTerms, IterationWorkspace};
+    let mut work = IterationWorkspace::default();
+    for (rule, kd) in variants().into_iter().filter(|v| v.1 > 0.0) {
+        let (el, e0) = curved_element(4);
+        let mut rng = Lcg(31);
+        let e = e0 + rng.matrix(0.05);
+        let edot = rng.matrix(0.3);
+        let mat = with_dilatation(material(rule, 0.0, 2e6, 3e4), kd);
+        let (ck, cc) = (3.1e-5, 6.2e-3);
+        let mut whole = Box::new(ElementMatrix::zeros());
+        let mut without = Box::new(ElementMatrix::zeros());
+        for (terms, out) in [
+            (IterationTerms::PENALTY, &mut whole),
+            (IterationTerms { dilatation_outer: false, ..IterationTerms::PENALTY }, &mut without),
+        ] {
+            iteration_matrix(&el, &mat, &e, &edot, ck, cc, terms, out, &mut work);
+        }
+        let mut outer = ElementMatrix::zeros();
+        for gamma in &DilatationMoments::at(&el, &e).gamma {
+            let g = nalgebra::DVector::from_column_slice(gamma.as_slice());
+            for (o, v) in outer.iter_mut().zip((ck * kd * &g * g.transpose()).iter()) {
+                *o += v;
+            }
+        }
+        let d = rel_diff((*without + outer).as_slice(), whole.as_slice());
+        assert!(d < 1e-12, "rule {rule:?}: relative difference {d:e}");
+        assert!(rel_diff(without.as_slice(), whole.as_slice()) > 1e-2, "rule {rule:?}: too small");
     }
 }

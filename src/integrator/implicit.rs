@@ -25,10 +25,17 @@
 //! of the saved state, so a restored simulation rebuilds the very same matrix and continues
 //! bit-identically.
 //!
+//! A stiff low-rank part of the matrix ([`System::low_rank_part`]: the dilatation moments'
+//! c_K k_d Σ Γ_i Γ_iᵀ) is not kept with the rest: the system leaves it out of the matrix, and
+//! each step takes it from its own predictor state and applies it to the kept factor by the
+//! Woodbury identity (`low_rank`). Its directions turn with the liquid, and a kept matrix
+//! that holds them stops contracting within a step or two.
+//!
 //! [`advance`] takes equal steps of at most `solver.maxStep` (× [`REST_STEP_FACTOR`] while
 //! [`System::at_rest`]); a failed step is retried with half the step for the rest of the
 //! span, down to [`MIN_STEP_FRACTION`] of that step.
 
+use super::low_rank::WoodburySolve;
 use super::{
     record, substeps, Evaluation, Failure, IterationCoefficients, State, StepFailure, StepReport,
     System,
@@ -92,12 +99,15 @@ pub struct JacobianAnchor<D> {
 /// first use.
 pub struct Memory<D> {
     factor: Option<Factorization>,
+    /// The system's stiff low-rank part on that factor (`low_rank`), formed at the anchor
+    /// with it; each step takes its directions at the step's own state.
+    stiff: Option<WoodburySolve>,
     anchor: Option<JacobianAnchor<D>>,
 }
 
 impl<D> Default for Memory<D> {
     fn default() -> Self {
-        Memory { factor: None, anchor: None }
+        Memory { factor: None, stiff: None, anchor: None }
     }
 }
 
@@ -111,6 +121,7 @@ impl<D: Clone> Memory<D> {
     /// first use, without counting it as a factorization (the original run counted it).
     pub fn restore(&mut self, anchor: Option<JacobianAnchor<D>>) {
         self.factor = None;
+        self.stiff = None;
         self.anchor = anchor;
     }
 
@@ -136,6 +147,15 @@ impl<D: Clone> Memory<D> {
         };
         let start = std::time::Instant::now();
         self.factor = Factorization::new(jac, true);
+        self.stiff = None;
+        if let (Some(factor), Some(part)) = (&self.factor, system.low_rank_part(&anchor.x, &c)) {
+            self.stiff = WoodburySolve::new(factor, part);
+            if self.stiff.is_none() {
+                // A_s is not definite: no Woodbury solve (the step fails as with a singular
+                // matrix, and is retried shorter)
+                self.factor = None;
+            }
+        }
         record(system, start, |p| &mut p.factorization);
         self.anchor = Some(anchor);
         Ok(())
@@ -230,6 +250,7 @@ fn step<S: System>(
         _ => {}
     }
     let mut refreshed = false;
+    let mut formed_here = false;
     let mut last_norm = f64::INFINITY;
     // Newton steps since the matrix was formed (Broyden's secant updates, see below)
     let mut steps: Vec<DMatrix<f64>> = Vec::new();
@@ -259,11 +280,12 @@ fn step<S: System>(
         // slowly (by less than half) or takes long
         if memory.factor.is_none() || (it > 0 && (norm > 0.5 * last_norm || it >= 6) && !refreshed)
         {
-            let anchor = JacobianAnchor { h, x: x_new, v: v_new, drive: drive.clone() };
+            let anchor = JacobianAnchor { h, x: x_new.clone(), v: v_new, drive: drive.clone() };
             memory.form(system, ga, anchor).map_err(|e| out_of_memory(t1, e))?;
             work.factorizations += 1;
             refreshed = it > 0;
             steps.clear();
+            formed_here = true;
         }
         if norm > last_norm {
             // the secant updates made things worse: restart from the plain matrix
@@ -279,9 +301,30 @@ fn step<S: System>(
                 residual: norm / scale,
             });
         };
+        if it == 0 && !formed_here && memory.stiff.is_some() {
+            // the stiff part from this step's state, on the reused factor (`low_rank`)
+            let c = ga.iteration_coefficients(h);
+            if let Some(part) = system.low_rank_part(&x_new, &c) {
+                let start = std::time::Instant::now();
+                memory.stiff = WoodburySolve::new(factor, part);
+                record(system, start, |p| &mut p.factorization);
+                if memory.stiff.is_none() {
+                    // not definite with this step's stiff part: as a singular matrix
+                    memory.clear();
+                    return Err(StepFailure::NewtonFailed {
+                        time: t1,
+                        iterations: it + 1,
+                        residual: norm / scale,
+                    });
+                }
+            }
+        }
         let mut z = residual;
         let start = std::time::Instant::now();
-        factor.solve_in_place(z.as_mut_slice());
+        match &memory.stiff {
+            Some(stiff) => stiff.solve_in_place(factor, z.as_mut_slice()),
+            None => factor.solve_in_place(z.as_mut_slice()),
+        }
         record(system, start, |p| &mut p.solves);
         z.neg_mut();
         broyden(&mut steps, &mut z);

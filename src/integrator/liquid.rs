@@ -1,7 +1,9 @@
 //! The liquid [`Model`] driven by the tank along one motion segment, as a [`System`] the
 //! integrators step: the drive at time t is the tank's kinematics on the segment.
 
+use super::low_rank::LowRankPart;
 use super::{IterationCoefficients, Profile, System};
+use crate::element::brick::PRESSURE_FUNCTIONS;
 use crate::element::iteration::IterationTerms;
 use crate::linalg::{NewtonMatrix, OutOfMemory};
 use crate::model::{ForceEvaluation, Model};
@@ -12,6 +14,14 @@ use std::time::Instant;
 /// The iteration matrix includes the pressure's geometric stiffness when its estimated size
 /// c_K · [`Model::geometric_stiffness_scale`] exceeds this share of the mass term c_M.
 pub const GEOMETRIC_STIFFNESS_SHARE: f64 = 0.01;
+
+/// The dilatation moments' stiffness is applied by the Woodbury identity (`low_rank`) when
+/// the Newton matrices are dense (no band layout, `Model::newton_layout`) and their number r
+/// (4 an element) is at most this share of the 3n degrees of freedom: forming the correction
+/// then costs r half solves as matrix products, less than forming and factorizing the whole
+/// matrix. On band factors the r whole band solves a step cost more than the refreshes they
+/// save (docs/decisions.md).
+pub const LOW_RANK_SHARE: f64 = 0.25;
 
 /// The liquid in the tank moving along `segment`, for one advance.
 pub struct TankLiquid<'a> {
@@ -27,6 +37,16 @@ pub struct TankLiquid<'a> {
 }
 
 impl TankLiquid<'_> {
+    /// Whether the dilatation moments' stiffness goes through [`System::low_rank_part`]
+    /// ([`LOW_RANK_SHARE`]) rather than into the iteration matrix.
+    pub fn dilatation_low_rank(&self) -> bool {
+        let m = self.model;
+        let rank = PRESSURE_FUNCTIONS * m.elements.len();
+        m.material.dilatation_modulus > 0.0
+            && m.newton_layout.is_none()
+            && rank as f64 <= LOW_RANK_SHARE * (3 * m.scalar_dofs()) as f64
+    }
+
     /// Whether the tank stands still over the segment (same pose at both ends, zero rates:
     /// the Hermite segment is then constant).
     fn tank_still(&self) -> bool {
@@ -87,10 +107,27 @@ impl System for TankLiquid<'_> {
         let start = Instant::now();
         let geometric = c.stiffness * self.model.geometric_stiffness_scale()
             > GEOMETRIC_STIFFNESS_SHARE * c.mass;
-        let terms = IterationTerms { geometric, ..IterationTerms::PENALTY };
+        let dilatation_outer = !self.dilatation_low_rank();
+        let terms = IterationTerms { geometric, dilatation_outer, ..IterationTerms::PENALTY };
         let jac = self.model.newton_matrix(x, v, tank, c.mass, c.stiffness, c.damping, terms);
         self.profile.tangent += start.elapsed().as_secs_f64();
         jac
+    }
+
+    /// The dilatation moments' c_K k_d Σ Γ_i Γ_iᵀ at X, when [`TankLiquid::dilatation_low_rank`].
+    fn low_rank_part(
+        &mut self,
+        x: &DMatrix<f64>,
+        c: &IterationCoefficients,
+    ) -> Option<LowRankPart> {
+        if !self.dilatation_low_rank() {
+            return None;
+        }
+        let start = Instant::now();
+        let directions = self.model.dilatation_gradients(x)?;
+        self.profile.tangent += start.elapsed().as_secs_f64();
+        let weight = c.stiffness * self.model.material.dilatation_modulus;
+        Some(LowRankPart { weights: vec![weight; directions.ncols()], directions })
     }
 
     /// m g.

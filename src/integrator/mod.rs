@@ -15,6 +15,7 @@
 pub mod explicit;
 pub mod implicit;
 pub mod liquid;
+pub mod low_rank;
 pub mod statics;
 
 use crate::linalg::{NewtonMatrix, OutOfMemory};
@@ -55,6 +56,17 @@ pub trait System {
         drive: &Self::Drive,
         coefficients: &IterationCoefficients,
     ) -> Result<NewtonMatrix, OutOfMemory>;
+    /// The stiff low-rank part of the iteration matrix at (X, Ẋ) that
+    /// [`System::iteration_matrix`] leaves out, if any: generalized-α applies it from the
+    /// current state at every step by the Woodbury identity ([`low_rank`]) and reuses the
+    /// factor of the rest. None by default.
+    fn low_rank_part(
+        &mut self,
+        _x: &DMatrix<f64>,
+        _coefficients: &IterationCoefficients,
+    ) -> Option<low_rank::LowRankPart> {
+        None
+    }
     /// The force scale Newton's tolerance is relative to (the liquid's weight m g).
     fn residual_scale(&self) -> f64;
     /// The implicit step's predictor: adds to Aₙ the change of acceleration expected from

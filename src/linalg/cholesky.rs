@@ -70,16 +70,98 @@ impl DenseCholesky {
     /// Solves A x = b in place (L y = b, then Lᵀ x = y; in f32 for a single-precision
     /// factor, see `of_symmetric_part`).
     pub fn solve_in_place(&self, b: &mut [f64]) {
+        self.substitute(b, triangular_solves, triangular_solves);
+    }
+
+    /// L y = b in place (in f32 for a single-precision factor).
+    pub fn forward_in_place(&self, b: &mut [f64]) {
+        self.substitute(b, forward_substitution, forward_substitution);
+    }
+
+    /// Lᵀ x = y in place (in f32 for a single-precision factor).
+    pub fn backward_in_place(&self, b: &mut [f64]) {
+        self.substitute(b, back_substitution, back_substitution);
+    }
+
+    /// Runs a substitution on b, in f32 for a single-precision factor.
+    fn substitute(
+        &self,
+        b: &mut [f64],
+        single: fn(usize, &[f32], &mut [f32]),
+        double: fn(usize, &[f64], &mut [f64]),
+    ) {
         match &self.factor {
             Factor::Single(l) => {
                 let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
-                triangular_solves(self.n, l, &mut x);
+                single(self.n, l, &mut x);
                 for (bi, xi) in b.iter_mut().zip(&x) {
                     *bi = *xi as f64;
                 }
             }
-            Factor::Double(l) => triangular_solves(self.n, l, b),
+            Factor::Double(l) => double(self.n, l, b),
         }
+    }
+
+    /// Y = L⁻¹ G for the columns of G (n × r), blocked: the diagonal block of `BLOCK`
+    /// columns by substitution on every column of G, then the rows below take
+    /// Y₂ −= L₂₁ Y₁ as one matrix product (matrixmultiply's kernels), in the factor's
+    /// precision.
+    pub fn forward_columns(&self, g: &DMatrix<f64>) -> DMatrix<f64> {
+        assert_eq!(g.nrows(), self.n, "DenseCholesky::forward_columns: rows");
+        match &self.factor {
+            Factor::Single(l) => {
+                let mut y = g.map(|v| v as f32);
+                forward_block(self.n, l, &mut y);
+                y.map(|v| v as f64)
+            }
+            Factor::Double(l) => {
+                let mut y = g.clone();
+                forward_block(self.n, l, &mut y);
+                y
+            }
+        }
+    }
+}
+
+/// L Y = B in place for the columns of `b` (see [`DenseCholesky::forward_columns`]).
+fn forward_block<T: RealField + Copy>(n: usize, l: &[T], b: &mut DMatrix<T>) {
+    let r = b.ncols();
+    let lv = DMatrixView::from_slice(l, n, n);
+    let mut rows = vec![T::zero(); BLOCK * r];
+    let mut j = 0;
+    while j < n {
+        let w = BLOCK.min(n - j);
+        // the diagonal block's substitution on a row-major copy of its rows (the right-hand
+        // sides contiguous, so that the updates run along them)
+        for row in 0..w {
+            for k in 0..r {
+                rows[row * r + k] = b[(j + row, k)];
+            }
+        }
+        for c in 0..w {
+            let pivot = lv[(j + c, j + c)];
+            let (done, rest) = rows.split_at_mut((c + 1) * r);
+            let y = &mut done[c * r..];
+            for v in y.iter_mut() {
+                *v /= pivot;
+            }
+            for (row, target) in rest.chunks_exact_mut(r).take(w - c - 1).enumerate() {
+                let factor = lv[(j + c + 1 + row, j + c)];
+                for (t, v) in target.iter_mut().zip(y.iter()) {
+                    *t -= factor * *v;
+                }
+            }
+        }
+        for row in 0..w {
+            for k in 0..r {
+                b[(j + row, k)] = rows[row * r + k];
+            }
+        }
+        if j + w < n {
+            let (top, mut bottom) = b.rows_range_pair_mut(j..j + w, j + w..n);
+            bottom.gemm(-T::one(), &lv.view((j + w, j), (n - j - w, w)), &top, T::one());
+        }
+        j += w;
     }
 }
 
@@ -117,8 +199,15 @@ const SOLVE_BLOCK: usize = 4;
 // Index loops: the substitutions read as their formulas, b[r] −= L[r, c] y[c].
 #[allow(clippy::needless_range_loop)]
 fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
-    assert_eq!(b.len(), n, "DenseCholesky::solve_in_place: length");
-    assert_eq!(l.len(), n * n, "DenseCholesky::solve_in_place: factor size");
+    forward_substitution(n, l, b);
+    back_substitution(n, l, b);
+}
+
+/// L y = b in place (the first half of [`triangular_solves`]).
+#[allow(clippy::needless_range_loop)]
+fn forward_substitution<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
+    assert_eq!(b.len(), n, "DenseCholesky: right-hand side length");
+    assert_eq!(l.len(), n * n, "DenseCholesky: factor size");
     let col = |j: usize| &l[j * n..(j + 1) * n];
     // L y = b: the diagonal block of columns j..j+4 by substitution, then
     // b[j+4..] −= L[j+4.., j..j+4] y[j..j+4]
@@ -148,6 +237,14 @@ fn triangular_solves<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
             b[r] -= col(c)[r] * y;
         }
     }
+}
+
+/// Lᵀ x = y in place (the second half of [`triangular_solves`]).
+#[allow(clippy::needless_range_loop)]
+fn back_substitution<T: RealField + Copy>(n: usize, l: &[T], b: &mut [T]) {
+    assert_eq!(b.len(), n, "DenseCholesky: right-hand side length");
+    assert_eq!(l.len(), n * n, "DenseCholesky: factor size");
+    let col = |j: usize| &l[j * n..(j + 1) * n];
     // Lᵀ x = y on the upper triangle (which holds Lᵀ), from the last column: the tail that
     // does not fill a block first, then blocks of four columns j0..j0+4: their diagonal block
     // by back substitution, then b[..j0] −= Lᵀ[..j0, j0..j0+4] x[j0..j0+4]

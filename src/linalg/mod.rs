@@ -197,6 +197,15 @@ impl Factorization {
         }
     }
 
+    /// The dense Cholesky factor, if that is what this is (its half solves serve the
+    /// Woodbury solve of `integrator::low_rank`).
+    pub fn dense_cholesky(&self) -> Option<&DenseCholesky> {
+        match self {
+            Factorization::Cholesky(c) => Some(c),
+            _ => None,
+        }
+    }
+
     /// Whether the symmetric part was factorized.
     pub fn is_cholesky(&self) -> bool {
         matches!(
