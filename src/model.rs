@@ -18,7 +18,7 @@ use crate::element::iteration::{
     iteration_matrix as element_iteration_matrix, IterationTerms, IterationWorkspace,
 };
 use crate::element::quadrature::gauss_legendre_01;
-use crate::element::{ElementCoordinates, ElementMatrix, SHAPE_FUNCTIONS};
+use crate::element::{ElementCoordinates, ElementMatrix, ELEMENT_DOFS, SHAPE_FUNCTIONS};
 use crate::linalg::{
     prefers_band_layout, BandLayout, BandMatrix, NewtonMatrix, OutOfMemory, SymmetricBandedCholesky,
 };
@@ -418,26 +418,31 @@ impl Model {
         mut f: impl FnMut(&BrickElement, &ContactSample, &PointContact),
     ) {
         let frame = WallFrame::new(tank);
-        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
-        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
+        let mut scratch = ContactScratch::default();
         for (e, brick) in self.elements.iter().enumerate() {
             let (ex, ev) = (self.gather(e, x), self.gather(e, v));
-            for s in &self.samples[self.element_samples[e].clone()] {
-                let r = sample_position(&ex, s);
-                let rdot = || sample_position(&ev, s);
-                self.law.point_contacts(
-                    &self.shape,
-                    &frame,
-                    s.area,
-                    &r,
-                    rdot,
-                    true,
-                    &mut walls,
-                    &mut contacts,
-                );
-                for c in &contacts {
-                    f(brick, s, c);
-                }
+            self.element_contacts(e, &ex, &ev, &frame, &mut scratch, |s, c| f(brick, s, c));
+        }
+    }
+
+    /// Calls `f` for every wall contact of element e's sample points (coordinates `ex`,
+    /// velocities `ev`), with its tangents.
+    fn element_contacts(
+        &self,
+        e: usize,
+        ex: &ElementCoordinates,
+        ev: &ElementCoordinates,
+        frame: &WallFrame,
+        scratch: &mut ContactScratch,
+        mut f: impl FnMut(&ContactSample, &PointContact),
+    ) {
+        for s in &self.samples[self.element_samples[e].clone()] {
+            let r = sample_position(ex, s);
+            let rdot = || sample_position(ev, s);
+            let ContactScratch { walls, contacts } = scratch;
+            self.law.point_contacts(&self.shape, frame, s.area, &r, rdot, true, walls, contacts);
+            for c in contacts.iter() {
+                f(s, c);
             }
         }
     }
@@ -549,6 +554,8 @@ impl Model {
     ) {
         let mut el_matrix = Box::new(ElementMatrix::zeros());
         let mut work = IterationWorkspace::default();
+        let frame = WallFrame::new(tank);
+        let mut scratch = ContactScratch::default();
         for (e, brick) in self.elements.iter().enumerate() {
             let ex = self.gather(e, x);
             let ev = self.gather(e, v);
@@ -563,11 +570,16 @@ impl Model {
                 &mut el_matrix,
                 &mut work,
             );
+            // the element's contact points into its own matrix, scattered once with it
+            self.element_contacts(e, &ex, &ev, &frame, &mut scratch, |s, c| {
+                add_point_tangent_to_element(
+                    &mut el_matrix,
+                    s,
+                    &(c_k * c.stiffness + c_c * c.damping),
+                );
+            });
             add_element_matrix(jac, brick, &el_matrix);
         }
-        self.for_each_contact(x, v, tank, |brick, s, c| {
-            add_point_tangent(jac, brick, &s.shape, &(c_k * c.stiffness + c_c * c.damping));
-        });
         self.add_mass_to(jac, c_m);
     }
 
@@ -677,6 +689,33 @@ fn add_point_tangent(
             m.add_block3(3 * ga, 3 * gb, |i, j| -(w * t[(i, j)]));
         }
     }
+}
+
+/// Adds −s sᵀ ⊗ T of a point force's derivative T to an element's matrix (over the point's
+/// support only).
+fn add_point_tangent_to_element(m: &mut ElementMatrix, s: &ContactSample, t: &Matrix3<f64>) {
+    let n = ELEMENT_DOFS;
+    let entries = m.as_mut_slice();
+    for &b in &s.support {
+        let b = b as usize;
+        for &a in &s.support {
+            let a = a as usize;
+            let w = s.shape[a] * s.shape[b];
+            for j in 0..3 {
+                let column = &mut entries[(3 * b + j) * n + 3 * a..(3 * b + j) * n + 3 * a + 3];
+                for (i, entry) in column.iter_mut().enumerate() {
+                    *entry -= w * t[(i, j)];
+                }
+            }
+        }
+    }
+}
+
+/// Scratch space of the contact search of one sample point.
+#[derive(Default)]
+struct ContactScratch {
+    walls: Vec<Penetration>,
+    contacts: Vec<PointContact>,
 }
 
 /// Column a of a 3×n state as a vector.

@@ -173,7 +173,9 @@ fn iteration_matrix_body(
     let block = s * 3 * nq; // one T_k
                             // the dilatation moments (Full rule: the main points carry the pressure functions)
     let kd = mat.dilatation_modulus;
-    let moments = (kd > 0.0).then(|| DilatationMoments::at(el, e));
+    // (needed for their rank-one terms, or for their pressure in the geometric part)
+    let moments = (kd > 0.0 && (terms.dilatation_outer || terms.geometric))
+        .then(|| DilatationMoments::at(el, e));
     for (q, p) in points.iter().enumerate() {
         let kin = PointKinematics::at(p, e, edot);
         let gt = p.gradient.transpose();
