@@ -16,11 +16,10 @@ use std::time::Instant;
 pub const GEOMETRIC_STIFFNESS_SHARE: f64 = 0.01;
 
 /// The dilatation moments' stiffness is applied by the Woodbury identity (`low_rank`) when
-/// the Newton matrices are dense (no band layout, `Model::newton_layout`) and their number r
-/// (4 an element) is at most this share of the 3n degrees of freedom: forming the correction
-/// then costs r half solves as matrix products, less than forming and factorizing the whole
-/// matrix. On band factors the r whole band solves a step cost more than the refreshes they
-/// save (docs/decisions.md).
+/// their number r (4 an element) is at most this share of the 3n degrees of freedom: forming
+/// the correction then costs r forward substitutions a step (on the dense factor as matrix
+/// products; on a band factor each from its first nonzero row), less than forming and
+/// factorizing the whole matrix at nearly every step (docs/decisions.md).
 pub const LOW_RANK_SHARE: f64 = 0.25;
 
 /// The liquid in the tank moving along `segment`, for one advance.
@@ -43,7 +42,6 @@ impl TankLiquid<'_> {
         let m = self.model;
         let rank = PRESSURE_FUNCTIONS * m.elements.len();
         m.material.dilatation_modulus > 0.0
-            && m.newton_layout.is_none()
             && rank as f64 <= LOW_RANK_SHARE * (3 * m.scalar_dofs()) as f64
     }
 

@@ -120,16 +120,50 @@ impl BandCholesky {
     /// Solves A x = b in place (L y = b, then Lᵀ x = y; in f32 for a single-precision
     /// factor).
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        assert_eq!(b.len(), self.n, "BandCholesky::solve_in_place: length");
+        self.substitute(b, 0, solves, solves);
+    }
+
+    /// L y = b in place (in f32 for a single-precision factor).
+    pub fn forward_in_place(&self, b: &mut [f64]) {
+        self.substitute(b, 0, forward_substitution, forward_substitution);
+    }
+
+    /// Lᵀ x = y in place (in f32 for a single-precision factor).
+    pub fn backward_in_place(&self, b: &mut [f64]) {
+        self.substitute(b, 0, back_substitution, back_substitution);
+    }
+
+    /// Y = L⁻¹ G for the columns of G: each column by forward substitution from the panel of
+    /// its first nonzero row on (the rows above stay zero).
+    pub fn forward_columns(&self, g: &DMatrix<f64>) -> DMatrix<f64> {
+        assert_eq!(g.nrows(), self.n, "BandCholesky::forward_columns: rows");
+        let mut y = g.clone();
+        for mut column in y.column_iter_mut() {
+            let first = column.iter().position(|&v| v != 0.0).unwrap_or(self.n);
+            self.substitute(column.as_mut_slice(), first, forward_from, forward_from);
+        }
+        y
+    }
+
+    /// Runs a substitution (from the panel of row `first` on) on b, in f32 for a
+    /// single-precision factor.
+    fn substitute(
+        &self,
+        b: &mut [f64],
+        first: usize,
+        single: Substitution<f32>,
+        double: Substitution<f64>,
+    ) {
+        assert_eq!(b.len(), self.n, "BandCholesky: right-hand side length");
         match &self.factor {
             Factor::Single(panels) => {
                 let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
-                solves(self.n, self.bandwidth, panels, &mut x);
+                single(self.n, self.bandwidth, panels, &mut x, first);
                 for (bi, xi) in b.iter_mut().zip(&x) {
                     *bi = *xi as f64;
                 }
             }
-            Factor::Double(panels) => solves(self.n, self.bandwidth, panels, b),
+            Factor::Double(panels) => double(self.n, self.bandwidth, panels, b, first),
         }
     }
 }
@@ -224,9 +258,43 @@ fn factorize<T: RealField + Copy>(n: usize, bandwidth: usize, panels: &mut [Vec<
     Some(())
 }
 
+/// A substitution on the factorized panels: (n, bandwidth, panels, b, first row of b that
+/// may be nonzero).
+type Substitution<T> = fn(usize, usize, &[Vec<T>], &mut [T], usize);
+
 /// L y = b, then Lᵀ x = y in place, on the factorized panels.
-fn solves<T: RealField + Copy>(n: usize, bandwidth: usize, panels: &[Vec<T>], b: &mut [T]) {
-    for (p, panel) in panels.iter().enumerate() {
+fn solves<T: RealField + Copy>(
+    n: usize,
+    bandwidth: usize,
+    panels: &[Vec<T>],
+    b: &mut [T],
+    _first: usize,
+) {
+    forward_from(n, bandwidth, panels, b, 0);
+    back_substitution(n, bandwidth, panels, b, 0);
+}
+
+/// L y = b in place.
+fn forward_substitution<T: RealField + Copy>(
+    n: usize,
+    bandwidth: usize,
+    panels: &[Vec<T>],
+    b: &mut [T],
+    _first: usize,
+) {
+    forward_from(n, bandwidth, panels, b, 0);
+}
+
+/// L y = b in place for a b whose rows above `first` are zero (so are y's): from the panel
+/// of row `first` on.
+fn forward_from<T: RealField + Copy>(
+    n: usize,
+    bandwidth: usize,
+    panels: &[Vec<T>],
+    b: &mut [T],
+    first: usize,
+) {
+    for (p, panel) in panels.iter().enumerate().skip(first / BLOCK) {
         let c0 = p * BLOCK;
         let w = BLOCK.min(n - c0);
         let h = panel_height(n, bandwidth, c0, w);
@@ -239,6 +307,16 @@ fn solves<T: RealField + Copy>(n: usize, bandwidth: usize, panels: &[Vec<T>], b:
             }
         }
     }
+}
+
+/// Lᵀ x = y in place.
+fn back_substitution<T: RealField + Copy>(
+    n: usize,
+    bandwidth: usize,
+    panels: &[Vec<T>],
+    b: &mut [T],
+    _first: usize,
+) {
     for (p, panel) in panels.iter().enumerate().rev() {
         let c0 = p * BLOCK;
         let w = BLOCK.min(n - c0);

@@ -197,12 +197,14 @@ impl Factorization {
         }
     }
 
-    /// The dense Cholesky factor, if that is what this is (its half solves serve the
-    /// Woodbury solve of `integrator::low_rank`).
-    pub fn dense_cholesky(&self) -> Option<&DenseCholesky> {
+    /// The two triangular halves of a Cholesky factorization (None for an LU): their
+    /// separate solves serve the Woodbury solve of `integrator::low_rank`.
+    pub fn cholesky_halves(&self) -> Option<CholeskyHalves<'_>> {
         match self {
-            Factorization::Cholesky(c) => Some(c),
-            _ => None,
+            Factorization::Cholesky(c) => Some(CholeskyHalves::Dense(c)),
+            Factorization::Band(c) => Some(CholeskyHalves::Band(c, None)),
+            Factorization::LayoutCholesky(c, layout) => Some(CholeskyHalves::Band(c, Some(layout))),
+            Factorization::Lu(_) | Factorization::LayoutLu(..) => None,
         }
     }
 
@@ -215,8 +217,54 @@ impl Factorization {
     }
 }
 
+/// The factor L of A = Pᵀ L Lᵀ P (P the band layout's numbering, or none), for the solves
+/// x = A⁻¹ b taken in two halves.
+pub enum CholeskyHalves<'a> {
+    Dense(&'a DenseCholesky),
+    Band(&'a BandCholesky, Option<&'a BandLayout>),
+}
+
+impl CholeskyHalves<'_> {
+    /// Y = L⁻¹ P G for the columns of G.
+    pub fn forward_columns(&self, g: &DMatrix<f64>) -> DMatrix<f64> {
+        match self {
+            CholeskyHalves::Dense(c) => c.forward_columns(g),
+            CholeskyHalves::Band(c, None) => c.forward_columns(g),
+            CholeskyHalves::Band(c, Some(layout)) => {
+                let mut pg = DMatrix::zeros(g.nrows(), g.ncols());
+                for (i, &p) in layout.position.iter().enumerate() {
+                    pg.row_mut(p).copy_from(&g.row(i));
+                }
+                c.forward_columns(&pg)
+            }
+        }
+    }
+
+    /// x = A⁻¹ b in place with `project` applied between the halves:
+    /// x = Pᵀ L⁻ᵀ project(L⁻¹ P b).
+    pub fn solve_projected(&self, b: &mut [f64], project: impl FnOnce(&mut [f64])) {
+        match self {
+            CholeskyHalves::Dense(c) => {
+                c.forward_in_place(b);
+                project(b);
+                c.backward_in_place(b);
+            }
+            CholeskyHalves::Band(c, None) => {
+                c.forward_in_place(b);
+                project(b);
+                c.backward_in_place(b);
+            }
+            CholeskyHalves::Band(c, Some(layout)) => permuted_solve(layout, b, |x| {
+                c.forward_in_place(x);
+                project(x);
+                c.backward_in_place(x);
+            }),
+        }
+    }
+}
+
 /// Solves A x = b for A in band numbering: b into band order, `solve`, back.
-fn permuted_solve(layout: &BandLayout, b: &mut [f64], solve: impl Fn(&mut [f64])) {
+fn permuted_solve(layout: &BandLayout, b: &mut [f64], solve: impl FnOnce(&mut [f64])) {
     let mut x = vec![0.0; b.len()];
     for (i, &p) in layout.position.iter().enumerate() {
         x[p] = b[i];
