@@ -125,7 +125,7 @@ impl BandCholesky {
 
     /// L y = b in place (in f32 for a single-precision factor).
     pub fn forward_in_place(&self, b: &mut [f64]) {
-        self.substitute(b, 0, forward_substitution, forward_substitution);
+        self.substitute(b, 0, forward_from, forward_from);
     }
 
     /// Lᵀ x = y in place (in f32 for a single-precision factor).
@@ -272,17 +272,6 @@ fn solves<T: RealField + Copy>(
 ) {
     forward_from(n, bandwidth, panels, b, 0);
     back_substitution(n, bandwidth, panels, b, 0);
-}
-
-/// L y = b in place.
-fn forward_substitution<T: RealField + Copy>(
-    n: usize,
-    bandwidth: usize,
-    panels: &[Vec<T>],
-    b: &mut [T],
-    _first: usize,
-) {
-    forward_from(n, bandwidth, panels, b, 0);
 }
 
 /// L y = b in place for a b whose rows above `first` are zero (so are y's): from the panel
