@@ -54,6 +54,13 @@ pub const MIN_STEP_FRACTION: f64 = 1.0 / 256.0;
 pub const REST_STEP_FACTOR: f64 = 10.0;
 /// Newton iterations per step before the step fails.
 const MAX_ITERATIONS: usize = 25;
+/// The kept matrix is formed again (once a step) when an iteration shrinks the residual by
+/// less than this factor, or after [`REFRESH_ITERATIONS`] iterations: a refresh costs about
+/// as much as 15–20 force evaluations on the default mesh, so a slowly contracting iteration
+/// is kept going a while first (docs/decisions.md).
+const REFRESH_CONTRACTION: f64 = 0.8;
+/// See [`REFRESH_CONTRACTION`].
+const REFRESH_ITERATIONS: usize = 8;
 
 /// Coefficients of generalized-α for a spectral radius ρ∞ (Chung & Hulbert 1993, see the
 /// module doc).
@@ -277,9 +284,9 @@ fn step<S: System>(
             return Ok((eval, work));
         }
         // refresh the Jacobian when missing, or (once per step) when the iteration contracts
-        // slowly (by less than half) or takes long
-        if memory.factor.is_none() || (it > 0 && (norm > 0.5 * last_norm || it >= 6) && !refreshed)
-        {
+        // slowly or takes long
+        let slow = norm > REFRESH_CONTRACTION * last_norm || it >= REFRESH_ITERATIONS;
+        if memory.factor.is_none() || (it > 0 && slow && !refreshed) {
             let anchor = JacobianAnchor { h, x: x_new.clone(), v: v_new, drive: drive.clone() };
             memory.form(system, ga, anchor).map_err(|e| out_of_memory(t1, e))?;
             work.factorizations += 1;
