@@ -78,6 +78,9 @@ pub struct Outputs {
     pub steps: u64,
     /// Newton iterations since the start (implicit integrator and static solve).
     pub newton_iterations: u64,
+    /// Factorizations of the implicit iteration matrix since the start.
+    #[serde(default)]
+    pub factorizations: u64,
     /// The internal step of the last advance \[s\].
     pub last_step_size: f64,
 }
@@ -600,6 +603,7 @@ impl Simulation {
             max_relative_speed: max_rel,
             steps: self.totals.steps,
             newton_iterations: self.totals.newton_iterations,
+            factorizations: self.totals.factorizations,
             last_step_size: h,
         };
     }

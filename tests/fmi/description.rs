@@ -297,13 +297,14 @@ fn interface_names_are_the_documented_ones() {
         "liquid.maxRelativeSpeed",
         "solver.steps",
         "solver.newtonIterations",
+        "solver.factorizations",
         "forceMean.x",
         "forceMean.y",
         "forceMean.z",
     ] {
         assert!(outputs.contains(name), "missing output {name}");
     }
-    assert_eq!(outputs.len(), 31);
+    assert_eq!(outputs.len(), 32);
     let parameters: BTreeSet<&str> =
         VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
     for name in [

@@ -329,4 +329,5 @@ pub static VARIABLES: &[Variable] = &[
     output("forceMean.z", 1029, "N", "The same, world z", |o| o.force_mean_world[2]),
     counter("solver.steps", 2001, "Internal integration steps since the start (saturates at 2^31-1)", |o| o.steps),
     counter("solver.newtonIterations", 2002, "Newton iterations since the start, implicit integrator (saturates at 2^31-1)", |o| o.newton_iterations),
+    counter("solver.factorizations", 2003, "Factorizations of the implicit iteration matrix since the start (saturates at 2^31-1): the Newton matrix is formed again when Newton contracts slowly", |o| o.factorizations),
 ];
