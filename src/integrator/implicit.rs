@@ -107,7 +107,7 @@ pub struct JacobianAnchor<D> {
 pub struct Memory<D> {
     factor: Option<Factorization>,
     /// The system's stiff low-rank part on that factor (`low_rank`), formed at the anchor
-    /// with it; each step takes its directions at the step's own state.
+    /// with it, then again at each step's own predictor state.
     stiff: Option<WoodburySolve>,
     anchor: Option<JacobianAnchor<D>>,
 }
@@ -158,7 +158,7 @@ impl<D: Clone> Memory<D> {
         if let (Some(factor), Some(part)) = (&self.factor, system.low_rank_part(&anchor.x, &c)) {
             self.stiff = WoodburySolve::new(factor, part);
             if self.stiff.is_none() {
-                // A_s is not definite: no Woodbury solve (the step fails as with a singular
+                // S is singular: no Woodbury solve (the step fails as with a singular
                 // matrix, and is retried shorter)
                 self.factor = None;
             }
@@ -316,7 +316,7 @@ fn step<S: System>(
                 memory.stiff = WoodburySolve::new(factor, part);
                 record(system, start, |p| &mut p.factorization);
                 if memory.stiff.is_none() {
-                    // not definite with this step's stiff part: as a singular matrix
+                    // S singular with this step's stiff part: as a singular matrix
                     memory.clear();
                     return Err(StepFailure::NewtonFailed {
                         time: t1,
