@@ -154,18 +154,28 @@ impl<D: Clone> Memory<D> {
         };
         let start = std::time::Instant::now();
         self.factor = Factorization::new(jac, true);
-        self.stiff = None;
-        if let (Some(factor), Some(part)) = (&self.factor, system.low_rank_part(&anchor.x, &c)) {
-            self.stiff = WoodburySolve::new(factor, part);
-            if self.stiff.is_none() {
-                // S is singular: no Woodbury solve (the step fails as with a singular
-                // matrix, and is retried shorter)
-                self.factor = None;
-            }
-        }
+        self.take_stiff_part(system, &c, &anchor.x);
         record(system, start, |p| &mut p.factorization);
         self.anchor = Some(anchor);
         Ok(())
+    }
+
+    /// The system's stiff low-rank part at X on the current factor (`low_rank`). A singular
+    /// capacitance S drops the factor too: the step then fails as with a singular matrix and
+    /// is retried shorter.
+    fn take_stiff_part<S: System<Drive = D>>(
+        &mut self,
+        system: &mut S,
+        c: &IterationCoefficients,
+        x: &DMatrix<f64>,
+    ) {
+        self.stiff = None;
+        if let (Some(factor), Some(part)) = (&self.factor, system.low_rank_part(x, c)) {
+            self.stiff = WoodburySolve::new(factor, part);
+            if self.stiff.is_none() {
+                self.factor = None;
+            }
+        }
     }
 }
 
@@ -299,8 +309,14 @@ fn step<S: System>(
             steps.clear();
         }
         last_norm = norm;
+        if it == 0 && !formed_here && memory.stiff.is_some() {
+            // the stiff part from this step's state, on the reused factor (`low_rank`)
+            let start = std::time::Instant::now();
+            memory.take_stiff_part(system, &ga.iteration_coefficients(h), &x_new);
+            record(system, start, |p| &mut p.factorization);
+        }
         let Some(factor) = memory.factor.as_ref() else {
-            // a singular iteration matrix
+            // a singular iteration matrix (or Woodbury capacitance)
             memory.clear();
             return Err(StepFailure::NewtonFailed {
                 time: t1,
@@ -308,24 +324,6 @@ fn step<S: System>(
                 residual: norm / scale,
             });
         };
-        if it == 0 && !formed_here && memory.stiff.is_some() {
-            // the stiff part from this step's state, on the reused factor (`low_rank`)
-            let c = ga.iteration_coefficients(h);
-            if let Some(part) = system.low_rank_part(&x_new, &c) {
-                let start = std::time::Instant::now();
-                memory.stiff = WoodburySolve::new(factor, part);
-                record(system, start, |p| &mut p.factorization);
-                if memory.stiff.is_none() {
-                    // S singular with this step's stiff part: as a singular matrix
-                    memory.clear();
-                    return Err(StepFailure::NewtonFailed {
-                        time: t1,
-                        iterations: it + 1,
-                        residual: norm / scale,
-                    });
-                }
-            }
-        }
         let mut z = residual;
         let start = std::time::Instant::now();
         match &memory.stiff {

@@ -45,7 +45,6 @@ pub struct WoodburySolve {
     /// LU of S = D⁻¹ + Gᵀ A_s⁻¹ G (r × r; symmetric positive definite for a symmetric
     /// definite A_s: D⁻¹ plus the Gram matrix of G in A_s⁻¹'s inner product).
     capacitance: LU<f64, Dyn, Dyn>,
-    rank: usize,
 }
 
 enum Kind {
@@ -89,7 +88,7 @@ impl WoodburySolve {
         if !capacitance.is_invertible() {
             return None;
         }
-        Some(WoodburySolve { kind, capacitance, rank: part.weights.len() })
+        Some(WoodburySolve { kind, capacitance })
     }
 
     /// Solves A x = b in place.
@@ -108,7 +107,10 @@ impl WoodburySolve {
 
     /// The rank r of the stiff part.
     pub fn rank(&self) -> usize {
-        self.rank
+        match &self.kind {
+            Kind::Split { y } => y.ncols(),
+            Kind::Whole { g, .. } => g.ncols(),
+        }
     }
 }
 

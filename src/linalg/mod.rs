@@ -243,22 +243,20 @@ impl CholeskyHalves<'_> {
     /// x = A⁻¹ b in place with `project` applied between the halves:
     /// x = Pᵀ L⁻ᵀ project(L⁻¹ P b).
     pub fn solve_projected(&self, b: &mut [f64], project: impl FnOnce(&mut [f64])) {
+        let halves = |x: &mut [f64]| {
+            match self {
+                CholeskyHalves::Dense(c) => c.forward_in_place(x),
+                CholeskyHalves::Band(c, _) => c.forward_in_place(x),
+            }
+            project(x);
+            match self {
+                CholeskyHalves::Dense(c) => c.backward_in_place(x),
+                CholeskyHalves::Band(c, _) => c.backward_in_place(x),
+            }
+        };
         match self {
-            CholeskyHalves::Dense(c) => {
-                c.forward_in_place(b);
-                project(b);
-                c.backward_in_place(b);
-            }
-            CholeskyHalves::Band(c, None) => {
-                c.forward_in_place(b);
-                project(b);
-                c.backward_in_place(b);
-            }
-            CholeskyHalves::Band(c, Some(layout)) => permuted_solve(layout, b, |x| {
-                c.forward_in_place(x);
-                project(x);
-                c.backward_in_place(x);
-            }),
+            CholeskyHalves::Band(_, Some(layout)) => permuted_solve(layout, b, halves),
+            _ => halves(b),
         }
     }
 }
