@@ -85,9 +85,10 @@ from tankslosh.perf import BENCH_SCENES, SCENE_OUT, TARGET_RTF, fmpy_split, fmpy
 
 DOC = os.path.join(pc.ROOT, "docs", "performance.md")
 #: Sections of docs/performance.md written by other scripts (stress.py, sweep_benchmark.py,
-#: kernel_report.py, scaling.py, train_throughput.py), kept when this one regenerates the file.
+#: kernel_report.py, scaling.py, train_throughput.py, option_cost.py), kept when this one
+#: regenerates the file.
 KEPT_SECTIONS = ("Stability", "Parameter studies", "Kernels, band factorization", "Scaling with the mesh",
-                 "Throughput for trains")
+                 "Throughput for trains", "The vehicle-band option's cost")
 #: Chrono's ChElementHexaANCF_3843 internal force per element [µs], quoted from issue 16
 #: (measured there on this machine class, -O3 -march=native, one thread; not measured here),
 #: and the kernel target (≤ 0.5× Chrono).
