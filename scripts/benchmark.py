@@ -147,6 +147,9 @@ def configs(quick: bool) -> List[Config]:
                       "looser than the default 3e-5: the bogie-load sum gets noisy (tests/test_axle_load.py)"))
     out.append(Config("no Jacobian reuse", {"solver.jacobianReuse": False},
                       "iteration matrix formed and factorized at every step"))
+    out.append(Config("smooth Newton", {"solver.singlePrecision": False, "solver.secantUpdates": False},
+                      "double-precision factor, no secant updates: results smooth in the inputs "
+                      "(README, Reproducibility across masters)"))
     out.append(Config("viscous stress always", {"solver.viscousThreshold": 0.0},
                       "the default skips it below an estimated viscous damping ratio of 1e-4 (water: 7e-7)"))
     if not quick:

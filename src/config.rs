@@ -199,6 +199,11 @@ pub struct MeshParameters {
     pub nz: usize,
 }
 
+/// The default of a switch that is on unless said otherwise (older saved states lack it).
+fn enabled() -> bool {
+    true
+}
+
 /// Solver settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SolverParameters {
@@ -227,6 +232,20 @@ pub struct SolverParameters {
     /// only when Newton contracts slowly (`solver.jacobianReuse`, default true); false forms
     /// and factorizes it at the start of every step (for the benchmark's comparison).
     pub jacobian_reuse: bool,
+    /// Factorize the implicit integrator's iteration matrix, and solve with it, in single
+    /// precision (`solver.singlePrecision`, default true); false: in double precision.
+    /// A single-precision solve rounds each Newton correction to 24 bits, which makes the
+    /// converged step a discontinuous function of its inputs at the level of 6e-8 of the
+    /// first correction: two runs whose inputs differ by an ulp then differ by far more
+    /// (docs/method.md §8).
+    #[serde(default = "enabled")]
+    pub single_precision: bool,
+    /// Broyden's secant updates of the kept iteration matrix within a step
+    /// (`solver.secantUpdates`, default true): fewer matrix refreshes, but the corrections
+    /// then depend on ratios of successive corrections, and the step's sensitivity to its
+    /// inputs no longer shrinks with the Newton error (docs/method.md §8).
+    #[serde(default = "enabled")]
+    pub secant_updates: bool,
     /// The viscous stress is computed only when the estimated viscous damping ratio
     /// [`SimulationConfig::viscous_damping_estimate`] reaches this value
     /// (`solver.viscousThreshold`, default [`VISCOUS_DAMPING_THRESHOLD`]; 0 = always).
@@ -340,6 +359,8 @@ impl Default for SimulationConfig {
                 newton_tolerance: 3.0e-5,
                 explicit_safety: 0.8,
                 jacobian_reuse: true,
+                single_precision: true,
+                secant_updates: true,
                 viscous_threshold: VISCOUS_DAMPING_THRESHOLD,
             },
             gravity: 9.81,

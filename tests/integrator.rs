@@ -482,3 +482,45 @@ fn a_stiff_part_applied_by_woodbury_gives_the_whole_matrix_steps_with_fewer_fact
         "{woodbury_work:?} against {whole_work:?}"
     );
 }
+
+/// With single precision off, the implicit steps are a smooth function of their inputs even
+/// at Newton's loose default tolerance (the same iteration counts in both runs): a start
+/// perturbed by ε = 1e-10 moves the end of a stiff pendulum's swing (κ = 1e5: the rod 25 times
+/// the mass term at h = 10 ms) by a hundredth of what ε = 1e-8 does, to 1e-3 (measured:
+/// 1.0001, with and without secant updates). A single-precision solve rounds each correction
+/// to 24 bits, a rounding that a perturbation of 1e-10 flips here and there: what comes out is
+/// no longer proportional (measured: 76 and 86 times too much).
+#[test]
+fn double_precision_newton_steps_are_smooth_in_their_inputs() {
+    let end = |solver: &SolverParameters, eps: f64| {
+        let mut pendulum = StiffPendulum { kappa: 1e5, length: 1.0, low_rank: true };
+        let mut state = pendulum.start();
+        state.x[0] += eps;
+        state.v[1] += eps;
+        let mut memory = implicit::Memory::default();
+        let mut iterations = 0;
+        for k in 1..=100 {
+            let (r, _) =
+                implicit::advance(&mut pendulum, &mut state, &mut memory, solver, k as f64 * 0.01)
+                    .expect("steps");
+            iterations += r.newton_iterations;
+        }
+        (state.x, iterations)
+    };
+    // d(1e-10) / d(1e-8) · 100: 1 for a smooth map
+    let proportionality = |solver: &SolverParameters| {
+        let (x0, n0) = end(solver, 0.0);
+        let (small, n_small) = end(solver, 1e-10);
+        let (large, n_large) = end(solver, 1e-8);
+        assert!(n0 == n_small && n0 == n_large, "iteration counts {n0} {n_small} {n_large}");
+        100.0 * (small - &x0).norm() / (large - &x0).norm()
+    };
+    let loose = SolverParameters { newton_tolerance: 3e-5, ..solver(0.01, 0.8) };
+    for secant_updates in [false, true] {
+        let double = SolverParameters { single_precision: false, secant_updates, ..loose.clone() };
+        let single = SolverParameters { single_precision: true, ..double.clone() };
+        let (d, s) = (proportionality(&double), proportionality(&single));
+        assert!((d - 1.0).abs() < 1e-3, "double precision, secant updates {secant_updates}: {d}");
+        assert!((s - 1.0).abs() > 1.0, "single precision, secant updates {secant_updates}: {s}");
+    }
+}

@@ -57,6 +57,8 @@ PARAMETERS = {
     "gravity": ("Real", M_S2, 9.81),
     "motion.velocityInputs": ("Boolean", ANY, False),
     "solver.jacobianReuse": ("Boolean", ANY, True),
+    "solver.singlePrecision": ("Boolean", ANY, True),
+    "solver.secantUpdates": ("Boolean", ANY, True),
     "solver.viscousThreshold": ("Real", ONE, 1e-4),
     "vtk.directory": ("String", ANY, ""),
     "vtk.interval": ("Real", S, 0.1),

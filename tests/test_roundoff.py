@@ -8,10 +8,14 @@ must stay together.
 - ``fmpy.simulate_fmu`` with an input table equals a Slave loop setting the same samples at
   the same communication points to 1e-9.
 
-Today the default model misses the first: a perturbation grows (docs/decisions.md,
-2026-12-18: the Newton tolerance puts ~1e-7 into each run, and an unstable discrete mode
-amplifies asymmetries), so it is a strict expected failure — a pass fails the suite, so that
-the marker goes when the model is fixed.
+Today the default model misses the first, so it is a strict expected failure (a pass fails
+the suite, so that the marker goes when the model is fixed). What makes it grow
+(docs/decisions.md, 2026-12-24): the default Newton iteration's two shortcuts, a
+single-precision solve (each correction rounded to 24 bits) and Broyden's secant updates
+(which divide by the last correction), make each step a rough function of its inputs; with
+both off (``solver.singlePrecision``, ``solver.secantUpdates``) the perturbation stays at
+round-off for 8 s, which a test below holds, and then grows during the wall impacts of the
+last 1.5 s.
 """
 
 import math
@@ -31,7 +35,8 @@ CHANNELS = ((0.02, 0.31), (0.02, 0.47), (0.005, 1.7), (0.01, 0.53), (0.005, 0.23
 
 KNOWN_SHORT = pytest.mark.xfail(
     strict=True,
-    reason="perturbations grow in the default model (docs/decisions.md, 2026-12-18)")
+    reason="perturbations grow in the default model: its single-precision solves and secant "
+           "updates, then the wall impacts (docs/decisions.md, 2026-12-24)")
 
 
 def excitation(scale: float = 1.0) -> tankslosh.Scene:
@@ -63,6 +68,35 @@ def test_input_perturbation_of_1e12_stays_below_1e9(fmu_path):
     base = tankslosh.run_scene_slave(fmu_path, excitation(), output=OUTPUTS)
     perturbed = tankslosh.run_scene_slave(fmu_path, excitation(1.0 + EPS), output=OUTPUTS)
     assert largest_relative_difference(base, perturbed) < 1e-9
+
+
+#: The Newton iteration without its two rough shortcuts (docs/method.md §8).
+SMOOTH_NEWTON = {"solver.singlePrecision": False, "solver.secantUpdates": False}
+
+
+def relative_differences(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The largest relative difference over the outputs up to each communication point."""
+    worst = np.zeros(len(a))
+    for name in OUTPUTS:
+        scale = max(np.abs(a[name]).max(), 1e-300)
+        worst = np.maximum(worst, np.abs(a[name] - b[name]) / scale)
+    return np.maximum.accumulate(worst)
+
+
+def test_smooth_newton_keeps_the_perturbation_at_round_off_until_the_impacts(fmu_path):
+    """With single precision and secant updates off, the 1e-12 perturbation stays below 1e-9
+    over the first 800 steps (measured: 1e-10; the default model: 1.3e-2 by then) and below
+    1e-7 over all 1,000 (measured: 1.3e-8; the default: 0.7). What remains grows from 8.5 s
+    on, while the liquid hits the walls: the exact discrete map's own transient growth there
+    (docs/decisions.md, 2026-12-24), which the target above still waits for."""
+    base = tankslosh.run_scene_slave(fmu_path, excitation(), parameters=SMOOTH_NEWTON,
+                                     output=OUTPUTS)
+    perturbed = tankslosh.run_scene_slave(fmu_path, excitation(1.0 + EPS),
+                                          parameters=SMOOTH_NEWTON, output=OUTPUTS)
+    growth = relative_differences(base, perturbed)
+    assert len(growth) == STEPS + 1
+    assert growth[800] < 1e-9, f"{growth[800]:.2e} after 800 steps"
+    assert growth[-1] < 1e-7, f"{growth[-1]:.2e} after {STEPS} steps"
 
 
 def test_simulate_fmu_equals_a_slave_loop_over_the_same_samples(fmu_path):

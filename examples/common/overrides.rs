@@ -3,6 +3,7 @@
 //! TS_HC (Hunt–Crossley χ), TS_CD (contact damping C), TS_G (shear stabilization), TS_RHO (ρ∞), TS_H (fill height),
 //! TS_A (head depth), TS_MAXSTEP, TS_TOL (Newton tolerance), TS_PPE (contact points per edge),
 //! TS_MESH ("nx,ny,nz"), TS_REUSE (0: form and factorize the iteration matrix at every step),
+//! TS_SINGLE (0: factorize and solve in double precision), TS_SECANT (0: no secant updates),
 //! TS_RULE (the code of `solver.volumetricRule`).
 
 use nalgebra::DMatrix;
@@ -54,6 +55,12 @@ pub fn config_from_env() -> SimulationConfig {
     }
     if let Some(r) = env("TS_REUSE") {
         c.solver.jacobian_reuse = r != 0.0;
+    }
+    if let Some(r) = env("TS_SINGLE") {
+        c.solver.single_precision = r != 0.0;
+    }
+    if let Some(r) = env("TS_SECANT") {
+        c.solver.secant_updates = r != 0.0;
     }
     if let Some(code) = env("TS_RULE") {
         c.solver.volumetric_rule = tankslosh::config::VolumetricRule::from_code(code as i32)

@@ -13,17 +13,25 @@
 //! their energy to O((ωh)³); ρ∞ = 1 has no numerical damping.
 //!
 //! The iteration matrix is factorized by `linalg::Factorization` (Cholesky of its symmetric
-//! part in single precision; LU if it is not nearly symmetric or not definite); a Newton
-//! matrix only has to approximate the Jacobian, the residual is exact.
+//! part, in single precision unless `solver.singlePrecision` is off; LU if it is not nearly
+//! symmetric or not definite); a Newton matrix only has to approximate the Jacobian, the
+//! residual is exact.
 //!
 //! Jacobian reuse: the factorized iteration matrix is kept across steps of the same h and
 //! refreshed when Newton contracts slowly. Between refreshes, Broyden's "good" secant update
 //! corrects it within a step (in product form, so the factors are never touched): each
 //! iteration costs one solve and a few dot products more, and the iterations contract faster
-//! than with the frozen matrix. The updates start afresh at every step and every refresh, so
-//! they carry no state. The state the matrix was formed at (its [`JacobianAnchor`]) is part
-//! of the saved state, so a restored simulation rebuilds the very same matrix and continues
-//! bit-identically.
+//! than with the frozen matrix (`solver.secantUpdates`, on by default). The updates start
+//! afresh at every step and every refresh, so they carry no state. The state the matrix was
+//! formed at (its [`JacobianAnchor`]) is part of the saved state, so a restored simulation
+//! rebuilds the very same matrix and continues bit-identically.
+//!
+//! Both shortcuts make the accepted step a rough function of its inputs: a single-precision
+//! solve rounds each correction to 24 bits, and a secant update divides by the size of the
+//! last correction, so the step's sensitivity to its inputs does not shrink with the Newton
+//! error. Two runs whose inputs differ by an ulp drift apart through them (docs/method.md
+//! §8). With both off, every correction is a fixed linear map of the residual between
+//! refreshes, and the step's sensitivity contracts to the exact step's like the Newton error.
 //!
 //! A stiff low-rank part of the matrix ([`System::low_rank_part`]: the dilatation moments'
 //! c_K k_d Σ Γ_i Γ_iᵀ) is not kept with the rest: the system leaves it out of the matrix, and
@@ -141,6 +149,7 @@ impl<D: Clone> Memory<D> {
         &mut self,
         system: &mut S,
         ga: &GeneralizedAlpha,
+        single_precision: bool,
         anchor: JacobianAnchor<D>,
     ) -> Result<(), OutOfMemory> {
         let c = ga.iteration_coefficients(anchor.h);
@@ -153,7 +162,7 @@ impl<D: Clone> Memory<D> {
             }
         };
         let start = std::time::Instant::now();
-        self.factor = Factorization::new(jac, true);
+        self.factor = Factorization::new(jac, single_precision);
         self.take_stiff_part(system, &c, &anchor.x);
         record(system, start, |p| &mut p.factorization);
         self.anchor = Some(anchor);
@@ -203,7 +212,7 @@ pub fn advance<S: System>(
         if !solver.jacobian_reuse {
             memory.clear();
         }
-        match step(system, &ga, solver.newton_tolerance, memory, state, ti) {
+        match step(system, &ga, solver, memory, state, ti) {
             Ok((eval, work)) => {
                 report.steps += 1;
                 report.newton_iterations += work.iterations as u64;
@@ -242,11 +251,13 @@ struct StepWork {
 fn step<S: System>(
     system: &mut S,
     ga: &GeneralizedAlpha,
-    tolerance: f64,
+    solver: &SolverParameters,
     memory: &mut Memory<S::Drive>,
     state: &mut State,
     t1: f64,
 ) -> Result<(S::Evaluation, StepWork), StepFailure> {
+    let tolerance = solver.newton_tolerance;
+    let single = solver.single_precision;
     let h = t1 - state.time;
     let drive = system.drive_at(t1);
     let scale = system.residual_scale();
@@ -262,7 +273,7 @@ fn step<S: System>(
         Some(a) if memory.factor.is_none() => {
             // form the matrix of a restored state again (not counted: the original run did)
             let a = a.clone();
-            memory.form(system, ga, a).map_err(|e| out_of_memory(t1, e))?;
+            memory.form(system, ga, single, a).map_err(|e| out_of_memory(t1, e))?;
         }
         _ => {}
     }
@@ -298,7 +309,7 @@ fn step<S: System>(
         let slow = norm > REFRESH_CONTRACTION * last_norm || it >= REFRESH_ITERATIONS;
         if memory.factor.is_none() || (it > 0 && slow && !refreshed) {
             let anchor = JacobianAnchor { h, x: x_new.clone(), v: v_new, drive: drive.clone() };
-            memory.form(system, ga, anchor).map_err(|e| out_of_memory(t1, e))?;
+            memory.form(system, ga, single, anchor).map_err(|e| out_of_memory(t1, e))?;
             work.factorizations += 1;
             refreshed = it > 0;
             steps.clear();
@@ -332,9 +343,13 @@ fn step<S: System>(
         }
         record(system, start, |p| &mut p.solves);
         z.neg_mut();
-        broyden(&mut steps, &mut z);
+        if solver.secant_updates {
+            broyden(&mut steps, &mut z);
+        }
         a_new += &z;
-        steps.push(z);
+        if solver.secant_updates {
+            steps.push(z);
+        }
     }
     memory.clear();
     Err(StepFailure::NewtonFailed {

@@ -340,6 +340,8 @@ fn interface_names_are_the_documented_ones() {
         "vtk.interval",
         "vtk.pointsPerEdge",
         "solver.jacobianReuse",
+        "solver.singlePrecision",
+        "solver.secantUpdates",
         "solver.viscousThreshold",
     ] {
         assert!(parameters.contains(name), "missing parameter {name}");

@@ -291,6 +291,8 @@ pub static VARIABLES: &[Variable] = &[
     // ---- Boolean parameters ----
     flag("motion.velocityInputs", 301, "true: tank.v* and tank.w* are read at every communication point; false: velocities are reconstructed from the poses", |p| &mut p.velocity_inputs),
     flag("solver.jacobianReuse", 302, "true: the implicit integrator keeps its factorized iteration matrix across steps and refreshes it when Newton contracts slowly; false: forms and factorizes it at the start of every step", |p| &mut p.simulation.solver.jacobian_reuse),
+    flag("solver.singlePrecision", 303, "true: the implicit integrator factorizes its iteration matrix and solves with it in single precision (fast); false: in double precision, which with solver.secantUpdates = false makes results a smooth function of the inputs (runs whose inputs differ by an ulp stay together)", |p| &mut p.simulation.solver.single_precision),
+    flag("solver.secantUpdates", 304, "true: Broyden's secant updates improve the kept iteration matrix within a step (fewer refreshes); false: plain corrections with the kept matrix (see solver.singlePrecision)", |p| &mut p.simulation.solver.secant_updates),
     // ---- String parameter ----
     text("vtk.directory", 401, "VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)", |p| &mut p.vtk.directory),
     // ---- calculated parameter ----
