@@ -344,8 +344,6 @@ impl Model {
             max_penetration: 0.0,
         };
         let frame = WallFrame::new(tank);
-        let mut walls: Vec<Penetration> = Vec::with_capacity(2);
-        let mut contacts: Vec<PointContact> = Vec::with_capacity(2);
         let start = Instant::now();
         let ex: Vec<ElementCoordinates> =
             (0..self.elements.len()).map(|e| self.gather(e, x)).collect();
@@ -371,17 +369,8 @@ impl Model {
             for s in &self.samples[self.element_samples[e].clone()] {
                 let r = sample_position(&ex[e], s);
                 let rdot = || sample_position(&ev[e], s);
-                self.law.point_contacts(
-                    &self.shape,
-                    &frame,
-                    s.area,
-                    &r,
-                    rdot,
-                    false,
-                    &mut walls,
-                    &mut contacts,
-                );
-                for c in &contacts {
+                let contacts = self.law.point_forces(&self.shape, &frame, s.area, &r, rdot);
+                for c in contacts.as_slice() {
                     eval.max_penetration = eval.max_penetration.max(c.depth);
                     eval.contact_energy += c.energy;
                     eval.force_on_tank -= c.force;

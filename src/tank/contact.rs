@@ -56,6 +56,34 @@ pub struct PointContact {
     pub damping: Matrix3<f64>,
 }
 
+/// What a force evaluation needs of a [`PointContact`]: the same numbers, without the
+/// tangents.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointForce {
+    /// Force on the liquid at the point, world frame \[N\].
+    pub force: Vector3<f64>,
+    /// Where the equal and opposite force acts on the tank (the wall point), world \[m\].
+    pub wall_point: Vector3<f64>,
+    /// Penetration δ \[m\].
+    pub depth: f64,
+    /// Contact energy A K δ^{5/2}/(5/2) \[J\].
+    pub energy: f64,
+}
+
+/// The wall contacts of one sample point (at most two: the cylinder and a flat end).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PointForces {
+    contacts: [PointForce; 2],
+    len: usize,
+}
+
+impl PointForces {
+    /// The contacts, in the order of [`ContactLaw::point_contacts`].
+    pub fn as_slice(&self) -> &[PointForce] {
+        &self.contacts[..self.len]
+    }
+}
+
 /// The tank's pose and rates as the contact law needs them, computed once per force
 /// evaluation instead of once per sample point.
 #[derive(Clone, Copy, Debug)]
@@ -91,6 +119,49 @@ impl ContactLaw {
         let p_depth = 1.5 * self.stiffness * depth.sqrt() * (1.0 + self.hunt_crossley * rate);
         let p_rate = elastic * self.hunt_crossley + 2.0 * self.damping * rate.abs();
         (p, p_depth, p_rate)
+    }
+
+    /// The forces of [`ContactLaw::point_contacts`] without the tangents, for a force
+    /// evaluation: the same operations in the same order (so the same numbers, tested), on
+    /// fixed-size values instead of vectors of tangent-carrying contacts.
+    pub fn point_forces(
+        &self,
+        shape: &TankShape,
+        tank: &WallFrame,
+        area: f64,
+        r: &Vector3<f64>,
+        rdot: impl FnOnce() -> Vector3<f64>,
+    ) -> PointForces {
+        let mut out = PointForces::default();
+        let at = tank.rotation_t;
+        let rel = r - tank.position;
+        let u = at * rel;
+        let walls = shape.wall_normals(&u);
+        if walls.as_slice().is_empty() {
+            return out;
+        }
+        let udot = at * (rdot() - tank.velocity) + tank.rotation_rate_t * rel;
+        for &(depth, nu) in walls.as_slice() {
+            let rate = nu.dot(&udot);
+            let (p, _, _) = self.normal_pressure(depth, rate);
+            let energy = area * self.stiffness * depth * depth * depth.sqrt() / 2.5;
+            let wall_point = tank.position + tank.rotation * (u - depth * nu);
+            let force = if p <= 0.0 {
+                Vector3::zeros()
+            } else {
+                let phi = area * p;
+                let mut f = -phi * nu;
+                if self.friction > 0.0 {
+                    let vt = udot - rate * nu;
+                    let s = (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt();
+                    f -= self.friction * phi * vt / s;
+                }
+                tank.rotation * f
+            };
+            out.contacts[out.len] = PointForce { force, wall_point, depth, energy };
+            out.len += 1;
+        }
+        out
     }
 
     /// Contacts of a sample point of tributary area `area` at r with the walls of the tank in
@@ -218,6 +289,71 @@ mod tests {
         out.iter().fold((Vector3::zeros(), Matrix3::zeros(), Matrix3::zeros()), |acc, c| {
             (acc.0 + c.force, acc.1 + c.stiffness, acc.2 + c.damping)
         })
+    }
+
+    /// The force evaluation's lean path gives the contacts' numbers to the bit, for points
+    /// inside, beyond the cylinder, at a flat end's corner (two walls) and in an ellipsoidal
+    /// head, with and without damping and friction, the tank moving.
+    #[test]
+    fn point_forces_are_point_contacts_without_the_tangents() {
+        let laws = [
+            ContactLaw {
+                stiffness: 1e8,
+                damping: 0.0,
+                hunt_crossley: 0.0,
+                friction: 0.0,
+                slip_speed: 1e-3,
+            },
+            ContactLaw {
+                stiffness: 1e8,
+                damping: 3e5,
+                hunt_crossley: 300.0,
+                friction: 0.3,
+                slip_speed: 0.05,
+            },
+        ];
+        let kin = kinematics();
+        let frame = WallFrame::new(&kin);
+        let (mut contacts, mut corners) = (0, 0);
+        for law in &laws {
+            for a in [0.0, 0.5] {
+                let shape = TankShape { radius: 1.4, half_length: 6.0, head_depth: a };
+                for k in 0..400 {
+                    let t = k as f64;
+                    // inside and up to 3 cm out, along the cylinder and past both ends
+                    let local = Vector3::new(
+                        6.2 * (0.37 * t).sin(),
+                        1.43 * (0.91 * t).cos(),
+                        1.43 * (1.3 * t).sin(),
+                    );
+                    let r = kin.position + kin.rotation * local;
+                    let v = Vector3::new((0.3 * t).sin(), (0.7 * t).cos(), -0.2 * (1.1 * t).sin());
+                    let (mut walls, mut reference) = (Vec::new(), Vec::new());
+                    law.point_contacts(
+                        &shape,
+                        &frame,
+                        0.7,
+                        &r,
+                        || v,
+                        false,
+                        &mut walls,
+                        &mut reference,
+                    );
+                    let lean = law.point_forces(&shape, &frame, 0.7, &r, || v);
+                    assert_eq!(lean.as_slice().len(), reference.len(), "point {k}");
+                    corners += usize::from(reference.len() == 2);
+                    for (l, c) in lean.as_slice().iter().zip(&reference) {
+                        assert_eq!(
+                            (l.force, l.wall_point, l.depth, l.energy),
+                            (c.force, c.wall_point, c.depth, c.energy),
+                            "point {k}"
+                        );
+                        contacts += 1;
+                    }
+                }
+            }
+        }
+        assert!(contacts > 400 && corners > 10, "{contacts} contacts, {corners} corners");
     }
 
     /// The contact tangents agree with central differences of the contact force, for every

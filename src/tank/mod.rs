@@ -41,6 +41,26 @@ pub struct Penetration {
     pub hessian: Matrix3<f64>,
 }
 
+/// At most two penetrated walls of one point, depth δ and outward normal ν each
+/// ([`TankShape::wall_normals`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WallNormals {
+    walls: [(f64, Vector3<f64>); 2],
+    len: usize,
+}
+
+impl WallNormals {
+    fn push(&mut self, depth: f64, normal: Vector3<f64>) {
+        self.walls[self.len] = (depth, normal);
+        self.len += 1;
+    }
+
+    /// The walls, in the order of [`TankShape::penetrations`].
+    pub fn as_slice(&self) -> &[(f64, Vector3<f64>)] {
+        &self.walls[..self.len]
+    }
+}
+
 impl TankShape {
     /// The walls that the point u (tank frame) penetrates: at most two (the cylinder and a
     /// flat end, at the corner of a flat-ended tank). The cylinder's Hessian only
@@ -73,6 +93,26 @@ impl TankShape {
         if let Some(p) = self.head_penetration(u, beyond, rho) {
             out.push(p);
         }
+    }
+
+    /// The walls that the point u (tank frame) penetrates, depth and normal only: what a
+    /// force evaluation needs of [`TankShape::penetrations`] (the same numbers), without its
+    /// Hessians and its vector.
+    pub fn wall_normals(&self, u: &Vector3<f64>) -> WallNormals {
+        let mut out = WallNormals::default();
+        let rho = (u.y * u.y + u.z * u.z).sqrt();
+        let beyond = u.x.abs() - self.half_length;
+        if self.head_depth <= 0.0 || beyond <= 0.0 {
+            if rho > self.radius {
+                out.push(rho - self.radius, Vector3::new(0.0, u.y / rho, u.z / rho));
+            }
+            if self.head_depth <= 0.0 && beyond > 0.0 {
+                out.push(beyond, Vector3::new(u.x.signum(), 0.0, 0.0));
+            }
+        } else if let Some(p) = self.head_penetration(u, beyond, rho) {
+            out.push(p.depth, p.normal);
+        }
+        out
     }
 
     /// The largest depth δ over the walls the point u (tank frame) penetrates, 0 inside: the
