@@ -147,7 +147,7 @@ def configs(quick: bool) -> List[Config]:
                       "looser than the default 3e-5: the bogie-load sum gets noisy (tests/test_axle_load.py)"))
     out.append(Config("no Jacobian reuse", {"solver.jacobianReuse": False},
                       "iteration matrix formed and factorized at every step"))
-    out.append(Config("smooth Newton", {"solver.singlePrecision": False, "solver.secantUpdates": False},
+    out.append(Config("smooth Newton", dict(scenes.SMOOTH_NEWTON),
                       "double-precision factor, no secant updates: results smooth in the inputs "
                       "(README, Reproducibility across masters)"))
     out.append(Config("viscous stress always", {"solver.viscousThreshold": 0.0},

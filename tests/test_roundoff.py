@@ -71,7 +71,7 @@ def test_input_perturbation_of_1e12_stays_below_1e9(fmu_path):
 
 
 #: The Newton iteration without its two rough shortcuts (docs/method.md §8).
-SMOOTH_NEWTON = {"solver.singlePrecision": False, "solver.secantUpdates": False}
+SMOOTH_NEWTON = tankslosh.SMOOTH_NEWTON
 
 
 def relative_differences(a: np.ndarray, b: np.ndarray) -> np.ndarray:

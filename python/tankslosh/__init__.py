@@ -31,7 +31,8 @@ from .fmu import (REPO_ROOT, Progress, SceneStepper, Slave, default_fmu_path, dr
                   summary, time_grid, to_dataframe, write_csv)
 from .motion import PAPER_SCENES, SCENES, Scene, scene
 from .variables import (AXES, CENTROID, CENTROID_TANK, FORCE, FORCE_MEAN, FORCE_TANK, INPUTS, LIQUID,
-                        MODEL_IDENTIFIER, MOMENT, MOMENT_TANK, OUTPUTS, POSE_INPUTS, VEHICLE_BAND_OPTION,
+                        MODEL_IDENTIFIER, MOMENT, MOMENT_TANK, OUTPUTS, POSE_INPUTS, SMOOTH_NEWTON,
+                        VEHICLE_BAND_OPTION,
                         VELOCITY_INPUTS)
 
 __all__ = [
@@ -40,5 +41,5 @@ __all__ = [
     "run_scene", "run_scene_slave", "summary", "time_grid", "to_dataframe", "write_csv", "PAPER_SCENES",
     "SCENES", "Scene", "scene", "AXES", "CENTROID", "CENTROID_TANK", "FORCE", "FORCE_MEAN", "FORCE_TANK",
     "INPUTS", "LIQUID", "MODEL_IDENTIFIER", "MOMENT", "MOMENT_TANK", "OUTPUTS", "POSE_INPUTS",
-    "VEHICLE_BAND_OPTION", "VELOCITY_INPUTS",
+    "SMOOTH_NEWTON", "VEHICLE_BAND_OPTION", "VELOCITY_INPUTS",
 ]

@@ -46,3 +46,8 @@ MODEL_IDENTIFIER = "TankSlosh"
 #: "Dilatation moments"): water's bulk modulus on each element's linear dilatation and a wall
 #: contact that does not bounce. Not the default: it costs 3-4 times the default's work.
 VEHICLE_BAND_OPTION = {"liquid.dilatationModulus": 2.2e9, "contact.huntCrossley": 300.0}
+
+#: The Newton iteration without its two rough shortcuts (README, "Reproducibility across
+#: masters"): results a smooth function of the inputs, so that runs whose inputs differ by
+#: round-off stay together; 18 % more time on the lateral paper scene.
+SMOOTH_NEWTON = {"solver.singlePrecision": False, "solver.secantUpdates": False}
