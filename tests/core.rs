@@ -331,19 +331,24 @@ fn invalid_parameters_are_named_with_their_range() {
 }
 
 /// A state restored into a second simulation continues bit-identically: the default liquid,
-/// and with the dilatation moments, whose stiffness the integrator takes from each step's
-/// state (`integrator::low_rank`) on the matrix it rebuilds from the saved anchor.
+/// with the dilatation moments, whose stiffness the integrator takes from each step's state
+/// (`integrator::low_rank`) on the matrix it rebuilds from the saved anchor, and with the
+/// Newton iteration in double precision without secant updates (`solver.singlePrecision`,
+/// `solver.secantUpdates`), whose matrix is rebuilt in double precision.
 #[test]
 fn restored_state_continues_bit_identically() {
     for kd in [0.0, 2.2e9] {
-        restored_state_continues_bit_identically_with(kd);
+        restored_state_continues_bit_identically_with(kd, true);
     }
+    restored_state_continues_bit_identically_with(0.0, false);
 }
 
-fn restored_state_continues_bit_identically_with(kd: f64) {
+fn restored_state_continues_bit_identically_with(kd: f64, shortcuts: bool) {
     let mut config =
         SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
     config.liquid.dilatation_modulus = kd;
+    config.solver.single_precision = shortcuts;
+    config.solver.secant_updates = shortcuts;
     let run = |sim: &mut Simulation, from: usize, to: usize| {
         for k in from..to {
             let t0 = k as f64 * 0.01;
@@ -359,7 +364,10 @@ fn restored_state_continues_bit_identically_with(kd: f64) {
     let mut b = Simulation::new(config, 0.0, &TankInput::default()).unwrap();
     b.set_state(&saved).unwrap();
     run(&mut b, 30, 60);
-    assert!(a.state() == b.state(), "k_d {kd}: the restored run differs from the original");
+    assert!(
+        a.state() == b.state(),
+        "k_d {kd}, shortcuts {shortcuts}: the restored run differs from the original"
+    );
 }
 
 /// The default step and mesh leave the pressure's geometric stiffness out of the Newton
