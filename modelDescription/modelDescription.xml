@@ -313,145 +313,148 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <!-- 54 -->
+    <ScalarVariable name="solver.predictedConvergence" valueReference="305" description="true: an implicit step is accepted when the Newton iteration&apos;s observed contraction predicts the corrected iterate&apos;s residual within the tolerance, without evaluating it (one force evaluation fewer in most steps); false: every accepted iterate is evaluated" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 55 -->
     <ScalarVariable name="vtk.directory" valueReference="401" description="VTK output directory (created if needed; relative to the working directory of the process): tank.vtu, liquid_NNNNNN.vtu and the series liquid.pvd, all in the tank frame; empty = no output (the default)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 56 -->
     <ScalarVariable name="fill.heightUsed" valueReference="501" description="The fill height at rest the simulation uses: fill.height, or the height of fill.volumeFraction" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 57 -->
     <ScalarVariable name="force.x" valueReference="1001" description="Force of the liquid on the tank, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 58 -->
     <ScalarVariable name="force.y" valueReference="1002" description="Force of the liquid on the tank, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 59 -->
     <ScalarVariable name="force.z" valueReference="1003" description="Force of the liquid on the tank, world z (about -weight at rest)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 60 -->
     <ScalarVariable name="moment.x" valueReference="1004" description="Moment of the liquid force about the tank origin, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 61 -->
     <ScalarVariable name="moment.y" valueReference="1005" description="Moment of the liquid force about the tank origin, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 62 -->
     <ScalarVariable name="moment.z" valueReference="1006" description="Moment of the liquid force about the tank origin, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 62 -->
+    <!-- 63 -->
     <ScalarVariable name="centroid.x" valueReference="1007" description="Liquid centroid, world x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 63 -->
+    <!-- 64 -->
     <ScalarVariable name="centroid.y" valueReference="1008" description="Liquid centroid, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 64 -->
+    <!-- 65 -->
     <ScalarVariable name="centroid.z" valueReference="1009" description="Liquid centroid, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 65 -->
+    <!-- 66 -->
     <ScalarVariable name="forceTank.x" valueReference="1010" description="Force of the liquid on the tank, tank x (along the axis)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 66 -->
+    <!-- 67 -->
     <ScalarVariable name="forceTank.y" valueReference="1011" description="Force of the liquid on the tank, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 67 -->
+    <!-- 68 -->
     <ScalarVariable name="forceTank.z" valueReference="1012" description="Force of the liquid on the tank, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 68 -->
+    <!-- 69 -->
     <ScalarVariable name="momentTank.x" valueReference="1013" description="Moment of the liquid force about the tank origin, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 69 -->
+    <!-- 70 -->
     <ScalarVariable name="momentTank.y" valueReference="1014" description="Moment of the liquid force about the tank origin, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 70 -->
+    <!-- 71 -->
     <ScalarVariable name="momentTank.z" valueReference="1015" description="Moment of the liquid force about the tank origin, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- 71 -->
+    <!-- 72 -->
     <ScalarVariable name="centroidTank.x" valueReference="1016" description="Liquid centroid, tank x" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 72 -->
+    <!-- 73 -->
     <ScalarVariable name="centroidTank.y" valueReference="1017" description="Liquid centroid, tank y" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 73 -->
+    <!-- 74 -->
     <ScalarVariable name="centroidTank.z" valueReference="1018" description="Liquid centroid, tank z" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 74 -->
+    <!-- 75 -->
     <ScalarVariable name="liquid.mass" valueReference="1019" description="Liquid mass (integral of density over the reference volume; constant)" causality="output" variability="continuous" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
-    <!-- 75 -->
+    <!-- 76 -->
     <ScalarVariable name="liquid.volume" valueReference="1020" description="Current liquid volume (integral of J over the reference volume)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m3"/>
     </ScalarVariable>
-    <!-- 76 -->
+    <!-- 77 -->
     <ScalarVariable name="liquid.volumeError" valueReference="1021" description="Relative volume error V/V0 - 1 (incompressibility penalty quality)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 77 -->
+    <!-- 78 -->
     <ScalarVariable name="liquid.kineticEnergy" valueReference="1022" description="Kinetic energy of the liquid, world frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 78 -->
+    <!-- 79 -->
     <ScalarVariable name="liquid.potentialEnergy" valueReference="1023" description="Gravity (relative to z = 0), penalty and contact energies" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- 79 -->
+    <!-- 80 -->
     <ScalarVariable name="liquid.minJacobian" valueReference="1024" description="Smallest J = det F over the quadrature points (mesh quality; must stay &gt; 0)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
-    <!-- 80 -->
+    <!-- 81 -->
     <ScalarVariable name="contact.maxPenetration" valueReference="1025" description="Largest penetration of the liquid boundary into the wall: over the whole surface, sampled on 9 points per element edge (edges and corners of the faces included), and the contact points" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 81 -->
+    <!-- 82 -->
     <ScalarVariable name="liquid.maxRelativeSpeed" valueReference="1026" description="Largest node speed relative to the tank&apos;s rigid motion" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 82 -->
+    <!-- 83 -->
     <ScalarVariable name="forceMean.x" valueReference="1027" description="Force of the liquid on the tank averaged over the last communication step (impulse / step, from the liquid&apos;s momentum balance), world x: feed this back to conserve momentum exactly" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 83 -->
+    <!-- 84 -->
     <ScalarVariable name="forceMean.y" valueReference="1028" description="The same, world y" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 84 -->
+    <!-- 85 -->
     <ScalarVariable name="forceMean.z" valueReference="1029" description="The same, world z" causality="output" variability="continuous" initial="calculated">
       <Real unit="N"/>
     </ScalarVariable>
-    <!-- 85 -->
+    <!-- 86 -->
     <ScalarVariable name="solver.steps" valueReference="2001" description="Internal integration steps since the start (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 86 -->
+    <!-- 87 -->
     <ScalarVariable name="solver.newtonIterations" valueReference="2002" description="Newton iterations since the start, implicit integrator (saturates at 2^31-1)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- 87 -->
+    <!-- 88 -->
     <ScalarVariable name="solver.factorizations" valueReference="2003" description="Factorizations of the implicit iteration matrix since the start (saturates at 2^31-1): the Newton matrix is formed again when Newton contracts slowly" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="56" dependencies=""/>
       <Unknown index="57" dependencies=""/>
       <Unknown index="58" dependencies=""/>
       <Unknown index="59" dependencies=""/>
@@ -483,9 +486,9 @@
       <Unknown index="85" dependencies=""/>
       <Unknown index="86" dependencies=""/>
       <Unknown index="87" dependencies=""/>
+      <Unknown index="88" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="55"/>
       <Unknown index="56"/>
       <Unknown index="57"/>
       <Unknown index="58"/>
@@ -518,6 +521,7 @@
       <Unknown index="85"/>
       <Unknown index="86"/>
       <Unknown index="87"/>
+      <Unknown index="88"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -147,6 +147,9 @@ def configs(quick: bool) -> List[Config]:
                       "looser than the default 3e-5: the bogie-load sum gets noisy (tests/test_axle_load.py)"))
     out.append(Config("no Jacobian reuse", {"solver.jacobianReuse": False},
                       "iteration matrix formed and factorized at every step"))
+    out.append(Config("every iterate evaluated", {"solver.predictedConvergence": False},
+                      "the default accepts a step whose next residual the contraction predicts "
+                      "within the tolerance without evaluating it"))
     out.append(Config("smooth Newton", dict(scenes.SMOOTH_NEWTON),
                       "double-precision factor, no secant updates: results smooth in the inputs "
                       "(README, Reproducibility across masters)"))

@@ -246,6 +246,12 @@ pub struct SolverParameters {
     /// inputs no longer shrinks with the Newton error (docs/method.md §8).
     #[serde(default = "enabled")]
     pub secant_updates: bool,
+    /// Accept an implicit step when the Newton iteration's observed contraction predicts the
+    /// corrected iterate's residual within the tolerance, without evaluating its forces
+    /// (`solver.predictedConvergence`, default true; module doc of `integrator::implicit`);
+    /// false: every accepted iterate is evaluated.
+    #[serde(default = "enabled")]
+    pub predicted_convergence: bool,
     /// The viscous stress is computed only when the estimated viscous damping ratio
     /// [`SimulationConfig::viscous_damping_estimate`] reaches this value
     /// (`solver.viscousThreshold`, default [`VISCOUS_DAMPING_THRESHOLD`]; 0 = always).
@@ -361,6 +367,7 @@ impl Default for SimulationConfig {
                 jacobian_reuse: true,
                 single_precision: true,
                 secant_updates: true,
+                predicted_convergence: true,
                 viscous_threshold: VISCOUS_DAMPING_THRESHOLD,
             },
             gravity: 9.81,

@@ -524,3 +524,34 @@ fn double_precision_newton_steps_are_smooth_in_their_inputs() {
         assert!((s - 1.0).abs() > 1.0, "single precision, secant updates {secant_updates}: {s}");
     }
 }
+
+/// A step accepted when the observed contraction predicts its corrected iterate within the
+/// tolerance, unevaluated (`solver.predictedConvergence`), follows the stiff pendulum's swing
+/// as the evaluated steps do, to the Newton error, with fewer iterations (measured: 275
+/// against 384).
+#[test]
+fn predicted_convergence_takes_fewer_iterations_to_the_same_swing() {
+    let run = |predicted_convergence: bool| {
+        let solver =
+            SolverParameters { newton_tolerance: 1e-8, predicted_convergence, ..solver(0.01, 0.8) };
+        let mut pendulum = StiffPendulum { kappa: 1e8, length: 1.0, low_rank: true };
+        let mut state = pendulum.start();
+        let mut memory = implicit::Memory::default();
+        let mut iterations = 0;
+        for k in 1..=100 {
+            let (r, _) =
+                implicit::advance(&mut pendulum, &mut state, &mut memory, &solver, k as f64 * 0.01)
+                    .expect("steps");
+            iterations += r.newton_iterations;
+        }
+        (state, iterations)
+    };
+    let (evaluated, n_evaluated) = run(false);
+    let (predicted, n_predicted) = run(true);
+    let difference = (&evaluated.x - &predicted.x).norm();
+    assert!(difference < 1e-6, "positions differ by {difference:e}");
+    assert!(
+        n_predicted < n_evaluated,
+        "{n_predicted} iterations with the prediction against {n_evaluated}"
+    );
+}

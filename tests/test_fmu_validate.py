@@ -59,6 +59,7 @@ PARAMETERS = {
     "solver.jacobianReuse": ("Boolean", ANY, True),
     "solver.singlePrecision": ("Boolean", ANY, True),
     "solver.secantUpdates": ("Boolean", ANY, True),
+    "solver.predictedConvergence": ("Boolean", ANY, True),
     "solver.viscousThreshold": ("Real", ONE, 1e-4),
     "vtk.directory": ("String", ANY, ""),
     "vtk.interval": ("Real", S, 0.1),

@@ -30,3 +30,27 @@ def test_the_newton_matrix_is_kept_across_steps(fmu_path, kd, mesh):
     assert steps >= 400
     assert 0 < factorizations < MAX_SHARE * steps, (
         f"k_d {kd:g}, mesh {mesh}: {factorizations} factorizations in {steps} steps")
+
+
+def test_predicted_convergence_spares_evaluations_within_the_newton_error(fmu_path):
+    """A step accepted when the observed contraction predicts its corrected iterate within the
+    tolerance (`solver.predictedConvergence`, the default) takes fewer Newton iterations than
+    evaluating every accepted iterate (measured through fmpy: 1081 against 1387 in the lateral
+    scene), and its force stays within the Newton error of the evaluated run (measured: 0.26 %
+    RMS of force.y, against 3.9 % between the 10 ms and the 1 ms run; the centroid 8e-5 of its
+    swing).
+    """
+    import numpy as np
+
+    sc = tankslosh.scene("lateral")
+    out = ["solver.newtonIterations", "force.y", "centroid.y"]
+    runs = {flag: tankslosh.run_scene(fmu_path, sc, {"solver.predictedConvergence": flag}, output=out)
+            for flag in (True, False)}
+    predicted, evaluated = runs[True], runs[False]
+    n_pred, n_eval = (int(r["solver.newtonIterations"][-1]) for r in (predicted, evaluated))
+    assert n_pred < 0.85 * n_eval, f"{n_pred} Newton iterations against {n_eval}"
+    fy, ref = np.asarray(predicted["force.y"]), np.asarray(evaluated["force.y"])
+    difference = np.sqrt(np.mean((fy - ref) ** 2)) / np.sqrt(np.mean(ref ** 2))
+    assert difference < 0.01, f"force.y {difference:.2%} RMS from the evaluated run"
+    cy, cref = np.asarray(predicted["centroid.y"]), np.asarray(evaluated["centroid.y"])
+    assert np.abs(cy - cref).max() < 1e-3 * np.ptp(cref)

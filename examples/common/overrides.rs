@@ -4,6 +4,7 @@
 //! TS_A (head depth), TS_MAXSTEP, TS_TOL (Newton tolerance), TS_PPE (contact points per edge),
 //! TS_MESH ("nx,ny,nz"), TS_REUSE (0: form and factorize the iteration matrix at every step),
 //! TS_SINGLE (0: factorize and solve in double precision), TS_SECANT (0: no secant updates),
+//! TS_PREDICT (0: evaluate every accepted Newton iterate),
 //! TS_RULE (the code of `solver.volumetricRule`).
 
 use nalgebra::DMatrix;
@@ -61,6 +62,9 @@ pub fn config_from_env() -> SimulationConfig {
     }
     if let Some(r) = env("TS_SECANT") {
         c.solver.secant_updates = r != 0.0;
+    }
+    if let Some(r) = env("TS_PREDICT") {
+        c.solver.predicted_convergence = r != 0.0;
     }
     if let Some(code) = env("TS_RULE") {
         c.solver.volumetric_rule = tankslosh::config::VolumetricRule::from_code(code as i32)

@@ -33,6 +33,17 @@
 //! §8). With both off, every correction is a fixed linear map of the residual between
 //! refreshes, and the step's sensitivity contracts to the exact step's like the Newton error.
 //!
+//! Convergence: a step is accepted once an evaluated iterate's residual is within the
+//! tolerance (after at least one correction), or — `solver.predictedConvergence`, on by
+//! default — once the contraction observed over the last two evaluated iterates,
+//! ρ = |R_k|/|R_{k−1}| < 1, predicts the residual of the iterate just corrected below it:
+//! ρ |R_k| ≤ tol. That iterate is then accepted without evaluating its forces; its Qₙ₊₁ (which
+//! the next step needs) is the one that zeroes its residual, ((1 − α_m) M Aₙ₊₁ + α_m M Aₙ −
+//! α_f Qₙ)/(1 − α_f), and the step's outputs are those of the last evaluated iterate, one
+//! correction earlier. It spares one force evaluation in most steps (measured: the lateral
+//! paper scene's 1374 evaluations become 1062); what it changes is within the Newton error
+//! (docs/decisions.md, 2026-12-24).
+//!
 //! A stiff low-rank part of the matrix ([`System::low_rank_part`]: the dilatation moments'
 //! c_K k_d Σ Γ_i Γ_iᵀ) is not kept with the rest: the system leaves it out of the matrix, and
 //! each step takes it from its own predictor state and applies it to the kept factor by the
@@ -282,6 +293,8 @@ fn step<S: System>(
     let mut last_norm = f64::INFINITY;
     // Newton steps since the matrix was formed (Broyden's secant updates, see below)
     let mut steps: Vec<DMatrix<f64>> = Vec::new();
+    // the residual of the iterate before the last (for the observed contraction)
+    let mut previous_norm = f64::INFINITY;
     for it in 0..MAX_ITERATIONS {
         let x_new = &x_pred + h * h * ga.beta * &a_new;
         let v_new = &v_pred + h * ga.gamma * &a_new;
@@ -350,6 +363,23 @@ fn step<S: System>(
         if solver.secant_updates {
             steps.push(z);
         }
+        if solver.predicted_convergence
+            && it > 0
+            && norm < previous_norm
+            && norm * (norm / previous_norm) <= tolerance * scale
+        {
+            // converged by prediction (module doc): the iterate just corrected is accepted
+            // unevaluated, with the Q that makes its residual zero
+            let q =
+                ((1.0 - ga.alpha_m) * system.mass_times(&a_new) + &const_part) / (1.0 - ga.alpha_f);
+            state.time = t1;
+            state.x = &x_pred + h * h * ga.beta * &a_new;
+            state.v = &v_pred + h * ga.gamma * &a_new;
+            state.a = a_new;
+            state.q = q;
+            return Ok((eval, work));
+        }
+        previous_norm = norm;
     }
     memory.clear();
     Err(StepFailure::NewtonFailed {

@@ -342,6 +342,7 @@ fn interface_names_are_the_documented_ones() {
         "solver.jacobianReuse",
         "solver.singlePrecision",
         "solver.secantUpdates",
+        "solver.predictedConvergence",
         "solver.viscousThreshold",
     ] {
         assert!(parameters.contains(name), "missing parameter {name}");

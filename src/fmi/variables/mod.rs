@@ -21,7 +21,7 @@
 //! | 1–12      | Real    | input     | `tank.x` … `tank.wz`                        |
 //! | 101–122   | Real    | parameter | `tank.radius` … `fill.volumeFraction`       |
 //! | 201–208   | Integer | parameter | `contact.pointsPerEdge` … `vtk.pointsPerEdge` |
-//! | 301–304   | Boolean | parameter | `motion.velocityInputs` … `solver.secantUpdates` |
+//! | 301–305   | Boolean | parameter | `motion.velocityInputs` … `solver.predictedConvergence` |
 //! | 401       | String  | parameter | `vtk.directory`                             |
 //! | 501       | Real    | calculated parameter | `fill.heightUsed`                |
 //! | 1001–1029 | Real    | output    | `force.x` … `forceMean.z`                   |
