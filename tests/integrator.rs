@@ -442,6 +442,25 @@ impl System for StiffPendulum {
     }
 }
 
+/// One second of the pendulum's swing from `state` in 100 communication steps of 10 ms: the
+/// end state and the work of all of them.
+fn swing(
+    pendulum: &mut StiffPendulum,
+    mut state: State,
+    solver: &SolverParameters,
+) -> (State, StepReport) {
+    let mut memory = implicit::Memory::default();
+    let mut report = StepReport::default();
+    for k in 1..=100 {
+        let (r, _) = implicit::advance(pendulum, &mut state, &mut memory, solver, k as f64 * 0.01)
+            .expect("steps");
+        report.steps += r.steps;
+        report.factorizations += r.factorizations;
+        report.newton_iterations += r.newton_iterations;
+    }
+    (state, report)
+}
+
 /// The stiff part taken fresh at every step by the Woodbury identity gives the steps of the
 /// whole iteration matrix (to Newton's tolerance) with fewer factorizations: the rod (2500
 /// times the mass term at h = 10 ms) turns by up to 0.1 rad a step, so a reused whole matrix
@@ -451,18 +470,8 @@ fn a_stiff_part_applied_by_woodbury_gives_the_whole_matrix_steps_with_fewer_fact
     let solver = SolverParameters { newton_tolerance: 1e-8, ..solver(0.01, 0.8) };
     let run = |low_rank: bool| {
         let mut pendulum = StiffPendulum { kappa: 1e8, length: 1.0, low_rank };
-        let mut state = pendulum.start();
-        let mut memory = implicit::Memory::default();
-        let mut report = StepReport::default();
-        for k in 1..=100 {
-            let (r, _) =
-                implicit::advance(&mut pendulum, &mut state, &mut memory, &solver, k as f64 * 0.01)
-                    .expect("steps");
-            report.steps += r.steps;
-            report.factorizations += r.factorizations;
-            report.newton_iterations += r.newton_iterations;
-        }
-        (state, report)
+        let start = pendulum.start();
+        swing(&mut pendulum, start, &solver)
     };
     let (whole, whole_work) = run(false);
     let (woodbury, woodbury_work) = run(true);
@@ -494,18 +503,11 @@ fn a_stiff_part_applied_by_woodbury_gives_the_whole_matrix_steps_with_fewer_fact
 fn double_precision_newton_steps_are_smooth_in_their_inputs() {
     let end = |solver: &SolverParameters, eps: f64| {
         let mut pendulum = StiffPendulum { kappa: 1e5, length: 1.0, low_rank: true };
-        let mut state = pendulum.start();
-        state.x[0] += eps;
-        state.v[1] += eps;
-        let mut memory = implicit::Memory::default();
-        let mut iterations = 0;
-        for k in 1..=100 {
-            let (r, _) =
-                implicit::advance(&mut pendulum, &mut state, &mut memory, solver, k as f64 * 0.01)
-                    .expect("steps");
-            iterations += r.newton_iterations;
-        }
-        (state.x, iterations)
+        let mut start = pendulum.start();
+        start.x[0] += eps;
+        start.v[1] += eps;
+        let (end, work) = swing(&mut pendulum, start, solver);
+        (end.x, work.newton_iterations)
     };
     // d(1e-10) / d(1e-8) · 100: 1 for a smooth map
     let proportionality = |solver: &SolverParameters| {
@@ -535,16 +537,9 @@ fn predicted_convergence_takes_fewer_iterations_to_the_same_swing() {
         let solver =
             SolverParameters { newton_tolerance: 1e-8, predicted_convergence, ..solver(0.01, 0.8) };
         let mut pendulum = StiffPendulum { kappa: 1e8, length: 1.0, low_rank: true };
-        let mut state = pendulum.start();
-        let mut memory = implicit::Memory::default();
-        let mut iterations = 0;
-        for k in 1..=100 {
-            let (r, _) =
-                implicit::advance(&mut pendulum, &mut state, &mut memory, &solver, k as f64 * 0.01)
-                    .expect("steps");
-            iterations += r.newton_iterations;
-        }
-        (state, iterations)
+        let start = pendulum.start();
+        let (end, work) = swing(&mut pendulum, start, &solver);
+        (end, work.newton_iterations)
     };
     let (evaluated, n_evaluated) = run(false);
     let (predicted, n_predicted) = run(true);

@@ -55,25 +55,6 @@ def excitation(scale: float = 1.0) -> tankslosh.Scene:
                            motion.from_channels({k: law(k) for k in range(6)}))
 
 
-def largest_relative_difference(a: np.ndarray, b: np.ndarray) -> float:
-    worst = 0.0
-    for name in OUTPUTS:
-        scale = max(np.abs(a[name]).max(), 1e-300)
-        worst = max(worst, float(np.abs(a[name] - b[name]).max() / scale))
-    return worst
-
-
-@KNOWN_SHORT
-def test_input_perturbation_of_1e12_stays_below_1e9(fmu_path):
-    base = tankslosh.run_scene_slave(fmu_path, excitation(), output=OUTPUTS)
-    perturbed = tankslosh.run_scene_slave(fmu_path, excitation(1.0 + EPS), output=OUTPUTS)
-    assert largest_relative_difference(base, perturbed) < 1e-9
-
-
-#: The Newton iteration without its two rough shortcuts (docs/method.md §8).
-SMOOTH_NEWTON = tankslosh.SMOOTH_NEWTON
-
-
 def relative_differences(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The largest relative difference over the outputs up to each communication point."""
     worst = np.zeros(len(a))
@@ -83,16 +64,27 @@ def relative_differences(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.maximum.accumulate(worst)
 
 
+def largest_relative_difference(a: np.ndarray, b: np.ndarray) -> float:
+    return float(relative_differences(a, b)[-1])
+
+
+@KNOWN_SHORT
+def test_input_perturbation_of_1e12_stays_below_1e9(fmu_path):
+    base = tankslosh.run_scene_slave(fmu_path, excitation(), output=OUTPUTS)
+    perturbed = tankslosh.run_scene_slave(fmu_path, excitation(1.0 + EPS), output=OUTPUTS)
+    assert largest_relative_difference(base, perturbed) < 1e-9
+
+
 def test_smooth_newton_keeps_the_perturbation_at_round_off_until_the_impacts(fmu_path):
     """With single precision and secant updates off, the 1e-12 perturbation stays below 1e-9
-    over the first 800 steps (measured: 1e-10; the default model: 1.3e-2 by then) and below
-    1e-7 over all 1,000 (measured: 1.3e-8; the default: 0.7). What remains grows from 8.5 s
+    over the first 800 steps (measured: 1.1e-10; the default model: 3.3e-5 by then) and below
+    1e-7 over all 1,000 (measured: 3.2e-8; the default: 1.0e-3). What remains grows from 8.5 s
     on, while the liquid hits the walls: the exact discrete map's own transient growth there
     (docs/decisions.md, 2026-12-24), which the target above still waits for."""
-    base = tankslosh.run_scene_slave(fmu_path, excitation(), parameters=SMOOTH_NEWTON,
+    base = tankslosh.run_scene_slave(fmu_path, excitation(), parameters=tankslosh.SMOOTH_NEWTON,
                                      output=OUTPUTS)
     perturbed = tankslosh.run_scene_slave(fmu_path, excitation(1.0 + EPS),
-                                          parameters=SMOOTH_NEWTON, output=OUTPUTS)
+                                          parameters=tankslosh.SMOOTH_NEWTON, output=OUTPUTS)
     growth = relative_differences(base, perturbed)
     assert len(growth) == STEPS + 1
     assert growth[800] < 1e-9, f"{growth[800]:.2e} after 800 steps"

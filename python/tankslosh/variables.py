@@ -49,5 +49,5 @@ VEHICLE_BAND_OPTION = {"liquid.dilatationModulus": 2.2e9, "contact.huntCrossley"
 
 #: The Newton iteration without its two rough shortcuts (README, "Reproducibility across
 #: masters"): results a smooth function of the inputs, so that runs whose inputs differ by
-#: round-off stay together; 18 % more time on the lateral paper scene.
+#: round-off stay together; 16 % more time on the lateral paper scene.
 SMOOTH_NEWTON = {"solver.singlePrecision": False, "solver.secantUpdates": False}

@@ -293,8 +293,6 @@ fn step<S: System>(
     let mut last_norm = f64::INFINITY;
     // Newton steps since the matrix was formed (Broyden's secant updates, see below)
     let mut steps: Vec<DMatrix<f64>> = Vec::new();
-    // the residual of the iterate before the last (for the observed contraction)
-    let mut previous_norm = f64::INFINITY;
     for it in 0..MAX_ITERATIONS {
         let x_new = &x_pred + h * h * ga.beta * &a_new;
         let v_new = &v_pred + h * ga.gamma * &a_new;
@@ -328,6 +326,12 @@ fn step<S: System>(
             steps.clear();
             formed_here = true;
         }
+        // converged by prediction once this iterate is corrected (module doc): the
+        // contraction from the previous iterate predicts the corrected one's residual
+        let predicted = solver.predicted_convergence
+            && it > 0
+            && norm < last_norm
+            && norm * (norm / last_norm) <= tolerance * scale;
         if norm > last_norm {
             // the secant updates made things worse: restart from the plain matrix
             steps.clear();
@@ -363,13 +367,9 @@ fn step<S: System>(
         if solver.secant_updates {
             steps.push(z);
         }
-        if solver.predicted_convergence
-            && it > 0
-            && norm < previous_norm
-            && norm * (norm / previous_norm) <= tolerance * scale
-        {
-            // converged by prediction (module doc): the iterate just corrected is accepted
-            // unevaluated, with the Q that makes its residual zero
+        if predicted {
+            // the iterate just corrected is accepted unevaluated, with the Q that makes its
+            // residual zero
             let q =
                 ((1.0 - ga.alpha_m) * system.mass_times(&a_new) + &const_part) / (1.0 - ga.alpha_f);
             state.time = t1;
@@ -379,7 +379,6 @@ fn step<S: System>(
             state.q = q;
             return Ok((eval, work));
         }
-        previous_norm = norm;
     }
     memory.clear();
     Err(StepFailure::NewtonFailed {

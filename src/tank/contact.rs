@@ -84,6 +84,26 @@ impl PointForces {
     }
 }
 
+/// One wall's contact of a point, tank frame, with what its tangent needs
+/// (`ContactLaw::wall_contact`).
+struct WallContact {
+    /// φ > 0: the wall presses (else no force, the clamp of eq. 19).
+    pressed: bool,
+    /// δ̇ = ν·u̇.
+    rate: f64,
+    /// φ and its derivatives by δ and δ̇ (before the clamp) \[N, N/m, N s/m\].
+    phi: f64,
+    phi_depth: f64,
+    phi_rate: f64,
+    /// Force on the liquid, tank frame (meaningful where `pressed`).
+    force: Vector3<f64>,
+    /// v_t and the regularized slip speed √(|v_t|² + v_s²) (1 without friction).
+    tangential: Vector3<f64>,
+    slip: f64,
+    wall_point: Vector3<f64>,
+    energy: f64,
+}
+
 /// The tank's pose and rates as the contact law needs them, computed once per force
 /// evaluation instead of once per sample point.
 #[derive(Clone, Copy, Debug)]
@@ -121,9 +141,50 @@ impl ContactLaw {
         (p, p_depth, p_rate)
     }
 
+    /// The contact with one penetrated wall (depth δ, normal ν) of the point u moving at u̇
+    /// (tank frame), shared by [`ContactLaw::point_forces`] and
+    /// [`ContactLaw::point_contacts`].
+    #[allow(clippy::too_many_arguments)]
+    fn wall_contact(
+        &self,
+        tank: &WallFrame,
+        area: f64,
+        u: &Vector3<f64>,
+        udot: &Vector3<f64>,
+        depth: f64,
+        nu: &Vector3<f64>,
+    ) -> WallContact {
+        let rate = nu.dot(udot);
+        let (p, p_d, p_r) = self.normal_pressure(depth, rate);
+        let energy = area * self.stiffness * depth * depth * depth.sqrt() / 2.5;
+        let wall_point = tank.position + tank.rotation * (u - depth * nu);
+        let phi = area * p;
+        let mut force = -phi * nu;
+        let vt = udot - rate * nu;
+        let slip = if self.friction > 0.0 {
+            (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt()
+        } else {
+            1.0
+        };
+        if self.friction > 0.0 {
+            force -= self.friction * phi * vt / slip;
+        }
+        WallContact {
+            pressed: p > 0.0,
+            rate,
+            phi,
+            phi_depth: area * p_d,
+            phi_rate: area * p_r,
+            force,
+            tangential: vt,
+            slip,
+            wall_point,
+            energy,
+        }
+    }
+
     /// The forces of [`ContactLaw::point_contacts`] without the tangents, for a force
-    /// evaluation: the same operations in the same order (so the same numbers, tested), on
-    /// fixed-size values instead of vectors of tangent-carrying contacts.
+    /// evaluation: on fixed-size values instead of vectors of tangent-carrying contacts.
     pub fn point_forces(
         &self,
         shape: &TankShape,
@@ -142,23 +203,10 @@ impl ContactLaw {
         }
         let udot = at * (rdot() - tank.velocity) + tank.rotation_rate_t * rel;
         for &(depth, nu) in walls.as_slice() {
-            let rate = nu.dot(&udot);
-            let (p, _, _) = self.normal_pressure(depth, rate);
-            let energy = area * self.stiffness * depth * depth * depth.sqrt() / 2.5;
-            let wall_point = tank.position + tank.rotation * (u - depth * nu);
-            let force = if p <= 0.0 {
-                Vector3::zeros()
-            } else {
-                let phi = area * p;
-                let mut f = -phi * nu;
-                if self.friction > 0.0 {
-                    let vt = udot - rate * nu;
-                    let s = (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt();
-                    f -= self.friction * phi * vt / s;
-                }
-                tank.rotation * f
-            };
-            out.contacts[out.len] = PointForce { force, wall_point, depth, energy };
+            let c = self.wall_contact(tank, area, &u, &udot, depth, &nu);
+            let force = if c.pressed { tank.rotation * c.force } else { Vector3::zeros() };
+            out.contacts[out.len] =
+                PointForce { force, wall_point: c.wall_point, depth, energy: c.energy };
             out.len += 1;
         }
         out
@@ -193,11 +241,9 @@ impl ContactLaw {
         let udot = at * (rdot() - tank.velocity) + adot_t * rel;
         for wall in walls.iter() {
             let nu = wall.normal;
-            let rate = nu.dot(&udot);
-            let (p, p_d, p_r) = self.normal_pressure(wall.depth, rate);
-            let energy = area * self.stiffness * wall.depth * wall.depth * wall.depth.sqrt() / 2.5;
-            let wall_point = tank.position + tank.rotation * (u - wall.depth * nu);
-            if p <= 0.0 {
+            let c = self.wall_contact(tank, area, &u, &udot, wall.depth, &nu);
+            let (wall_point, energy) = (c.wall_point, c.energy);
+            if !c.pressed {
                 out.push(PointContact {
                     force: Vector3::zeros(),
                     wall_point,
@@ -208,18 +254,8 @@ impl ContactLaw {
                 });
                 continue;
             }
-            let phi = area * p;
-            let (phi_d, phi_r) = (area * p_d, area * p_r);
-            let mut f = -phi * nu;
-            let vt = udot - rate * nu;
-            let s = if self.friction > 0.0 {
-                (vt.norm_squared() + self.slip_speed * self.slip_speed).sqrt()
-            } else {
-                1.0
-            };
-            if self.friction > 0.0 {
-                f -= self.friction * phi * vt / s;
-            }
+            let WallContact { rate, phi, phi_depth: phi_d, phi_rate: phi_r, .. } = c;
+            let (f, vt, s) = (c.force, c.tangential, c.slip);
             let (mut k_u, mut k_udot) = (Matrix3::zeros(), Matrix3::zeros());
             if with_tangent {
                 let h = wall.hessian;

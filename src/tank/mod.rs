@@ -68,36 +68,28 @@ impl TankShape {
     /// carry theirs).
     pub fn penetrations(&self, u: &Vector3<f64>, with_hessian: bool, out: &mut Vec<Penetration>) {
         out.clear();
-        let rho = (u.y * u.y + u.z * u.z).sqrt();
         let beyond = u.x.abs() - self.half_length;
-        if self.head_depth <= 0.0 || beyond <= 0.0 {
-            if rho > self.radius {
-                let normal = Vector3::new(0.0, u.y / rho, u.z / rho);
-                let hessian = if with_hessian {
-                    let perp = Matrix3::from_diagonal(&Vector3::new(0.0, 1.0, 1.0));
-                    (perp - normal * normal.transpose()) / rho
-                } else {
-                    Matrix3::zeros()
-                };
-                out.push(Penetration { depth: rho - self.radius, normal, hessian });
-            }
-            if self.head_depth <= 0.0 && beyond > 0.0 {
-                out.push(Penetration {
-                    depth: beyond,
-                    normal: Vector3::new(u.x.signum(), 0.0, 0.0),
-                    hessian: Matrix3::zeros(),
-                });
-            }
+        if self.head_depth > 0.0 && beyond > 0.0 {
+            let rho = (u.y * u.y + u.z * u.z).sqrt();
+            out.extend(self.head_penetration(u, beyond, rho));
             return;
         }
-        if let Some(p) = self.head_penetration(u, beyond, rho) {
-            out.push(p);
+        for &(depth, normal) in self.wall_normals(u).as_slice() {
+            // the cylinder's normal is radial (no axial part), a flat end's axial
+            let hessian = if with_hessian && normal.x == 0.0 {
+                let rho = (u.y * u.y + u.z * u.z).sqrt();
+                let perp = Matrix3::from_diagonal(&Vector3::new(0.0, 1.0, 1.0));
+                (perp - normal * normal.transpose()) / rho
+            } else {
+                Matrix3::zeros()
+            };
+            out.push(Penetration { depth, normal, hessian });
         }
     }
 
-    /// The walls that the point u (tank frame) penetrates, depth and normal only: what a
-    /// force evaluation needs of [`TankShape::penetrations`] (the same numbers), without its
-    /// Hessians and its vector.
+    /// The walls that the point u (tank frame) penetrates, depth and normal only (what a
+    /// force evaluation needs; [`TankShape::penetrations`] adds the Hessians), without a
+    /// vector.
     pub fn wall_normals(&self, u: &Vector3<f64>) -> WallNormals {
         let mut out = WallNormals::default();
         let rho = (u.y * u.y + u.z * u.z).sqrt();
