@@ -16,7 +16,8 @@ of force.y; twice as fine within 5 % RMS of force.y.
 Differences are RMS over the coarser run's communication points (the finer run interpolated
 there), relative to the RMS of the coarser run's force about its mean. The default penalty
 liquid misses all but the moment's symmetry: those tests are strict expected failures, with
-the values measured on 2026-12-24 in their reasons (docs/decisions.md), so that a pass fails
+the values measured on 2026-12-24 in their reasons (the default after convergence by
+prediction, the option before it; docs/decisions.md), so that a pass fails
 the suite and the marker must go.
 """
 
@@ -81,13 +82,13 @@ def test_the_measures_see_what_they_measure():
     assert relative_rms_difference(coarse, fine, "f") == pytest.approx(0.02 * np.sqrt(2), rel=0.02)
 
 
-@short("22 % of force.x's RMS above 2 Hz (the option: 15 %)")
+@short("23 % of force.x's RMS above 2 Hz (the option: 15 %)")
 def test_longitudinal_force_is_smooth(longitudinal):
     share = share_above(longitudinal["time"], longitudinal["force.x"], 2.0)
     assert share < 0.03, f"{share:.1%} of force.x's RMS above 2 Hz"
 
 
-@short("peak |force.y| 60 % of peak |force.x| (the option: 57 %)")
+@short("peak |force.y| 46 % of peak |force.x| (the option: 57 %)")
 def test_longitudinal_lateral_force_is_symmetric(longitudinal):
     ratio = np.abs(longitudinal["force.y"]).max() / np.abs(longitudinal["force.x"]).max()
     assert ratio < 0.01, f"peak |force.y| is {ratio:.1%} of peak |force.x|"
@@ -98,7 +99,7 @@ def test_longitudinal_roll_moment_is_symmetric(longitudinal):
     assert ratio < 0.01, f"peak |moment.x| is {ratio:.1%} of peak |moment.y|"
 
 
-@short("5 ms against 10 ms: 28 % RMS of force.x (the option: 19 %)")
+@short("5 ms against 10 ms: 30 % RMS of force.x (the option: 19 %)")
 def test_longitudinal_force_is_independent_of_the_communication_step(fmu_path, longitudinal):
     finer = run(fmu_path, "longitudinal", step=0.005)
     difference = relative_rms_difference(longitudinal, finer, "force.x")
@@ -125,7 +126,7 @@ def test_longitudinal_centroid_is_converged_in_the_mesh(longitudinal, longitudin
     assert apart < 0.03, f"twice as fine: the centroid {apart:.1%} of its swing apart"
 
 
-@short("190 mm (the option: 179 mm)")
+@short("406 mm (the option: 179 mm)")
 def test_longitudinal_liquid_stays_in_the_tank(longitudinal):
     deepest = longitudinal["contact.maxPenetration"].max()
     assert deepest < 5e-3, f"penetration up to {1e3 * deepest:.1f} mm"
