@@ -244,8 +244,17 @@ impl MeshForceKernel {
     /// The same kernel on `path` (the AVX2 paths only where the CPU has AVX2 and FMA, else
     /// `Portable`).
     pub fn with_path(mut self, path: KernelPath) -> Self {
-        self.path = if avx2_fma_available() { path } else { KernelPath::Portable };
+        self.path = Self::available(path);
         self
+    }
+
+    /// `path` where this CPU can run it, else [`KernelPath::Portable`].
+    pub fn available(path: KernelPath) -> KernelPath {
+        if avx2_fma_available() {
+            path
+        } else {
+            KernelPath::Portable
+        }
     }
 
     /// The path this kernel runs.

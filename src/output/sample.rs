@@ -260,6 +260,53 @@ impl LiquidSampler {
             .collect()
     }
 
+    /// [`LiquidSampler::boundary_points`] of the lattice of `n` ≥ 2 points per element edge,
+    /// computed directly: the same points, owners and order, without building the sampler
+    /// (whose det J_0 at every point of the volume the boundary does not need).
+    pub fn boundary_lattice(model: &Model, n: usize) -> Vec<(usize, Vec<LatticePoint>)> {
+        assert!(n >= 2, "at least the element corners");
+        let counts = model.mesh.counts;
+        let dims = counts.map(|c| c * (n - 1) + 1);
+        let size = model.elements.first().map(|e| e.size).unwrap_or([1.0; 3]);
+        let step = 1.0 / (n - 1) as f64;
+        let mut values = [0.0; SHAPE_FUNCTIONS];
+        let mut gradients = ShapeGradients::zeros();
+        let mut local_values: Vec<Option<SVector<f64, SHAPE_FUNCTIONS>>> = vec![None; n * n * n];
+        let mut element_at = vec![usize::MAX; counts[0] * counts[1] * counts[2]];
+        for (e, el) in model.mesh.elements.iter().enumerate() {
+            let [i, j, k] = el.index;
+            element_at[(i * counts[1] + j) * counts[2] + k] = e;
+        }
+        let owner = |p: usize, count: usize| {
+            let i = (p / (n - 1)).min(count - 1);
+            (i, p - i * (n - 1))
+        };
+        let mut by_element = vec![Vec::new(); model.mesh.elements.len()];
+        for pi in 0..dims[0] {
+            let (i, a) = owner(pi, counts[0]);
+            let outer_i = pi == 0 || pi + 1 == dims[0];
+            for pj in 0..dims[1] {
+                let (j, b) = owner(pj, counts[1]);
+                let outer_j = outer_i || pj == 0 || pj + 1 == dims[1];
+                for pk in 0..dims[2] {
+                    if !(outer_j || pk == 0 || pk + 1 == dims[2]) {
+                        continue;
+                    }
+                    let (k, c) = owner(pk, counts[2]);
+                    let e = element_at[(i * counts[1] + j) * counts[2] + k];
+                    let p = (pi * dims[1] + pj) * dims[2] + pk;
+                    let value = local_values[(a * n + b) * n + c].get_or_insert_with(|| {
+                        let xi = [a as f64 * step, b as f64 * step, c as f64 * step];
+                        shape_functions(xi, size, &mut values, &mut gradients);
+                        SVector::from_column_slice(&values)
+                    });
+                    by_element[e].push((p, *value));
+                }
+            }
+        }
+        by_element.into_iter().enumerate().filter(|(_, on)| !on.is_empty()).collect()
+    }
+
     /// The element a cell lies in.
     pub fn cell_element(&self, cell: usize) -> usize {
         self.cell_elements[cell] as usize
