@@ -11,7 +11,9 @@
 //!   (the NaN guard: non-finite state is caught after every internal step);
 //! - `state`/`set_state` save and restore everything needed for a bit-identical continuation.
 
-use crate::config::{IntegratorKind, MeshParameters, ParameterError, SimulationConfig};
+use crate::config::{
+    IntegratorKind, MeshParameters, ParameterError, SimulationConfig, VolumetricRule,
+};
 use crate::consistency::{self, RateMismatch};
 use crate::integrator::explicit::{self, MAX_SUBSTEPS};
 use crate::integrator::implicit::{self, JacobianAnchor};
@@ -134,6 +136,10 @@ pub enum SimError {
     TooManySteps { time: f64, steps: usize },
     /// The static equilibrium solve before t = 0 did not converge.
     StaticSolveFailed { iterations: usize, residual: f64 },
+    /// The static solve ended at a state beyond a hard validity limit ([`crate::validity`]):
+    /// no liquid at rest, but a mesh settled into modes its volumetric rule leaves without
+    /// stiffness (`rule`).
+    InvalidRestState { violation: Violation, rule: VolumetricRule },
     /// A restored state does not fit this simulation's mesh or configuration.
     StateMismatch(String),
     /// The step produced a state beyond a hard validity limit ([`crate::validity`]); the state
@@ -169,6 +175,9 @@ impl fmt::Display for SimError {
                 f,
                 "the hydrostatic equilibrium solve did not converge in {iterations} iterations (residual {residual:e})"
             ),
+            SimError::InvalidRestState { violation, rule } => {
+                f.write_str(&rest_state_message(&violation.describe_value(violation.quantity.label()), *rule))
+            }
             SimError::StateMismatch(why) => write!(f, "state does not fit this simulation: {why}"),
             SimError::Invalid(v) => write!(f, "{v}; the last good state is kept"),
             SimError::MeshTooLarge { estimate, fits } => write!(
@@ -189,6 +198,21 @@ impl fmt::Display for SimError {
 }
 
 impl std::error::Error for SimError {}
+
+/// The message of [`SimError::InvalidRestState`], the violated quantity worded as `what`
+/// (e.g. "min_jacobian = -14.4852 is at or below its hard limit 0.5").
+pub fn rest_state_message(what: &str, rule: VolumetricRule) -> String {
+    let hint = match rule {
+        VolumetricRule::Full => {
+            "the mesh or the penalties cannot hold the liquid at rest: try a finer mesh or the default liquid and contact parameters".to_string()
+        }
+        VolumetricRule::Reduced | VolumetricRule::MeanDilatation => format!(
+            "solver.volumetricRule = {} evaluates J - 1 at fewer points than the element has modes, and the liquid settles into the modes those points do not see (its elements fold): use solver.volumetricRule = 1 (every quadrature point, the default)",
+            rule.code()
+        ),
+    };
+    format!("the hydrostatic state is not a liquid at rest: {what}; {hint}")
+}
 
 impl From<ParameterError> for SimError {
     fn from(e: ParameterError) -> Self {
@@ -391,6 +415,11 @@ impl Simulation {
             step_warned: false,
         };
         sim.update_outputs(&eval, &moving, 0.0, eval.force_on_tank);
+        let found = validity::check(&sim.outputs, &sim.config.guard, sim.config.tank.radius);
+        if let Some(hard) = found.into_iter().find(|v| v.severity == Severity::Hard) {
+            let rule = sim.config.solver.volumetric_rule;
+            return Err(SimError::InvalidRestState { violation: hard, rule });
+        }
         Ok(sim)
     }
 

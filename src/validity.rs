@@ -82,6 +82,26 @@ pub struct Violation {
 }
 
 impl Violation {
+    /// The relation to the limit crossed and the limit's kind, in words.
+    fn relation(&self) -> (&'static str, &'static str) {
+        match (self.quantity, self.severity) {
+            (Quantity::MinJacobian, Severity::Hard) => ("at or below", "hard"),
+            (Quantity::MinJacobian, Severity::Soft) => ("below", "soft"),
+            (_, Severity::Hard) => ("beyond", "hard"),
+            (_, Severity::Soft) => ("beyond", "soft"),
+        }
+    }
+
+    /// The value against its limit in words, the quantity called `name`, without the time
+    /// and the likely cause: "name = value is below its soft limit l".
+    pub fn describe_value(&self, name: &str) -> String {
+        if self.quantity == Quantity::NonFinite {
+            return format!("{name} not finite");
+        }
+        let (rel, which) = self.relation();
+        format!("{name} = {:.4} is {rel} its {which} limit {}", self.value, self.limit)
+    }
+
     /// The violation in words, the quantity called `name`.
     pub fn describe(&self, name: &str) -> String {
         let q = self.quantity;
@@ -92,12 +112,7 @@ impl Violation {
                 q.likely_cause()
             );
         }
-        let (which, rel) = match (q, self.severity) {
-            (Quantity::MinJacobian, Severity::Hard) => ("hard", "at or below"),
-            (Quantity::MinJacobian, Severity::Soft) => ("soft", "below"),
-            (_, Severity::Hard) => ("hard", "beyond"),
-            (_, Severity::Soft) => ("soft", "beyond"),
-        };
+        let (rel, which) = self.relation();
         format!(
             "{name} = {:.4} at t = {} s is {rel} its {which} limit {}; likely cause: {}",
             self.value,

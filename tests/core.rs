@@ -330,6 +330,35 @@ fn invalid_parameters_are_named_with_their_range() {
     ));
 }
 
+/// The reduced and mean-dilatation rules leave modes of the elements without stiffness, and the
+/// static solve settles into folded elements: the simulation is refused with the quantity, its
+/// limit and the parameter to change, not started (its first step would fail, blaming the
+/// tank's motion). The default rule's rest state is valid.
+#[test]
+fn a_rest_state_with_folded_elements_is_refused() {
+    for rule in [VolumetricRule::Reduced, VolumetricRule::MeanDilatation] {
+        let mut config =
+            SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
+        config.solver.volumetric_rule = rule;
+        match Simulation::new(config, 0.0, &TankInput::default()) {
+            Err(e @ SimError::InvalidRestState { .. }) => {
+                let text = e.to_string();
+                assert!(text.contains("min_jacobian = -"), "{text}");
+                assert!(
+                    text.contains(&format!("solver.volumetricRule = {}", rule.code())),
+                    "{text}"
+                );
+            }
+            Err(other) => panic!("{rule:?}: wrong error {other}"),
+            Ok(sim) => panic!("{rule:?}: accepted, min J {}", sim.outputs().min_jacobian),
+        }
+    }
+    let config =
+        SimulationConfig { mesh: MeshParameters { nx: 1, ny: 1, nz: 1 }, ..Default::default() };
+    let sim = Simulation::new(config, 0.0, &TankInput::default()).expect("the default rule");
+    assert!(sim.outputs().min_jacobian > 0.98, "{}", sim.outputs().min_jacobian);
+}
+
 /// A state restored into a second simulation continues bit-identically: the default liquid,
 /// with the dilatation moments, whose stiffness the integrator takes from each step's state
 /// (`integrator::low_rank`) on the matrix it rebuilds from the saved anchor, and with the

@@ -115,6 +115,26 @@ def test_mesh_16_cubed_is_refused_with_its_estimate_and_the_process_lives(fmu_pa
         assert status_of(s.fmu, 0.0, 0.01) == 0
 
 
+@pytest.mark.parametrize("rule", [2, 3])
+def test_a_volumetric_rule_whose_rest_state_folds_is_refused_at_initialization(fmu_path, rule):
+    """Rules 2 and 3 let the static solve settle into folded elements (min J < 0): the
+    initialization fails, naming the output, its limit and the parameter to change, instead
+    of a first step that fails blaming the tank's motion."""
+    log = Log()
+    with slave(fmu_path, log) as s:
+        s.fmu.setupExperiment(startTime=0.0)
+        s.set({"mesh.nx": 1, "mesh.ny": 1, "mesh.nz": 1, "solver.volumetricRule": rule})
+        s.fmu.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            s.fmu.exitInitializationMode()
+        message = log.with_status(ERROR)[-1]
+        assert "the hydrostatic state is not a liquid at rest" in message, message
+        assert "liquid.minJacobian = -" in message and "hard limit 0.5" in message, message
+        assert f"solver.volumetricRule = {rule}" in message, message
+        assert "use solver.volumetricRule = 1" in message, message
+        s._instantiated = True  # freed by close()
+
+
 def test_the_default_mesh_logs_its_estimate_and_does_not_warn(fmu_path):
     log = Log()
     with slave(fmu_path, log, debug_logging=True) as s:

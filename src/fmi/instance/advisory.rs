@@ -39,6 +39,11 @@ pub fn violation(v: &Violation) -> String {
     v.describe(output_name(v.quantity))
 }
 
+/// A validity violation's value against its limit with the FMI name of its output.
+pub fn violation_value(v: &Violation) -> String {
+    v.describe_value(output_name(v.quantity))
+}
+
 /// A warning of an advance with the FMI variable names.
 pub fn advisory(a: &Advisory) -> String {
     match a {

@@ -38,7 +38,7 @@ use super::variables::{Value, VARIABLES};
 use super::GUID;
 use crate::config::ParameterError;
 use crate::output::{OutputSettings, SnapshotSeries};
-use crate::simulation::Simulation;
+use crate::simulation::{rest_state_message, SimError, Simulation};
 use crate::tank::motion::POSE_CHANNELS;
 use std::ffi::{c_int, CString};
 
@@ -247,10 +247,16 @@ impl Instance {
             );
         }
         let simulation = Simulation::new(config, self.time, &input).map_err(|e| {
+            let why = match &e {
+                SimError::InvalidRestState { violation, rule } => {
+                    rest_state_message(&advisory::violation_value(violation), *rule)
+                }
+                _ => e.to_string(),
+            };
             self.refuse(
                 function,
                 Status::Error,
-                format!("the simulation could not be initialized: {e}"),
+                format!("the simulation could not be initialized: {why}"),
             )
         })?;
         self.logger.debug(
