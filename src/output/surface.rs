@@ -147,8 +147,8 @@ impl SurfaceSampler {
 
     /// The largest penetration D over the surface points of state `x` (3×n, see [`Model`]) in
     /// the tank at `tank` \[m\] (0 when every point is inside). Each group's positions are
-    /// its product S ēᵀ, formed [`CHUNK`] points at a time in registers (the sum over the
-    /// support in its order, as [`SurfaceSampler::lattice_penetration_by_product`] forms it).
+    /// its product S ēᵀ, formed four points at a time in registers (eight with AVX2), the sum
+    /// over the support in its order, as nalgebra's product forms it (the test reference).
     /// Along the cylinder D = max(ρ − R, 0) with ρ² = u_y² + u_z² (and, with flat ends,
     /// max(|u_x| − L/2, ·)) is monotone in ρ², so its largest value over those points is
     /// √(max ρ²) − R: one root per call instead of one per point, the same number (a rounded
