@@ -25,6 +25,10 @@
  *        fmu_driver TankSlosh.so GUID --table FILE [runs]
  * With FMU_DRIVER_TRACE set, the first run also prints "t force.y" after every step (to compare
  * runs, e.g. the kernel paths of TANKSLOSH_KERNEL; the trace's own cost is in its step times).
+ * The JSON line's init_s is the first run's instantiate → exitInitializationMode (the static
+ * solve of the rest state included), init_kept_s the fastest of the later runs, which take the
+ * rest state the library kept for the configuration (src/rest_state.rs); do_step_s the fastest
+ * run's mean fmi2DoStep.
  * Built by scripts/build_driver.sh. Exit status 0 when every call returned fmi2OK or
  * fmi2Warning (the warnings are counted in the JSON line). */
 #include <math.h>
@@ -211,7 +215,9 @@ int main(int argc, char **argv) {
     int steps = scene.n_rows - 1, n = scene.n_inputs, counts[2] = {0, 0};
     double start = scene.time[0], stop = scene.time[steps];
     int trace = getenv("FMU_DRIVER_TRACE") != NULL;
-    double best_init = INFINITY, best_step = INFINITY, force = NAN;
+    /* the first run's initialization solves for the rest state; later runs of the same
+     * configuration take the state the library kept (src/rest_state.rs) */
+    double first_init = NAN, best_kept_init = INFINITY, best_step = INFINITY, force = NAN;
     for (int run = 0; run < runs; run++) {
         double t0 = now();
         fmi2Component c = instantiate("fmu_driver", 1, guid, NULL, &callbacks, 0, 0);
@@ -242,16 +248,20 @@ int main(int argc, char **argv) {
         CHECK(get_integer(c, counters, 2, counts));
         CHECK(terminate(c));
         free_instance(c);
-        if (t1 - t0 < best_init) best_init = t1 - t0;
+        if (run == 0) first_init = t1 - t0;
+        else if (t1 - t0 < best_kept_init) best_kept_init = t1 - t0;
         if ((t2 - t1) / steps < best_step) best_step = (t2 - t1) / steps;
     }
     host_unload();
     double h = (stop - start) / steps;
+    char kept[32] = "null"; /* JSON: no later run */
+    if (runs > 1) snprintf(kept, sizeof kept, "%.6e", best_kept_init);
     printf("{\"scene\": \"%s\", \"stop_time\": %g, \"step\": %g, \"steps\": %d, \"runs\": %d, "
-           "\"init_s\": %.6e, \"do_step_s\": %.6e, \"rtf\": %.4f, \"force_y\": %.17g, "
+           "\"init_s\": %.6e, \"init_kept_s\": %s, \"do_step_s\": %.6e, \"rtf\": %.4f, \"force_y\": %.17g, "
            "\"internal_steps\": %d, \"newton_iterations\": %d, \"log_messages\": %d, "
            "\"warnings\": %d, \"peak_rss_kb\": %ld}\n",
-           scene_name, stop, h, steps, runs, best_init, best_step, best_step / h, force, counts[0],
+           scene_name, stop, h, steps, runs, first_init, kept, best_step,
+           best_step / h, force, counts[0],
            counts[1], host_log_count, warnings, peak_rss_kb());
     free(scene.time);
     free(scene.values);

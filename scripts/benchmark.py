@@ -450,7 +450,12 @@ def scene_costs(mode: str, fmu: str, repeats: int) -> Optional[List[Dict[str, An
         short = sc.stop_time <= 20.0
         table = pc.write_table(os.path.join(CACHE, f"{name}.table"), sc, fmu, pc.SCENE_PARAMETERS)
         fs = fmpy_split(fmu, repeats, sc, min_runs=9 if short else 3)
+        # the first run of a process solves for the rest state, the later ones take the kept
+        # state (src/rest_state.rs): the initialization is the fastest first run of three
+        # processes, the later instances' their fastest
         drv = pc.run_json(driver + ["--table", table, str(max(repeats, 5 if short else 3))])
+        cold = [drv["init_s"]] + [pc.run_json(driver + ["--table", table, "1"])["init_s"] for _ in range(2)]
+        drv["init_s"] = min(cold)
         prof = min((pc.run_json([timing, "--table", table]) for _ in range(3)), key=lambda r: r["wall"])
         out.append({"name": name, "scene": sc, "fmpy": fs, "driver": drv, "profile": prof,
                     "identical": fs["force_y"] == drv["force_y"] == prof["force_y"]})
@@ -494,6 +499,12 @@ def scene_cost_lines(costs: List[Dict[str, Any]]) -> List[str]:
                            f"÷ target {TARGET_RTF}", "run total [s]"], rows), ""]
     same = all(c["identical"] for c in costs)
     worst = max(costs, key=lambda c: c["driver"]["rtf"])
+    kept = ", ".join(f"{c['name']} {1e3 * c['driver']['init_kept_s']:.2f} ms" for c in costs)
+    lines += ["The driver's initialization is that of a process's first instance (the fastest of three "
+              "processes), which solves for the liquid's rest state. A later instance of the same "
+              "configuration and initial orientation in the same process (the cars of a train of one "
+              "wagon type and fill) takes the state the library kept (`src/rest_state.rs`, the same "
+              f"state to the bit) and initializes in: {kept} (the driver's later runs).", ""]
     lines += [f"The last force.y of each scene is {'identical to the bit' if same else 'NOT identical'} through fmpy, "
               "the driver and timing.rs: " + ", ".join(f"{c['name']} {c['driver']['force_y']:.6g} N" for c in costs) +
               ". FMU warnings during the driver runs: " + ", ".join(f"{c['name']} {c['driver']['warnings']}" for c in costs)

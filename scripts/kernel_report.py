@@ -243,13 +243,15 @@ def section(k: dict, rows: list, drv: dict, con: dict, runs: int, loads, commit:
         "### The FMU through the compiled driver (benches/fmu_driver.c, no Python)",
         "",
         f"Lateral paper scene (default configuration, tank.y = 0.1 sin(π t), tank.vy = 0.1 π at "
-        f"initialization, {drv['stop_time']:g} s at {drv['step'] * 1e3:g} ms steps), minimum over "
-        f"{drv['runs']} runs of one process:",
+        f"initialization, {drv['stop_time']:g} s at {drv['step'] * 1e3:g} ms steps), {drv['runs']} "
+        "runs of one process: the first run's initialization, which solves for the rest state, the "
+        "fastest of the later runs' (they take the state the library kept, `src/rest_state.rs`), "
+        "the fastest run's steps:",
         "",
-        "| instantiate → exitInitializationMode | mean fmi2DoStep | steps' RTF | force.y at the end |",
-        "|---|---|---|---|",
-        f"| {drv['init_s'] * 1e3:.2f} ms | {drv['do_step_s'] * 1e3:.3f} ms | {drv['rtf']:.4f} "
-        f"| {drv['force_y']:.6g} N |",
+        "| instantiate → exitInitializationMode: first run | later runs | mean fmi2DoStep | steps' RTF | force.y at the end |",
+        "|---|---|---|---|---|",
+        f"| {drv['init_s'] * 1e3:.2f} ms | {drv['init_kept_s'] * 1e3:.2f} ms | {drv['do_step_s'] * 1e3:.3f} ms "
+        f"| {drv['rtf']:.4f} | {drv['force_y']:.6g} N |",
         "",
         "Larger meshes, the same scene for 0.1 s (one run each: the initialization, whose "
         "static solve factorizes with the band Cholesky from 2×2×2 on, and 10 steps):",

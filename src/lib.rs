@@ -34,6 +34,7 @@ pub mod linalg;
 pub mod mesh;
 pub mod model;
 pub mod output;
+pub mod rest_state;
 pub mod simulation;
 pub mod sizing;
 pub mod tank;

@@ -18,10 +18,10 @@ use crate::consistency::{self, RateMismatch};
 use crate::integrator::explicit::{self, MAX_SUBSTEPS};
 use crate::integrator::implicit::{self, JacobianAnchor};
 use crate::integrator::liquid::TankLiquid;
-use crate::integrator::statics::hydrostatic_equilibrium;
 use crate::integrator::{Failure, Profile, State, StepFailure, StepReport};
 use crate::model::{column3, set_column3, ForceEvaluation, Model};
 use crate::output::surface::{SurfaceSampler, SURFACE_POINTS_PER_EDGE};
+use crate::rest_state;
 use crate::sizing::{self, Estimate, MEMORY_LIMIT_BYTES};
 use crate::tank::motion::{
     rotation_from_angles, MotionSegment, MotionTracker, TankInput, TankKinematics, POSE_CHANNELS,
@@ -363,30 +363,15 @@ impl Simulation {
             ..moving.clone()
         };
         // The liquid at rest in a rolled tank is the unrolled one turned back about the axis
-        // (the section is circular): world = R + R_z(yaw) R_y(pitch) X_tank.
+        // (the section is circular): world = R + R_z(yaw) R_y(pitch) X_tank, solved at R = 0
+        // and moved to R (`rest_state`).
         let level = rotation_from_angles(&[0.0, initial.angles[1], initial.angles[2]]);
-        let mut x = place(&model.reference_state(), &level, &at_rest.position);
-        let mut iterations = 0;
-        if config.liquid.dilatation_modulus > 0.0 {
-            // With the dilatation moments the solve starts from the equilibrium without them
-            // (which converges at every penalty k, docs/decisions.md): switching k_d on then
-            // only decompresses each element's linear dilatation, a stiff but well-conditioned
-            // correction. Whether it converged, the solve with k_d below decides.
-            let mut soft = config.clone();
-            soft.liquid.dilatation_modulus = 0.0;
-            let soft = Model::new(&soft).map_err(|e| SimError::Model(e.0))?;
-            let first = hydrostatic_equilibrium(&soft, &mut x, &at_rest, 1e-10)
-                .map_err(|e| SimError::OutOfMemory { bytes: e.bytes })?;
-            iterations = first.iterations;
-        }
-        let mut solve = hydrostatic_equilibrium(&model, &mut x, &at_rest, 1e-10)
-            .map_err(|e| SimError::OutOfMemory { bytes: e.bytes })?;
-        solve.iterations += iterations;
-        if !solve.converged {
-            return Err(SimError::StaticSolveFailed {
-                iterations: solve.iterations,
-                residual: solve.residual,
-            });
+        let start = place(&model.reference_state(), &level, &Vector3::zeros());
+        let (mut x, iterations) =
+            rest_state::rest_state(&config, &model, &at_rest, &initial.angles, start)?;
+        for a in (0..x.ncols()).step_by(4) {
+            let r = column3(&x, a) + at_rest.position;
+            set_column3(&mut x, a, &r);
         }
         let v = rigid_velocity(&x, &moving);
         let eval = model.forces(&x, &v, &moving);
@@ -403,7 +388,7 @@ impl Simulation {
             surface,
             state,
             tracker,
-            totals: StepReport { newton_iterations: solve.iterations as u64, ..Default::default() },
+            totals: StepReport { newton_iterations: iterations as u64, ..Default::default() },
             method,
             outputs: Outputs::default(),
             profile: Profile::default(),

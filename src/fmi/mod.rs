@@ -30,6 +30,19 @@ pub mod state_machine;
 pub mod types;
 pub mod variables;
 
+/// Frees the rest states the library keeps for later instances ([`crate::rest_state`]) when
+/// it is unloaded (dlclose) or the process exits: glibc runs the functions of `.fini_array`
+/// then, so that a master that loads and unloads the FMU does not lose their memory.
+#[cfg(target_os = "linux")]
+#[used]
+#[link_section = ".fini_array"]
+static FORGET_REST_STATES_AT_UNLOAD: extern "C" fn() = forget_rest_states;
+
+#[cfg(target_os = "linux")]
+extern "C" fn forget_rest_states() {
+    crate::rest_state::forget();
+}
+
 /// `modelIdentifier` of the co-simulation interface: the binary is
 /// `binaries/linux64/TankSlosh.so` and the FMU `TankSlosh.fmu`.
 pub const MODEL_IDENTIFIER: &str = "TankSlosh";
