@@ -125,6 +125,10 @@ pub struct JacobianAnchor<D> {
 /// first use.
 pub struct Memory<D> {
     factor: Option<Factorization>,
+    /// Whether a band iteration matrix that is not definite may be factorized by the band LU
+    /// ([`Factorization::with_band_lu`]): only at the shortest step, where no shorter one is
+    /// left to try.
+    band_lu: bool,
     /// The system's stiff low-rank part on that factor (`low_rank`), formed at the anchor
     /// with it, then again at each step's own predictor state.
     stiff: Option<WoodburySolve>,
@@ -133,7 +137,7 @@ pub struct Memory<D> {
 
 impl<D> Default for Memory<D> {
     fn default() -> Self {
-        Memory { factor: None, stiff: None, anchor: None }
+        Memory { factor: None, band_lu: false, stiff: None, anchor: None }
     }
 }
 
@@ -173,7 +177,7 @@ impl<D: Clone> Memory<D> {
             }
         };
         let start = std::time::Instant::now();
-        self.factor = Factorization::new(jac, single_precision);
+        self.factor = Factorization::with_band_lu(jac, single_precision, self.band_lu);
         self.take_stiff_part(system, &c, &anchor.x);
         record(system, start, |p| &mut p.factorization);
         self.anchor = Some(anchor);
@@ -223,6 +227,7 @@ pub fn advance<S: System>(
         if !solver.jacobian_reuse {
             memory.clear();
         }
+        memory.band_lu = h * 0.5 < h_min;
         match step(system, &ga, solver, memory, state, ti) {
             Ok((eval, work)) => {
                 report.steps += 1;

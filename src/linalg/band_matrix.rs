@@ -365,4 +365,30 @@ mod tests {
         let layout = Arc::new(BandLayout::for_grid([2, 2, 2], 4));
         assert!(BandLu::new(&BandMatrix::zeros(layout).unwrap()).is_none(), "singular");
     }
+
+    /// A symmetric band matrix that is not definite gets the band LU only when it is allowed
+    /// (the implicit integrator's shortest step); a definite one its Cholesky factor either way.
+    #[test]
+    fn an_indefinite_band_matrix_gets_its_lu_only_where_allowed() {
+        use crate::linalg::{Factorization, NewtonMatrix};
+        let (definite, _) = grid_matrix([2, 3, 2], true);
+        for single in [true, false] {
+            for allowed in [true, false] {
+                let f = Factorization::with_band_lu(
+                    NewtonMatrix::Band(definite.clone()),
+                    single,
+                    allowed,
+                );
+                assert!(matches!(f, Some(Factorization::LayoutCholesky(..))), "{single} {allowed}");
+            }
+        }
+        let mut indefinite = definite;
+        indefinite.add(7, 7, -200.0);
+        for single in [true, false] {
+            let band = || NewtonMatrix::Band(indefinite.clone());
+            assert!(Factorization::with_band_lu(band(), single, false).is_none());
+            let f = Factorization::with_band_lu(band(), single, true);
+            assert!(matches!(f, Some(Factorization::LayoutLu(..))), "{single}");
+        }
+    }
 }

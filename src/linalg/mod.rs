@@ -140,6 +140,20 @@ impl Factorization {
     /// for the implicit steps, whose matrix is well conditioned (c_M M dominates; about three
     /// times faster than f64, examples/timing.rs); the static solve's K is not.
     pub fn new(a: impl Into<NewtonMatrix>, single_precision: bool) -> Option<Self> {
+        Self::with_band_lu(a, single_precision, true)
+    }
+
+    /// [`Factorization::new`], but a [`BandMatrix`] whose symmetric part is not positive
+    /// definite (in f32 nor in f64) gets its band LU only with `band_lu`, else None. The band
+    /// LU is unblocked and costs about 2 n b² flops at a fraction of the Cholesky's rate: on
+    /// an 8×8×8 mesh (n = 8748, b = 1103) 40 s against 0.2 s, so the implicit integrator
+    /// rather retries the step shorter, where c_M M makes the matrix definite, and takes the
+    /// LU only at its shortest step.
+    pub fn with_band_lu(
+        a: impl Into<NewtonMatrix>,
+        single_precision: bool,
+        band_lu: bool,
+    ) -> Option<Self> {
         let a = match a.into() {
             NewtonMatrix::Dense(a) => return Self::of_dense(a, single_precision),
             NewtonMatrix::Band(a) => a,
@@ -147,6 +161,15 @@ impl Factorization {
         let layout = a.layout().clone();
         if let Some(c) = BandCholesky::of_band_matrix(&a, SYMMETRY_TOLERANCE, single_precision) {
             return Some(Factorization::LayoutCholesky(c, layout));
+        }
+        if single_precision {
+            // a definite matrix whose f32 pivots lost their precision
+            if let Some(c) = BandCholesky::of_band_matrix(&a, SYMMETRY_TOLERANCE, false) {
+                return Some(Factorization::LayoutCholesky(c, layout));
+            }
+        }
+        if !band_lu {
+            return None;
         }
         BandLu::new(&a).map(|lu| Factorization::LayoutLu(lu, layout))
     }
