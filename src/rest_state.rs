@@ -4,9 +4,10 @@
 //! Before t = 0 the liquid is brought to rest in the tank at its initial orientation by the
 //! static solve of [`crate::integrator::statics`]: Q(X, 0) = 0 for the penalty liquid in the
 //! penalty walls. The solve runs with the tank at rest at the origin of the world, and the state
-//! found is then moved to the tank's initial position R₀: every force depends on positions
-//! only through r − R (the walls, [`crate::tank`]) or not at all (the elements), and gravity on
-//! none of them, so the moved state is the equilibrium there to rounding.
+//! found is then moved to the tank's initial position R₀: the walls' forces depend on
+//! positions only through r − R ([`crate::tank`]), the elements' through F = ē ∇s, which a
+//! translation leaves unchanged (Σ ∇s_a = 0 over the position functions), and gravity on none,
+//! so the moved state is the equilibrium there to rounding.
 //!
 //! The solve is deterministic: the same configuration and the same initial orientation give the
 //! same state to the bit. So the state is kept, for the later instances of the process with
