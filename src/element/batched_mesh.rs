@@ -70,6 +70,15 @@ pub enum KernelPath {
 pub const KERNEL_ENV: &str = "TANKSLOSH_KERNEL";
 
 impl KernelPath {
+    /// This path where the CPU can run it, else [`KernelPath::Portable`].
+    pub fn on_this_cpu(self) -> KernelPath {
+        if avx2_fma_available() {
+            self
+        } else {
+            KernelPath::Portable
+        }
+    }
+
     /// [`KernelPath::Avx2`] where the CPU has AVX2 and FMA, else the portable path, unless
     /// [`KERNEL_ENV`] says otherwise; decided once per process.
     pub fn detected() -> KernelPath {
@@ -244,17 +253,8 @@ impl MeshForceKernel {
     /// The same kernel on `path` (the AVX2 paths only where the CPU has AVX2 and FMA, else
     /// `Portable`).
     pub fn with_path(mut self, path: KernelPath) -> Self {
-        self.path = Self::available(path);
+        self.path = path.on_this_cpu();
         self
-    }
-
-    /// `path` where this CPU can run it, else [`KernelPath::Portable`].
-    pub fn available(path: KernelPath) -> KernelPath {
-        if avx2_fma_available() {
-            path
-        } else {
-            KernelPath::Portable
-        }
     }
 
     /// The path this kernel runs.

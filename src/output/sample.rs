@@ -83,6 +83,54 @@ pub struct LiquidSampler {
     cell_elements: Vec<u32>,
 }
 
+/// The global lattice of n points per element edge over the structured mesh: its size and the
+/// element that evaluates each point (a point on a face shared by two elements belongs to the
+/// one with the larger index along that direction's count, the last element keeping its far
+/// face).
+struct LatticeOwners {
+    n: usize,
+    counts: [usize; 3],
+    /// Lattice points per direction.
+    dims: [usize; 3],
+    /// Element number of each element index (i, j, k).
+    element_at: Vec<usize>,
+}
+
+impl LatticeOwners {
+    fn new(model: &Model, n: usize) -> Self {
+        assert!(n >= 2, "at least the element corners");
+        let counts = model.mesh.counts;
+        let mut element_at = vec![usize::MAX; counts[0] * counts[1] * counts[2]];
+        for (e, el) in model.mesh.elements.iter().enumerate() {
+            let [i, j, k] = el.index;
+            element_at[(i * counts[1] + j) * counts[2] + k] = e;
+        }
+        LatticeOwners { n, counts, dims: counts.map(|c| c * (n - 1) + 1), element_at }
+    }
+
+    /// The element with index (i, j, k).
+    fn element(&self, [i, j, k]: [usize; 3]) -> usize {
+        self.element_at[(i * self.counts[1] + j) * self.counts[2] + k]
+    }
+
+    /// The element that evaluates lattice point (pi, pj, pk), and the point's local indices
+    /// (a, b, c) in it.
+    fn owner(&self, point: [usize; 3]) -> (usize, [usize; 3]) {
+        let mut index = [0; 3];
+        let mut local = [0; 3];
+        for d in 0..3 {
+            index[d] = (point[d] / (self.n - 1)).min(self.counts[d] - 1);
+            local[d] = point[d] - index[d] * (self.n - 1);
+        }
+        (self.element(index), local)
+    }
+
+    /// The number of lattice point (pi, pj, pk).
+    fn number(&self, [pi, pj, pk]: [usize; 3]) -> usize {
+        (pi * self.dims[1] + pj) * self.dims[2] + pk
+    }
+}
+
 impl LiquidSampler {
     /// The sampler of a model's mesh with `points_per_edge` samples per element edge
     /// (clamped to [`POINTS_PER_EDGE_RANGE`]).
@@ -94,9 +142,8 @@ impl LiquidSampler {
     /// The sampler with exactly `n` ≥ 2 samples per element edge (no clamp: the finer lattices
     /// of convergence studies, [`crate::output::surface`]).
     pub fn with_points_per_edge(model: &Model, n: usize) -> Self {
-        assert!(n >= 2, "at least the element corners");
-        let counts = model.mesh.counts;
-        let dims = counts.map(|c| c * (n - 1) + 1);
+        let lattice = LatticeOwners::new(model, n);
+        let (counts, dims) = (lattice.counts, lattice.dims);
         let size = model.elements.first().map(|e| e.size).unwrap_or([1.0; 3]);
         let step = 1.0 / (n - 1) as f64;
         let mut local_values = Vec::with_capacity(n * n * n);
@@ -115,39 +162,27 @@ impl LiquidSampler {
                 }
             }
         }
-        let local = |a: usize, b: usize, c: usize| (a * n + b) * n + c;
-        // element number of each (i, j, k)
-        let mut element_at = vec![usize::MAX; counts[0] * counts[1] * counts[2]];
-        for (e, el) in model.mesh.elements.iter().enumerate() {
-            let [i, j, k] = el.index;
-            element_at[(i * counts[1] + j) * counts[2] + k] = e;
-        }
+        let local = |[a, b, c]: [usize; 3]| (a * n + b) * n + c;
         let references: Vec<_> =
             (0..model.mesh.elements.len()).map(|e| model.mesh.element_reference(e)).collect();
         let point_count = dims[0] * dims[1] * dims[2];
         let mut by_element = vec![Vec::new(); model.mesh.elements.len()];
         let mut inverse_det_j0 = vec![0.0; point_count];
-        let owner = |p: usize, count: usize| {
-            let i = (p / (n - 1)).min(count - 1);
-            (i, p - i * (n - 1))
-        };
         let box_volume = size[0] * size[1] * size[2];
         for pi in 0..dims[0] {
-            let (i, a) = owner(pi, counts[0]);
             for pj in 0..dims[1] {
-                let (j, b) = owner(pj, counts[1]);
                 for pk in 0..dims[2] {
-                    let (k, c) = owner(pk, counts[2]);
-                    let e = element_at[(i * counts[1] + j) * counts[2] + k];
-                    let p = (pi * dims[1] + pj) * dims[2] + pk;
-                    let l = local(a, b, c);
+                    let point = [pi, pj, pk];
+                    let (e, abc) = lattice.owner(point);
+                    let p = lattice.number(point);
+                    let l = local(abc);
                     let mut gradient = l;
                     let mut det = (references[e] * local_gradients[l]).determinant();
                     // near the singular lines of the mesh map det J_0 → 0 and J = det J_e / det J_0
                     // is meaningless: move further inside until det J_0 is a fair fraction of its mean
                     let mean = model.elements[e].volume / box_volume;
                     if det < SINGULAR_FRACTION * mean {
-                        let xi = [a, b, c].map(|t| t as f64 * step);
+                        let xi = abc.map(|t| t as f64 * step);
                         for inset in SINGULAR_INSETS {
                             let moved = xi.map(|t| t.clamp(inset, 1.0 - inset));
                             shape_functions(moved, size, &mut values, &mut gradients);
@@ -181,8 +216,7 @@ impl LiquidSampler {
         sampler.cell_elements = (0..sampler.cell_count())
             .map(|cell| {
                 let [ci, cj, ck] = sampler.cell_index(cell);
-                let [i, j, k] = [ci / (n - 1), cj / (n - 1), ck / (n - 1)];
-                element_at[(i * counts[1] + j) * counts[2] + k] as u32
+                lattice.element([ci / (n - 1), cj / (n - 1), ck / (n - 1)]) as u32
             })
             .collect();
         sampler
@@ -264,43 +298,30 @@ impl LiquidSampler {
     /// computed directly: the same points, owners and order, without building the sampler
     /// (whose det J_0 at every point of the volume the boundary does not need).
     pub fn boundary_lattice(model: &Model, n: usize) -> Vec<(usize, Vec<LatticePoint>)> {
-        assert!(n >= 2, "at least the element corners");
-        let counts = model.mesh.counts;
-        let dims = counts.map(|c| c * (n - 1) + 1);
+        let lattice = LatticeOwners::new(model, n);
+        let dims = lattice.dims;
         let size = model.elements.first().map(|e| e.size).unwrap_or([1.0; 3]);
         let step = 1.0 / (n - 1) as f64;
         let mut values = [0.0; SHAPE_FUNCTIONS];
         let mut gradients = ShapeGradients::zeros();
         let mut local_values: Vec<Option<SVector<f64, SHAPE_FUNCTIONS>>> = vec![None; n * n * n];
-        let mut element_at = vec![usize::MAX; counts[0] * counts[1] * counts[2]];
-        for (e, el) in model.mesh.elements.iter().enumerate() {
-            let [i, j, k] = el.index;
-            element_at[(i * counts[1] + j) * counts[2] + k] = e;
-        }
-        let owner = |p: usize, count: usize| {
-            let i = (p / (n - 1)).min(count - 1);
-            (i, p - i * (n - 1))
-        };
         let mut by_element = vec![Vec::new(); model.mesh.elements.len()];
         for pi in 0..dims[0] {
-            let (i, a) = owner(pi, counts[0]);
             let outer_i = pi == 0 || pi + 1 == dims[0];
             for pj in 0..dims[1] {
-                let (j, b) = owner(pj, counts[1]);
                 let outer_j = outer_i || pj == 0 || pj + 1 == dims[1];
                 for pk in 0..dims[2] {
                     if !(outer_j || pk == 0 || pk + 1 == dims[2]) {
                         continue;
                     }
-                    let (k, c) = owner(pk, counts[2]);
-                    let e = element_at[(i * counts[1] + j) * counts[2] + k];
-                    let p = (pi * dims[1] + pj) * dims[2] + pk;
+                    let point = [pi, pj, pk];
+                    let (e, [a, b, c]) = lattice.owner(point);
                     let value = local_values[(a * n + b) * n + c].get_or_insert_with(|| {
                         let xi = [a as f64 * step, b as f64 * step, c as f64 * step];
                         shape_functions(xi, size, &mut values, &mut gradients);
                         SVector::from_column_slice(&values)
                     });
-                    by_element[e].push((p, *value));
+                    by_element[e].push((lattice.number(point), *value));
                 }
             }
         }

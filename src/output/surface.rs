@@ -41,7 +41,7 @@
 //! contact points alone bound nothing: a face's edges and corners lie outside their cells.
 
 use super::sample::LiquidSampler;
-use crate::element::batched_mesh::{KernelPath, MeshForceKernel};
+use crate::element::batched_mesh::KernelPath;
 use crate::element::SHAPE_FUNCTIONS;
 use crate::model::{column3, global_scalar, Model};
 use crate::tank::motion::TankKinematics;
@@ -73,6 +73,28 @@ struct PointGroup {
 }
 
 impl PointGroup {
+    /// The support's coordinates of state `x` in the tank frame, into `out` (one row per
+    /// support function): Aᵀ(e_a − R) for positions and Aᵀ e_a for gradients (the position
+    /// functions sum to 1, so Σ s_a of the rows is u = Aᵀ(r − R)).
+    fn tank_frame_coordinates<'a>(
+        &self,
+        model: &Model,
+        x: &DMatrix<f64>,
+        tank: &TankKinematics,
+        out: &'a mut [[f64; 3]; SHAPE_FUNCTIONS],
+    ) -> &'a [[f64; 3]] {
+        let (brick, at) = (&model.elements[self.element], tank.rotation.transpose());
+        for (row, &a) in self.support.iter().enumerate() {
+            let mut e = column3(x, global_scalar(brick, a));
+            if a % 4 == 0 {
+                e -= tank.position;
+            }
+            let u = at * e;
+            out[row] = [u[0], u[1], u[2]];
+        }
+        &out[..self.support.len()]
+    }
+
     /// The padded point count m̄.
     fn stride(&self) -> usize {
         self.points.div_ceil(CHUNK) * CHUNK
@@ -131,7 +153,7 @@ impl SurfaceSampler {
     /// The same sampler on `path` (the AVX2 paths only where the CPU has AVX2 and FMA, else
     /// the portable one); every path gives the same numbers.
     pub fn with_path(mut self, path: KernelPath) -> Self {
-        self.path = MeshForceKernel::available(path);
+        self.path = path.on_this_cpu();
         self
     }
 
@@ -162,22 +184,10 @@ impl SurfaceSampler {
     ) -> f64 {
         let shape = &model.shape;
         let heads = shape.head_depth > 0.0;
-        let at = tank.rotation.transpose();
         let mut extrema = Extrema::default();
         let mut coordinates = [[0.0; 3]; SHAPE_FUNCTIONS];
         for group in &self.groups {
-            let brick = &model.elements[group.element];
-            // the coordinates in the tank frame, Aᵀ(e_a − R) for positions and Aᵀ e_a for
-            // gradients: the position functions sum to 1, so Σ s_a of them is u = Aᵀ(r − R)
-            for (row, &a) in group.support.iter().enumerate() {
-                let mut e = column3(x, global_scalar(brick, a));
-                if a % 4 == 0 {
-                    e -= tank.position;
-                }
-                let u = at * e;
-                coordinates[row] = [u[0], u[1], u[2]];
-            }
-            let coordinates = &coordinates[..group.support.len()];
+            let coordinates = group.tank_frame_coordinates(model, x, tank, &mut coordinates);
             match self.path {
                 #[cfg(target_arch = "x86_64")]
                 KernelPath::Avx2 | KernelPath::Avx2Fma => {
@@ -203,22 +213,11 @@ impl SurfaceSampler {
         x: &DMatrix<f64>,
         tank: &TankKinematics,
     ) -> f64 {
-        let at = tank.rotation.transpose();
         let mut deepest: f64 = 0.0;
-        let mut coordinates = DMatrix::zeros(SHAPE_FUNCTIONS, 3);
+        let mut rows = [[0.0; 3]; SHAPE_FUNCTIONS];
         for group in &self.groups {
-            let brick = &model.elements[group.element];
-            coordinates.resize_mut(group.support.len(), 3, 0.0);
-            for (row, &a) in group.support.iter().enumerate() {
-                let mut e = column3(x, global_scalar(brick, a));
-                if a % 4 == 0 {
-                    e -= tank.position;
-                }
-                let u = at * e;
-                for i in 0..3 {
-                    coordinates[(row, i)] = u[i];
-                }
-            }
+            let rows = group.tank_frame_coordinates(model, x, tank, &mut rows);
+            let coordinates = DMatrix::from_fn(rows.len(), 3, |r, i| rows[r][i]);
             let (m, stride) = (group.points, group.stride());
             let shapes =
                 DMatrix::from_fn(m, group.support.len(), |p, k| group.shapes[k * stride + p]);
